@@ -1,0 +1,2 @@
+//! Annotator app.
+fn main() {}

@@ -1,0 +1,1 @@
+//! FROSS: online 3D semantic scene graphs, and their evaluation.

@@ -1,0 +1,11 @@
+//! One module per subcommand: its clap arguments and its `run` function.
+
+pub mod demo;
+pub mod eval;
+pub mod export_2dsg;
+pub mod fross;
+pub mod instance_cloud;
+pub mod objects;
+pub mod render;
+pub mod synth;
+pub mod validate;

@@ -1,0 +1,74 @@
+//! Camera intrinsics and poses shared by every crate.
+
+use glam::{DMat3, DMat4, DVec3};
+
+/// Pinhole intrinsics in continuous pixel coordinates: pixel `k` spans `[k, k + 1]`, so at
+/// 960 x 540 and a 90 degree horizontal field of view `fx = fy = 480`, `cx = 480`, `cy = 270`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Intrinsics {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Focal length along x, in pixels.
+    pub fx: f64,
+    /// Focal length along y, in pixels.
+    pub fy: f64,
+    /// Principal point x, in pixels.
+    pub cx: f64,
+    /// Principal point y, in pixels.
+    pub cy: f64,
+}
+
+impl Intrinsics {
+    /// Intrinsics of a square-pixel pinhole camera with the principal point at the image centre,
+    /// as habitat-sim builds them from a horizontal field of view.
+    #[must_use]
+    pub fn from_hfov(width: u32, height: u32, hfov_deg: f64) -> Self {
+        let f = (f64::from(width) / 2.0) / (hfov_deg.to_radians() / 2.0).tan();
+        Self {
+            width,
+            height,
+            fx: f,
+            fy: f,
+            cx: f64::from(width) / 2.0,
+            cy: f64::from(height) / 2.0,
+        }
+    }
+}
+
+/// A rigid camera-to-world transform in the Replica world frame (z up) with OpenCV camera axes
+/// (x right, y down, z forward): `point_in_world = rotation * point_in_camera + translation`.
+/// This is what `frame-XXXXXX.pose.txt` holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Camera-to-world rotation.
+    pub rotation: DMat3,
+    /// Camera centre in the world.
+    pub translation: DVec3,
+}
+
+impl Pose {
+    /// The identity pose.
+    pub const IDENTITY: Self = Self {
+        rotation: DMat3::IDENTITY,
+        translation: DVec3::ZERO,
+    };
+
+    /// The 4 x 4 `world_from_camera` matrix.
+    #[must_use]
+    pub fn world_from_camera(&self) -> DMat4 {
+        DMat4::from_cols(
+            self.rotation.x_axis.extend(0.0),
+            self.rotation.y_axis.extend(0.0),
+            self.rotation.z_axis.extend(0.0),
+            self.translation.extend(1.0),
+        )
+    }
+
+    /// Maps a point from camera to world coordinates.
+    #[must_use]
+    pub fn transform_point(&self, point_in_camera: DVec3) -> DVec3 {
+        self.rotation * point_in_camera + self.translation
+    }
+}
