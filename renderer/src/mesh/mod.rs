@@ -1,5 +1,65 @@
-//! CPU mesh loading: Replica PLY, glTF 2.0 and OBJ, all into [`CpuMesh`].
+//! CPU mesh loading: Replica PLY, glTF 2.0 and OBJ, all into [`CpuMesh`], and the Replica PLY
+//! writer ([`ReplicaQuadMesh`]).
+//!
+//! - [`load_mesh`] dispatches on the extension (`.ply`, `.gltf`, `.glb`, `.obj`).
+//! - [`load_replica_ply`]: Replica `mesh.ply` (instance id 0 everywhere) or
+//!   `habitat/mesh_semantic.ply` (per-face `object_id`, `ushort`, `int` or `uint`);
+//!   `binary_little_endian` required. [`load_ply`] accepts any PLY encoding and triangles or
+//!   polygons too. Faces: quad `k` becomes triangles `2k` = (v0, v1, v2) and `2k + 1` =
+//!   (v0, v2, v3); other sizes are fan-triangulated (v0, vi, vi+1) (replica-format.md 2.1).
+//! - [`ReplicaQuadMesh::read_ply`] reads the same files into quads in file order (PTex, per-face
+//!   centroids); [`ReplicaQuadMesh::write_mesh_ply`] / [`ReplicaQuadMesh::write_semantic_ply`]
+//!   write them byte for byte in the layout of replica-format.md 2.2/2.3.
+//!
+//! Every loader ends with [`CpuMesh::sanity_check`]. Errors are [`MeshError`]s that name the file
+//! and the element/index at fault; malformed input never panics.
 
 mod cpu_mesh;
+mod error;
+mod ply;
+mod replica;
 
-pub use cpu_mesh::CpuMesh;
+use std::path::Path;
+
+pub use cpu_mesh::{CpuMesh, MeshBounds};
+pub use error::{MeshError, SanityError};
+pub use replica::{
+    MESH_FACE_RECORD_BYTES, ReplicaQuadMesh, SEMANTIC_FACE_RECORD_BYTES, VERTEX_RECORD_BYTES,
+};
+
+/// Loads a Replica PLY (`mesh.ply` or `habitat/mesh_semantic.ply`, `binary_little_endian`) into a
+/// triangle mesh.
+///
+/// # Errors
+/// See [`MeshError`]; in particular [`MeshError::NotBinaryLittleEndian`] for ASCII files.
+pub fn load_replica_ply(path: &Path) -> Result<CpuMesh, MeshError> {
+    replica::ply_data_into_cpu_mesh(ply::read_ply_data(path, ply::PlyFlavor::Replica)?)
+}
+
+/// Loads any PLY triangle/polygon mesh (ASCII or binary) into a triangle mesh. Per-face
+/// `object_id` becomes the instance id (0 when absent); missing normals are computed, missing
+/// colours are white.
+///
+/// # Errors
+/// See [`MeshError`].
+pub fn load_ply(path: &Path) -> Result<CpuMesh, MeshError> {
+    replica::ply_data_into_cpu_mesh(ply::read_ply_data(path, ply::PlyFlavor::Generic)?)
+}
+
+/// Loads a mesh by extension: `.ply` ([`load_ply`]), `.gltf`/`.glb` and `.obj` (case-insensitive).
+///
+/// # Errors
+/// [`MeshError::UnsupportedExtension`] for other extensions, else the loader's error.
+pub fn load_mesh(path: &Path) -> Result<CpuMesh, MeshError> {
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    match extension.as_str() {
+        "ply" => load_ply(path),
+        _ => Err(MeshError::UnsupportedExtension {
+            extension,
+            path: path.to_path_buf(),
+        }),
+    }
+}

@@ -1,0 +1,181 @@
+//! Replica PLY writer and reader: exact header text and byte sizes (replica-format.md 2.2/2.3),
+//! round trips through the quad reader and the triangle loaders.
+
+use std::path::Path;
+
+use renderer::mesh::{ReplicaQuadMesh, load_mesh, load_ply, load_replica_ply};
+
+/// Two unit quads sharing an edge, in the z = 0 plane, ids 5 and 65535.
+fn two_quads() -> ReplicaQuadMesh {
+    ReplicaQuadMesh {
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [2.0, 1.0, 0.5],
+        ],
+        normals: vec![[0.0, 0.0, 1.0]; 6],
+        colors: vec![
+            [10, 20, 30],
+            [40, 50, 60],
+            [70, 80, 90],
+            [100, 110, 120],
+            [130, 140, 150],
+            [160, 170, 255],
+        ],
+        quads: vec![[0, 1, 2, 3], [1, 4, 5, 2]],
+        quad_object_ids: vec![5, 65535],
+    }
+}
+
+// The header text of replica-format.md 2.2 and 2.3, typed from the spec.
+const MESH_HEADER: &str = "ply
+format binary_little_endian 1.0
+element vertex 6
+property float x
+property float y
+property float z
+property float nx
+property float ny
+property float nz
+property uchar red
+property uchar green
+property uchar blue
+element face 2
+property list uchar int vertex_indices
+end_header
+";
+
+const SEMANTIC_HEADER: &str = "ply
+format binary_little_endian 1.0
+element vertex 6
+property float x
+property float y
+property float z
+property float nx
+property float ny
+property float nz
+property uchar red
+property uchar green
+property uchar blue
+element face 2
+property list uchar int vertex_indices
+property ushort object_id
+end_header
+";
+
+fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap()
+}
+
+#[test]
+fn mesh_ply_has_spec_header_and_byte_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mesh.ply");
+    two_quads().write_mesh_ply(&path).unwrap();
+    let bytes = read(&path);
+    assert!(bytes.starts_with(MESH_HEADER.as_bytes()));
+    // 27 bytes per vertex, 17 per face.
+    assert_eq!(bytes.len(), MESH_HEADER.len() + 6 * 27 + 2 * 17);
+    let data = &bytes[MESH_HEADER.len()..];
+    // Vertex 1: x = 1.0f32 = 0x3f800000 little endian, then y = z = 0, normal (0, 0, 1).
+    assert_eq!(&data[27..31], &[0x00, 0x00, 0x80, 0x3f]);
+    assert_eq!(&data[27 + 20..27 + 24], &[0x00, 0x00, 0x80, 0x3f]);
+    assert_eq!(&data[27 + 24..27 + 27], &[40, 50, 60]);
+    // Face 1: count 4, indices 1 4 5 2 as little-endian i32.
+    let face1 = &data[6 * 27 + 17..6 * 27 + 34];
+    assert_eq!(face1, &[4, 1, 0, 0, 0, 4, 0, 0, 0, 5, 0, 0, 0, 2, 0, 0, 0]);
+}
+
+#[test]
+fn semantic_ply_has_spec_header_and_byte_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mesh_semantic.ply");
+    two_quads().write_semantic_ply(&path).unwrap();
+    let bytes = read(&path);
+    assert!(bytes.starts_with(SEMANTIC_HEADER.as_bytes()));
+    // 27 bytes per vertex, 19 per face.
+    assert_eq!(bytes.len(), SEMANTIC_HEADER.len() + 6 * 27 + 2 * 19);
+    let data = &bytes[SEMANTIC_HEADER.len()..];
+    let face0 = &data[6 * 27..6 * 27 + 19];
+    assert_eq!(
+        face0,
+        &[4, 0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 5, 0]
+    );
+    let face1_id = &data[6 * 27 + 19 + 17..6 * 27 + 38];
+    assert_eq!(face1_id, &[0xff, 0xff]);
+    // No temporary file is left next to the output.
+    let entries: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(entries.len(), 1);
+}
+
+#[test]
+fn quad_round_trip_semantic_and_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = two_quads();
+    let semantic = dir.path().join("mesh_semantic.ply");
+    mesh.write_semantic_ply(&semantic).unwrap();
+    assert_eq!(ReplicaQuadMesh::read_ply(&semantic).unwrap(), mesh);
+
+    let plain = dir.path().join("mesh.ply");
+    mesh.write_mesh_ply(&plain).unwrap();
+    let back = ReplicaQuadMesh::read_ply(&plain).unwrap();
+    assert_eq!(back.quad_object_ids, vec![0, 0]);
+    assert_eq!(back.positions, mesh.positions);
+    assert_eq!(back.quads, mesh.quads);
+    assert_eq!(back.colors, mesh.colors);
+}
+
+#[test]
+fn triangle_loaders_split_quads_v0_v2_diagonal() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mesh_semantic.ply");
+    two_quads().write_semantic_ply(&path).unwrap();
+    for mesh in [
+        load_replica_ply(&path).unwrap(),
+        load_ply(&path).unwrap(),
+        load_mesh(&path).unwrap(),
+    ] {
+        assert_eq!(mesh.num_source_faces, 2);
+        assert_eq!(
+            mesh.triangles,
+            vec![[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2]]
+        );
+        assert_eq!(mesh.triangle_instance_ids, vec![5, 5, 65535, 65535]);
+        assert_eq!(mesh.triangle_source_faces, vec![0, 0, 1, 1]);
+        assert_eq!(mesh.colors[5], [160, 170, 255]);
+        assert_eq!(mesh.positions[5].to_array(), [2.0, 1.0, 0.5]);
+        // Quad 1 centroid: mean of (1,0,0), (2,0,0), (2,1,0.5), (1,1,0).
+        let (centroids, ids) = mesh.source_face_centroids();
+        assert_eq!(centroids[1].to_array(), [1.5, 0.5, 0.125]);
+        assert_eq!(ids, vec![5, 65535]);
+    }
+    let centroids = ReplicaQuadMesh::read_ply(&path).unwrap().quad_centroids();
+    assert_eq!(centroids[0].to_array(), [0.5, 0.5, 0.0]);
+    assert_eq!(centroids[1].to_array(), [1.5, 0.5, 0.125]);
+}
+
+#[test]
+fn writer_rejects_inconsistent_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mesh.ply");
+    let mut mesh = two_quads();
+    mesh.quads[1][2] = 6;
+    let e = mesh.write_mesh_ply(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("quad 1 corner 2 refers to vertex 6, but there are only 6 vertices"),
+        "{e}"
+    );
+    assert!(e.contains("mesh.ply"), "{e}");
+    assert!(!path.exists());
+
+    let mut mesh = two_quads();
+    mesh.quad_object_ids.pop();
+    let e = mesh.write_semantic_ply(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("quad_object_ids has 1 entries, expected 2 (one per quad)"),
+        "{e}"
+    );
+}
