@@ -1,1 +1,27 @@
-//! FROSS: online 3D semantic scene graphs, and their evaluation.
+//! FROSS: online 3D semantic scene graphs from 2D scene graphs, and their evaluation.
+//!
+//! The crate is pure (in-memory inputs, no file IO, no GPU) and follows
+//! `docs/fross-spec.md` exactly, including the published implementation's order of operations
+//! and tie rules:
+//!
+//! - [`lift`]: a frame's 2D scene graph (integer boxes, relationships), its depth image, pose and
+//!   intrinsics become 3D Gaussians with sample points (paper eqs. 1-7);
+//! - [`hellinger`]: the Hellinger distance between two Gaussians (eqs. 8-9);
+//! - [`gaussian`]: the Gaussian type and the weighted merge (eqs. 10-11);
+//! - [`graph`]: the online global graph: [`graph::SceneGraph::update`] per frame, readable after
+//!   any frame; memory grows with nodes plus edges, candidates are indexed by class;
+//! - [`eval`]: one-to-one matching of predicted nodes to ground-truth objects and the recalls.
+#![warn(missing_docs)]
+
+pub mod eval;
+pub mod gaussian;
+pub mod graph;
+pub mod hellinger;
+pub mod lift;
+
+pub use gaussian::Gaussian;
+pub use graph::{Edge, FrossOptions, NodeView, SceneGraph, UpdateStats, WeightMode};
+pub use lift::{
+    DepthImage, Frame, FrameObject, FrameRelationship, JacobianMode, LiftedFrame, LiftedObject,
+    SampleCountMode,
+};

@@ -1,1 +1,211 @@
-//! (in progress)
+//! Predicted 2D scene graphs: a JSON Lines file, one line per frame, that an external 2D scene
+//! graph model (e.g. RT-DETR + EGTR, as in the paper) writes and `replica-ssg fross
+//! --predictions FILE` reads.
+//!
+//! Each line is one JSON object:
+//!
+//! ```text
+//! {"scene": "room_0", "frame": 12,
+//!  "boxes": [{"box": [x1, y1, x2, y2], "scores": [s_0, ..., s_149]}, ...],
+//!  "relationships": [{"subject": 0, "object": 2, "scores": [p_0, ..., p_49]}, ...]}
+//! ```
+//!
+//! - `scene` names a folder `data/<scene>/sequence/` and `frame` the frame index `XXXXXX` of its
+//!   `frame-XXXXXX.{depth.pgm,pose.txt}`; lines may come in any order, the reader keeps them and
+//!   FROSS sorts each scene's frames by index. A frame may have no line (nothing detected).
+//! - `box` is in pixels of the depth image (x right, y down), corners `x1 <= x2`, `y1 <= y2`.
+//!   FROSS takes the integer box `x = trunc(x1)`, `y = trunc(y1)`, `w = trunc(x2 - x1)`,
+//!   `h = trunc(y2 - y1)` and then proceeds as for a ground-truth COCO box (centre
+//!   `x + w / 2`, `y + h / 2` with integer division).
+//! - `scores` of a box: one score per object class (`VisualGenome_list` order, 150 for
+//!   ReplicaSSG), e.g. softmax / sigmoid outputs; no background entry. FROSS keeps a box when
+//!   its largest score is at least `--object-threshold` (0.7), with that class (the lowest index
+//!   on ties).
+//! - `scores` of a relationship: one score per predicate (`VisualGenome_rel` order, 50);
+//!   `subject`/`object` index `boxes`. FROSS scores each triplet `(subject, object, r)` between
+//!   two kept boxes as `scores[r]` times both boxes' kept class scores, and keeps the
+//!   `--top-k-relationships` (10) best triplets of the frame (ties in line order, then predicate
+//!   order).
+//!
+//! EGTR's outputs map directly: its detection logits (sigmoid, without the no-object class) are
+//! the box scores, its `pred_boxes` (normalised `cx, cy, w, h`) times the image size converted to
+//! corners are the boxes, and its relation scores per (subject, object) pair are the predicate
+//! scores.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// Errors reading a predicted 2D scene graph file.
+#[derive(Debug, thiserror::Error)]
+pub enum Predicted2dsgError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A line is not valid JSON of this format.
+    #[error("{path}: line {line}, column {column}: {message}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column within the line.
+        column: usize,
+        /// What serde expected.
+        message: String,
+    },
+    /// A line is well formed but inconsistent.
+    #[error("{path}: line {line}: {place}: expected {expected}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// JSON path within the line.
+        place: String,
+        /// What was expected.
+        expected: String,
+    },
+}
+
+/// One detected box.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PredictedBox {
+    /// `[x1, y1, x2, y2]` in pixels.
+    #[serde(rename = "box")]
+    pub corners: [f64; 4],
+    /// One score per object class.
+    pub scores: Vec<f64>,
+}
+
+impl PredictedBox {
+    /// The best class and its score (the lowest index on ties); `None` without scores.
+    #[must_use]
+    pub fn best_class(&self) -> Option<(u32, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        for (index, &score) in self.scores.iter().enumerate() {
+            if best.is_none_or(|(_, b)| score > b) {
+                best = Some((index, score));
+            }
+        }
+        best.and_then(|(i, s)| Some((u32::try_from(i).ok()?, s)))
+    }
+}
+
+/// One relationship between two boxes of the frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PredictedRelationship {
+    /// Index of the subject box.
+    pub subject: u32,
+    /// Index of the object box.
+    pub object: u32,
+    /// One score per predicate.
+    pub scores: Vec<f64>,
+}
+
+/// The predicted 2D scene graph of one frame (one line of the file).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Predicted2dsgFrame {
+    /// Scene name.
+    pub scene: String,
+    /// Frame index.
+    pub frame: u32,
+    /// Detected boxes.
+    pub boxes: Vec<PredictedBox>,
+    /// Relationships between them.
+    #[serde(default)]
+    pub relationships: Vec<PredictedRelationship>,
+}
+
+impl Predicted2dsgFrame {
+    /// Checks indices and score vector lengths against the class and predicate counts.
+    ///
+    /// # Errors
+    /// `(place, expected)` of the first offending value.
+    pub fn check(&self, num_classes: usize, num_predicates: usize) -> Result<(), (String, String)> {
+        for (i, b) in self.boxes.iter().enumerate() {
+            if b.scores.len() != num_classes {
+                return Err((
+                    format!("boxes[{i}].scores"),
+                    format!("{num_classes} scores, one per object class"),
+                ));
+            }
+            let [x1, y1, x2, y2] = b.corners;
+            if !(x1.is_finite() && y1.is_finite() && x2 >= x1 && y2 >= y1) {
+                return Err((
+                    format!("boxes[{i}].box"),
+                    "finite corners with x1 <= x2 and y1 <= y2".into(),
+                ));
+            }
+        }
+        for (i, r) in self.relationships.iter().enumerate() {
+            for (field, index) in [("subject", r.subject), ("object", r.object)] {
+                if index as usize >= self.boxes.len() {
+                    return Err((
+                        format!("relationships[{i}].{field}"),
+                        format!("an index below {} (the number of boxes)", self.boxes.len()),
+                    ));
+                }
+            }
+            if r.scores.len() != num_predicates {
+                return Err((
+                    format!("relationships[{i}].scores"),
+                    format!("{num_predicates} scores, one per predicate"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The line's JSON (compact, no newline).
+    ///
+    /// # Errors
+    /// Only if a float is not finite.
+    pub fn to_line(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string(self)
+    }
+}
+
+/// Reads a whole file (empty lines are skipped), checking every line against the class and
+/// predicate counts.
+///
+/// # Errors
+/// [`Predicted2dsgError`] naming the file, the line and the place.
+pub fn read(
+    path: &Path,
+    num_classes: usize,
+    num_predicates: usize,
+) -> Result<Vec<Predicted2dsgFrame>, Predicted2dsgError> {
+    let text = std::fs::read_to_string(path).map_err(|source| Predicted2dsgError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut frames = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let frame: Predicted2dsgFrame =
+            serde_json::from_str(line).map_err(|e| Predicted2dsgError::Json {
+                path: path.to_path_buf(),
+                line: number + 1,
+                column: e.column(),
+                message: e.to_string(),
+            })?;
+        frame
+            .check(num_classes, num_predicates)
+            .map_err(|(place, expected)| Predicted2dsgError::Invalid {
+                path: path.to_path_buf(),
+                line: number + 1,
+                place,
+                expected,
+            })?;
+        frames.push(frame);
+    }
+    Ok(frames)
+}

@@ -1,1 +1,300 @@
-//! (in progress)
+//! The FROSS predictions file (`replica-ssg fross --out predictions.json`): the 3D scene graph of
+//! every scene of a split, as `replica-ssg eval` reads it.
+//!
+//! One JSON object, written compactly and deterministically (fields in the order below, scenes
+//! in run order, nodes in slot order, edges by subject then object slot, floats as the shortest
+//! decimal that reads back to the same `f64`):
+//!
+//! ```text
+//! {
+//!   "format": "replica-ssg-fross-predictions", "version": 1,
+//!   "split": "test",
+//!   "input": "gt-2dsg" | "predictions",      // ground-truth or predicted 2D scene graphs
+//!   "poses": "gt" | "slam",                  // pose.txt or slam.pose.txt
+//!   "options": {"hellinger_threshold": 0.85, "jacobian": "published" | "exact",
+//!               "weights": "points" | "detections", "sample_count": "real" | "published",
+//!               "object_threshold": 0.7, "top_k_relationships": 10},
+//!   "num_object_classes": 150, "num_predicates": 50,
+//!   "object_classes": [...], "predicates": [...],  // the names, VisualGenome_list / _rel
+//!   "scenes": [{
+//!     "scene": "room_0", "frames": 3600,
+//!     "nodes": [{"id": 0, "class": 27, "mean": [x, y, z], "covariance": [[..], [..], [..]],
+//!                "weight": 12.0, "detections": 40, "points": [[x, y, z], ...]}],
+//!     "edges": [{"subject": 0, "object": 3, "counts": [0, ..., 5, ...]}]
+//!   }]
+//! }
+//! ```
+//!
+//! Units are metres in the Replica world frame (z up). `id` is stable for a node's lifetime and
+//! unique within a scene (creation order); `class` indexes `object_classes`; `covariance` is
+//! row-major (`covariance[r][c]`); `weight` is the node's merge weight under `options.weights`
+//! (its number of sample points, or of detections); `points` are the sample points used for
+//! evaluation, in order. `subject` and `object` are node ids; `counts` has `num_predicates`
+//! votes and at least one is non-zero. The predicted predicate of an edge is its majority vote
+//! (ties to the higher predicate index, as the published evaluation ranks them).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// The value of the `format` field.
+pub const FORMAT: &str = "replica-ssg-fross-predictions";
+
+/// The version written.
+pub const VERSION: u32 = 1;
+
+/// Errors reading or writing a predictions file.
+#[derive(Debug, thiserror::Error)]
+pub enum PredictionsError {
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not valid JSON of this format.
+    #[error("{path}: line {line}, column {column}: {message}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What serde expected.
+        message: String,
+    },
+    /// The JSON is well formed but inconsistent.
+    #[error("{path}: {place}: expected {expected}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// JSON path of the offending value.
+        place: String,
+        /// What was expected there.
+        expected: String,
+    },
+}
+
+/// The run options recorded in the file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PredictionOptions {
+    /// Hellinger distance threshold of merging.
+    pub hellinger_threshold: f64,
+    /// `"published"` or `"exact"`.
+    pub jacobian: String,
+    /// `"points"` or `"detections"`.
+    pub weights: String,
+    /// `"real"` or `"published"`.
+    pub sample_count: String,
+    /// Smallest object score kept, for predicted 2D scene graphs.
+    pub object_threshold: f64,
+    /// Relationships kept per frame, for predicted 2D scene graphs.
+    pub top_k_relationships: usize,
+}
+
+/// One node of a predicted 3D scene graph.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PredictedNode {
+    /// Stable id, unique within the scene.
+    pub id: u64,
+    /// Class index into `object_classes`.
+    pub class: u32,
+    /// Mean, in metres.
+    pub mean: [f64; 3],
+    /// Covariance, row-major, in square metres.
+    pub covariance: [[f64; 3]; 3],
+    /// Merge weight under the run's weight mode.
+    pub weight: f64,
+    /// Number of detections merged into the node.
+    pub detections: u64,
+    /// Sample points, in metres.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// One edge: an ordered pair of nodes with its votes per predicate.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PredictedEdge {
+    /// Id of the subject node.
+    pub subject: u64,
+    /// Id of the object node.
+    pub object: u64,
+    /// Votes per predicate (`num_predicates` of them).
+    pub counts: Vec<u32>,
+}
+
+impl PredictedEdge {
+    /// The majority vote, ties to the higher predicate index; `None` if every count is 0.
+    #[must_use]
+    pub fn top_predicate(&self) -> Option<u32> {
+        let mut best: Option<(usize, u32)> = None;
+        for (index, &count) in self.counts.iter().enumerate() {
+            if count > 0 && best.is_none_or(|(_, c)| count >= c) {
+                best = Some((index, count));
+            }
+        }
+        best.and_then(|(index, _)| u32::try_from(index).ok())
+    }
+}
+
+/// The predicted 3D scene graph of one scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScenePredictions {
+    /// Scene name.
+    pub scene: String,
+    /// Frames processed.
+    pub frames: u64,
+    /// Nodes, in slot order.
+    pub nodes: Vec<PredictedNode>,
+    /// Edges, by subject then object slot.
+    pub edges: Vec<PredictedEdge>,
+}
+
+/// A whole predictions file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Predictions {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Format version ([`VERSION`]).
+    pub version: u32,
+    /// The split.
+    pub split: String,
+    /// `"gt-2dsg"` or `"predictions"`.
+    pub input: String,
+    /// `"gt"` or `"slam"`.
+    pub poses: String,
+    /// The run options.
+    pub options: PredictionOptions,
+    /// Length of `object_classes`.
+    pub num_object_classes: usize,
+    /// Length of `predicates`.
+    pub num_predicates: usize,
+    /// Object class names.
+    pub object_classes: Vec<String>,
+    /// Predicate names.
+    pub predicates: Vec<String>,
+    /// Scenes in run order.
+    pub scenes: Vec<ScenePredictions>,
+}
+
+impl Predictions {
+    /// Checks the invariants documented in the module doc: format, class and predicate indices,
+    /// count vector lengths, edge ends naming nodes of the scene, unique ids.
+    ///
+    /// # Errors
+    /// [`PredictionsError::Invalid`] naming the first offending value.
+    pub fn validate(&self, path: &Path) -> Result<(), PredictionsError> {
+        let invalid = |place: String, expected: String| PredictionsError::Invalid {
+            path: path.to_path_buf(),
+            place,
+            expected,
+        };
+        if self.format != FORMAT {
+            return Err(invalid("format".into(), format!("\"{FORMAT}\"")));
+        }
+        if self.object_classes.len() != self.num_object_classes {
+            return Err(invalid(
+                "object_classes".into(),
+                format!("{} names (num_object_classes)", self.num_object_classes),
+            ));
+        }
+        if self.predicates.len() != self.num_predicates {
+            return Err(invalid(
+                "predicates".into(),
+                format!("{} names (num_predicates)", self.num_predicates),
+            ));
+        }
+        for (s, scene) in self.scenes.iter().enumerate() {
+            let mut ids = std::collections::HashSet::with_capacity(scene.nodes.len());
+            for (n, node) in scene.nodes.iter().enumerate() {
+                if node.class as usize >= self.num_object_classes {
+                    return Err(invalid(
+                        format!("scenes[{s}].nodes[{n}].class"),
+                        format!("an index below {}", self.num_object_classes),
+                    ));
+                }
+                if !ids.insert(node.id) {
+                    return Err(invalid(
+                        format!("scenes[{s}].nodes[{n}].id"),
+                        "an id unique within the scene".into(),
+                    ));
+                }
+            }
+            for (e, edge) in scene.edges.iter().enumerate() {
+                if edge.counts.len() != self.num_predicates {
+                    return Err(invalid(
+                        format!("scenes[{s}].edges[{e}].counts"),
+                        format!("{} counts (num_predicates)", self.num_predicates),
+                    ));
+                }
+                for (field, id) in [("subject", edge.subject), ("object", edge.object)] {
+                    if !ids.contains(&id) {
+                        return Err(invalid(
+                            format!("scenes[{s}].edges[{e}].{field}"),
+                            "the id of a node of the scene".into(),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads and validates a predictions file.
+    ///
+    /// # Errors
+    /// [`PredictionsError`] naming the file and the place.
+    pub fn read(path: &Path) -> Result<Self, PredictionsError> {
+        let bytes = std::fs::read(path).map_err(|source| PredictionsError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let predictions: Self =
+            serde_json::from_slice(&bytes).map_err(|e| PredictionsError::Json {
+                path: path.to_path_buf(),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })?;
+        predictions.validate(path)?;
+        Ok(predictions)
+    }
+
+    /// The file's bytes (compact JSON, deterministic).
+    ///
+    /// # Errors
+    /// Only if a float is not finite (JSON cannot hold it).
+    pub fn to_json_bytes(&self) -> Result<Vec<u8>, serde_json::Error> {
+        let mut bytes = serde_json::to_vec(self)?;
+        bytes.push(b'\n');
+        Ok(bytes)
+    }
+
+    /// Writes the file atomically (a temporary file in the same folder, then renamed).
+    ///
+    /// # Errors
+    /// [`PredictionsError`] naming the file.
+    pub fn write(&self, path: &Path) -> Result<(), PredictionsError> {
+        let io = |source: std::io::Error| PredictionsError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let bytes = self
+            .to_json_bytes()
+            .map_err(|e| PredictionsError::Invalid {
+                path: path.to_path_buf(),
+                place: "(a node's mean, covariance or points)".into(),
+                expected: format!("finite numbers ({e})"),
+            })?;
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(io)?;
+        std::io::Write::write_all(&mut file, &bytes).map_err(io)?;
+        file.persist(path).map_err(|e| io(e.error))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,572 @@
+//! The online global 3D scene graph: nodes, predicate votes and Hellinger merging
+//! (fross-spec.md section 3).
+//!
+//! Nodes live in slots. A node keeps its slot (and a stable id) for its lifetime; the slots of
+//! merged nodes are reused for later nodes, lowest free slot first, and nodes are reported in slot
+//! order, as the published code does. Memory grows with nodes plus edges: edges are a sparse map
+//! from ordered slot pairs to predicate count vectors, with per-node adjacency lists so that a
+//! merge only touches the edges of the merged node. Merge candidates are indexed by class.
+//!
+//! One [`SceneGraph::update`] call per frame; the graph is readable after any frame.
+
+use std::cmp::Reverse;
+use std::collections::hash_map::Entry;
+use std::collections::{BinaryHeap, HashMap, VecDeque};
+
+use glam::DVec3;
+
+use crate::gaussian::Gaussian;
+use crate::hellinger::{determinant, hellinger_with_determinants};
+use crate::lift::{self, Frame, JacobianMode, LiftedFrame, SampleCountMode};
+
+/// Default Hellinger distance threshold below which two nodes merge (the paper's 0.85).
+pub const DEFAULT_HELLINGER_THRESHOLD: f64 = 0.85;
+
+/// Number of predicates of ReplicaSSG / Visual Genome (`VisualGenome_rel`).
+pub const DEFAULT_NUM_PREDICATES: usize = 50;
+
+/// Which weights the Gaussian merge uses (fross-spec.md section 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum WeightMode {
+    /// The published code: the number of sample points each node holds (both 1 if both hold
+    /// none; a node with none merged into one with some has weight 0). The default.
+    #[default]
+    Points,
+    /// The paper: the number of detections merged into each node.
+    Detections,
+}
+
+/// The options of a FROSS run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrossOptions {
+    /// Merge when the Hellinger distance is below this (default 0.85).
+    pub hellinger_threshold: f64,
+    /// Jacobian form of the covariance lifting (default: the published one).
+    pub jacobian: JacobianMode,
+    /// Merge weights (default: sample points).
+    pub weights: WeightMode,
+    /// Sample point sharing (default: the real counts).
+    pub sample_count: SampleCountMode,
+    /// Length of every edge's predicate count vector (default 50).
+    pub num_predicates: usize,
+}
+
+impl Default for FrossOptions {
+    fn default() -> Self {
+        Self {
+            hellinger_threshold: DEFAULT_HELLINGER_THRESHOLD,
+            jacobian: JacobianMode::default(),
+            weights: WeightMode::default(),
+            sample_count: SampleCountMode::default(),
+            num_predicates: DEFAULT_NUM_PREDICATES,
+        }
+    }
+}
+
+/// Errors of [`SceneGraph::update`].
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum FrossError {
+    /// A relationship's predicate index is not below the number of predicates.
+    #[error(
+        "relationship {index} of the frame has predicate index {predicate}, expected below {num_predicates}"
+    )]
+    PredicateOutOfRange {
+        /// Index of the relationship in the lifted frame.
+        index: usize,
+        /// The predicate index.
+        predicate: u32,
+        /// The number of predicates.
+        num_predicates: usize,
+    },
+    /// The slot count would exceed `u32::MAX`.
+    #[error("the graph cannot hold more than {max} nodes")]
+    TooManyNodes {
+        /// The largest number of slots.
+        max: u32,
+    },
+}
+
+/// What one update did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UpdateStats {
+    /// Objects of the lifted frame that became new nodes.
+    pub new_nodes: usize,
+    /// Relationships of the lifted frame (before de-duplication).
+    pub relationships: usize,
+    /// Merges performed.
+    pub merges: usize,
+    /// Hellinger distances computed.
+    pub distance_evaluations: usize,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Slot {
+    alive: bool,
+    id: u64,
+    class: u32,
+    detections: u64,
+    points: VecDeque<DVec3>,
+    /// Slots this node has an edge to (subject side).
+    out: Vec<u32>,
+    /// Slots with an edge to this node (object side).
+    inc: Vec<u32>,
+    /// Position of this slot in its class list.
+    class_position: usize,
+}
+
+/// A read-only view of one live node.
+#[derive(Clone, Copy, Debug)]
+pub struct NodeView<'a> {
+    /// The node's slot (stable for its lifetime; reused after it is merged away).
+    pub slot: u32,
+    /// The node's id: unique over the run, in creation order.
+    pub id: u64,
+    /// Class index.
+    pub class: u32,
+    /// The node's Gaussian.
+    pub gaussian: &'a Gaussian,
+    /// Number of detections merged into the node.
+    pub detections: u64,
+    /// The sample points, in order.
+    pub points: &'a VecDeque<DVec3>,
+}
+
+/// A read-only view of one edge: an ordered pair of live nodes with a non-zero count vector.
+#[derive(Clone, Copy, Debug)]
+pub struct Edge<'a> {
+    /// Slot of the subject node.
+    pub subject: u32,
+    /// Slot of the object node.
+    pub object: u32,
+    /// Votes per predicate.
+    pub counts: &'a [u32],
+}
+
+impl Edge<'_> {
+    /// The majority vote (see [`majority_vote`]).
+    #[must_use]
+    pub fn top_predicate(&self) -> Option<u32> {
+        majority_vote(self.counts)
+    }
+}
+
+/// The most frequent predicate of a count vector, ties to the higher predicate index (the rank
+/// order of the published evaluation); `None` when all counts are 0.
+#[must_use]
+pub fn majority_vote(counts: &[u32]) -> Option<u32> {
+    let mut best: Option<(u32, u32)> = None;
+    for (index, &count) in counts.iter().enumerate() {
+        if count > 0 && best.is_none_or(|(_, c)| count >= c) {
+            best = Some((index as u32, count));
+        }
+    }
+    best.map(|(index, _)| index)
+}
+
+/// The global scene graph of one scene, updated online frame by frame.
+#[derive(Debug)]
+pub struct SceneGraph {
+    options: FrossOptions,
+    /// Gaussians by slot (kept apart from the rest for the candidate loop).
+    gaussians: Vec<Gaussian>,
+    /// Covariance determinants by slot (cached: the Hellinger distance needs both).
+    determinants: Vec<f64>,
+    slots: Vec<Slot>,
+    free_slots: BinaryHeap<Reverse<u32>>,
+    by_class: HashMap<u32, Vec<u32>>,
+    edges: HashMap<(u32, u32), Box<[u32]>>,
+    next_id: u64,
+    live: usize,
+    frames: u64,
+    queue: Vec<u32>,
+    queued: Vec<bool>,
+    new_slots: Vec<u32>,
+    triplets: Vec<(u32, u32, u32)>,
+}
+
+impl SceneGraph {
+    /// An empty graph.
+    #[must_use]
+    pub fn new(options: FrossOptions) -> Self {
+        Self {
+            options,
+            gaussians: Vec::new(),
+            determinants: Vec::new(),
+            slots: Vec::new(),
+            free_slots: BinaryHeap::new(),
+            by_class: HashMap::new(),
+            edges: HashMap::new(),
+            next_id: 0,
+            live: 0,
+            frames: 0,
+            queue: Vec::new(),
+            queued: Vec::new(),
+            new_slots: Vec::new(),
+            triplets: Vec::new(),
+        }
+    }
+
+    /// The options.
+    #[must_use]
+    pub fn options(&self) -> &FrossOptions {
+        &self.options
+    }
+
+    /// Number of live nodes.
+    #[must_use]
+    pub fn node_count(&self) -> usize {
+        self.live
+    }
+
+    /// Number of edges (ordered node pairs with a non-zero count).
+    #[must_use]
+    pub fn edge_count(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Number of frames given to [`Self::update`] or [`Self::insert`].
+    #[must_use]
+    pub fn frame_count(&self) -> u64 {
+        self.frames
+    }
+
+    /// Lifts a frame with this graph's options and merges it in: `lift` then [`Self::insert`].
+    ///
+    /// # Errors
+    /// [`FrossError`] when a relationship names a predicate outside the count vector; the graph
+    /// is then unchanged.
+    pub fn update(&mut self, frame: &Frame<'_>) -> Result<UpdateStats, FrossError> {
+        let lifted = self.lift(frame);
+        self.insert(lifted)
+    }
+
+    /// Lifts a frame with this graph's options (no change to the graph).
+    #[must_use]
+    pub fn lift(&self, frame: &Frame<'_>) -> LiftedFrame {
+        lift::lift_frame(frame, self.options.jacobian, self.options.sample_count)
+    }
+
+    /// Adds a lifted frame: its objects become new nodes, its relationships add one vote each
+    /// (a triplet repeated within the frame counts once), then the merge queue runs
+    /// (fross-spec.md section 3).
+    ///
+    /// # Errors
+    /// [`FrossError`] when a relationship names a predicate outside the count vector, or the
+    /// graph is full; the graph is then unchanged.
+    pub fn insert(&mut self, frame: LiftedFrame) -> Result<UpdateStats, FrossError> {
+        for (index, r) in frame.relationships.iter().enumerate() {
+            if r.predicate as usize >= self.options.num_predicates {
+                return Err(FrossError::PredicateOutOfRange {
+                    index,
+                    predicate: r.predicate,
+                    num_predicates: self.options.num_predicates,
+                });
+            }
+        }
+        let reuse = self.free_slots.len();
+        if frame.objects.len() > reuse
+            && self.slots.len() + (frame.objects.len() - reuse) > u32::MAX as usize
+        {
+            return Err(FrossError::TooManyNodes { max: u32::MAX });
+        }
+        self.frames += 1;
+        let mut stats = UpdateStats {
+            new_nodes: frame.objects.len(),
+            relationships: frame.relationships.len(),
+            ..UpdateStats::default()
+        };
+        self.new_slots.clear();
+        for object in frame.objects {
+            let slot = self.allocate(object.class, object.gaussian, object.points);
+            self.new_slots.push(slot);
+        }
+        self.triplets.clear();
+        self.triplets.extend(frame.relationships.iter().map(|r| {
+            (
+                self.new_slots[r.subject as usize],
+                self.new_slots[r.object as usize],
+                r.predicate,
+            )
+        }));
+        self.triplets.sort_unstable();
+        self.triplets.dedup();
+        for t in 0..self.triplets.len() {
+            let (s, o, p) = self.triplets[t];
+            self.counts_mut(s, o)[p as usize] += 1;
+        }
+        self.merge_new_nodes(&mut stats);
+        Ok(stats)
+    }
+
+    fn allocate(&mut self, class: u32, gaussian: Gaussian, points: Vec<DVec3>) -> u32 {
+        let slot = match self.free_slots.pop() {
+            Some(Reverse(slot)) => slot,
+            None => {
+                // Checked by the caller: the slot count fits in u32.
+                let slot = self.slots.len() as u32;
+                self.slots.push(Slot::default());
+                self.gaussians.push(gaussian);
+                self.determinants.push(0.0);
+                slot
+            }
+        };
+        let s = slot as usize;
+        let members = self.by_class.entry(class).or_default();
+        let node = &mut self.slots[s];
+        node.alive = true;
+        node.id = self.next_id;
+        node.class = class;
+        node.detections = 1;
+        node.points = VecDeque::from(points);
+        node.out.clear();
+        node.inc.clear();
+        node.class_position = members.len();
+        members.push(slot);
+        self.gaussians[s] = gaussian;
+        self.determinants[s] = determinant(&gaussian.covariance);
+        self.next_id += 1;
+        self.live += 1;
+        slot
+    }
+
+    /// The count vector of edge `s -> o`, created (zero) if absent.
+    fn counts_mut(&mut self, s: u32, o: u32) -> &mut [u32] {
+        match self.edges.entry((s, o)) {
+            Entry::Occupied(entry) => entry.into_mut(),
+            Entry::Vacant(entry) => {
+                self.slots[s as usize].out.push(o);
+                self.slots[o as usize].inc.push(s);
+                entry.insert(vec![0; self.options.num_predicates].into_boxed_slice())
+            }
+        }
+    }
+
+    fn merge_new_nodes(&mut self, stats: &mut UpdateStats) {
+        if self.queued.len() < self.slots.len() {
+            self.queued.resize(self.slots.len(), false);
+        }
+        self.queue.clear();
+        for &slot in &self.new_slots {
+            self.queue.push(slot);
+            self.queued[slot as usize] = true;
+        }
+        let threshold = self.options.hellinger_threshold;
+        while let Some(i) = self.queue.pop() {
+            self.queued[i as usize] = false;
+            let Some((k, distance)) = self.best_candidate(i, stats) else {
+                continue;
+            };
+            // NaN (degenerate covariances) never merges, as `nan < threshold` is false in numpy.
+            if distance < threshold {
+                self.merge(i, k);
+                stats.merges += 1;
+                if !self.queued[k as usize] {
+                    self.queued[k as usize] = true;
+                    self.queue.push(k);
+                }
+            }
+        }
+    }
+
+    /// The live node of `i`'s class (other than `i`) at the smallest Hellinger distance, the
+    /// lowest slot on ties. A NaN distance wins over every number (numpy's `argmin` returns the
+    /// first NaN), the lowest slot among NaNs.
+    fn best_candidate(&self, i: u32, stats: &mut UpdateStats) -> Option<(u32, f64)> {
+        let node = &self.slots[i as usize];
+        let members = self.by_class.get(&node.class)?;
+        let gaussian_i = &self.gaussians[i as usize];
+        let det_i = self.determinants[i as usize];
+        let mut best: Option<(u32, f64)> = None;
+        for &k in members {
+            if k == i {
+                continue;
+            }
+            let distance = hellinger_with_determinants(
+                gaussian_i,
+                det_i,
+                &self.gaussians[k as usize],
+                self.determinants[k as usize],
+            );
+            stats.distance_evaluations += 1;
+            let better = match best {
+                None => true,
+                Some((best_slot, best_distance)) => {
+                    match (distance.is_nan(), best_distance.is_nan()) {
+                        (true, false) => true,
+                        (false, true) => false,
+                        (true, true) => k < best_slot,
+                        (false, false) => {
+                            distance < best_distance || (distance == best_distance && k < best_slot)
+                        }
+                    }
+                }
+            };
+            if better {
+                best = Some((k, distance));
+            }
+        }
+        best
+    }
+
+    /// Merges node `i` into node `k`: `k` survives with the weighted Gaussian, `i`'s points
+    /// prepended to its own, `i`'s detections and every vote of `i`'s edges; `i`'s slot is freed.
+    fn merge(&mut self, i: u32, k: u32) {
+        let (iu, ku) = (i as usize, k as usize);
+        let (weight_i, weight_k) = match self.options.weights {
+            WeightMode::Points => {
+                let (a, b) = (self.slots[iu].points.len(), self.slots[ku].points.len());
+                if a == 0 && b == 0 {
+                    (1.0, 1.0)
+                } else {
+                    (a as f64, b as f64)
+                }
+            }
+            WeightMode::Detections => (
+                self.slots[iu].detections as f64,
+                self.slots[ku].detections as f64,
+            ),
+        };
+        let merged = self.gaussians[iu].merged(weight_i, &self.gaussians[ku], weight_k);
+        self.gaussians[ku] = merged;
+        self.determinants[ku] = determinant(&merged.covariance);
+
+        // Points: i's before k's, moving the shorter list.
+        let mut points_i = std::mem::take(&mut self.slots[iu].points);
+        let points_k = &mut self.slots[ku].points;
+        if points_i.len() <= points_k.len() {
+            while let Some(p) = points_i.pop_back() {
+                points_k.push_front(p);
+            }
+        } else {
+            points_i.append(points_k);
+            *points_k = points_i;
+        }
+        self.slots[ku].detections += self.slots[iu].detections;
+
+        // Edges out of i (a self-edge of i, or an edge i -> k, becomes a self-edge of k).
+        let out = std::mem::take(&mut self.slots[iu].out);
+        for &o in &out {
+            let Some(counts) = self.edges.remove(&(i, o)) else {
+                continue;
+            };
+            if o != i {
+                remove_value(&mut self.slots[o as usize].inc, i);
+            }
+            let o2 = if o == i { k } else { o };
+            add_counts(self.counts_mut(k, o2), &counts);
+        }
+        let inc = std::mem::take(&mut self.slots[iu].inc);
+        for &s in &inc {
+            if s == i {
+                continue; // the self-edge, moved above
+            }
+            let Some(counts) = self.edges.remove(&(s, i)) else {
+                continue;
+            };
+            remove_value(&mut self.slots[s as usize].out, i);
+            add_counts(self.counts_mut(s, k), &counts);
+        }
+        // Keep the adjacency buffers' capacity for the slot's next node.
+        let slot = &mut self.slots[iu];
+        slot.out = out;
+        slot.out.clear();
+        slot.inc = inc;
+        slot.inc.clear();
+
+        // Class index and slot.
+        let class = slot.class;
+        let position = slot.class_position;
+        slot.alive = false;
+        if let Some(members) = self.by_class.get_mut(&class) {
+            members.swap_remove(position);
+            if let Some(&moved) = members.get(position) {
+                self.slots[moved as usize].class_position = position;
+            }
+        }
+        self.free_slots.push(Reverse(i));
+        self.live -= 1;
+    }
+
+    /// The live nodes in slot order.
+    pub fn nodes(&self) -> impl Iterator<Item = NodeView<'_>> {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.alive)
+            .map(|(slot, s)| NodeView {
+                slot: slot as u32,
+                id: s.id,
+                class: s.class,
+                gaussian: &self.gaussians[slot],
+                detections: s.detections,
+                points: &s.points,
+            })
+    }
+
+    /// Every edge, ordered by (subject slot, object slot).
+    #[must_use]
+    pub fn edges(&self) -> Vec<Edge<'_>> {
+        let mut edges: Vec<Edge<'_>> = self
+            .edges
+            .iter()
+            .map(|(&(subject, object), counts)| Edge {
+                subject,
+                object,
+                counts,
+            })
+            .collect();
+        edges.sort_unstable_by_key(|e| (e.subject, e.object));
+        edges
+    }
+
+    /// The count vector of edge `subject -> object` (slots), if it exists.
+    #[must_use]
+    pub fn edge(&self, subject: u32, object: u32) -> Option<&[u32]> {
+        self.edges.get(&(subject, object)).map(|c| &c[..])
+    }
+
+    /// An estimate of the heap memory the graph holds, in bytes (capacities of its buffers plus
+    /// a per-entry estimate for the hash maps).
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let slots: usize = self
+            .slots
+            .iter()
+            .map(|s| {
+                s.points.capacity() * size_of::<DVec3>()
+                    + (s.out.capacity() + s.inc.capacity()) * size_of::<u32>()
+            })
+            .sum();
+        let edge_entry = size_of::<(u32, u32)>() + size_of::<Box<[u32]>>() + 8;
+        let edges = self.edges.capacity() * edge_entry
+            + self.edges.len() * self.options.num_predicates * size_of::<u32>();
+        let classes: usize = self
+            .by_class
+            .values()
+            .map(|v| v.capacity() * size_of::<u32>() + 32)
+            .sum();
+        slots
+            + self.slots.capacity() * size_of::<Slot>()
+            + self.gaussians.capacity() * size_of::<Gaussian>()
+            + self.determinants.capacity() * size_of::<f64>()
+            + self.free_slots.capacity() * size_of::<u32>()
+            + edges
+            + classes
+            + self.queued.capacity()
+            + (self.queue.capacity() + self.new_slots.capacity()) * size_of::<u32>()
+            + self.triplets.capacity() * size_of::<(u32, u32, u32)>()
+    }
+}
+
+fn add_counts(target: &mut [u32], source: &[u32]) {
+    for (t, s) in target.iter_mut().zip(source) {
+        *t += s;
+    }
+}
+
+fn remove_value(list: &mut Vec<u32>, value: u32) {
+    if let Some(position) = list.iter().position(|&v| v == value) {
+        list.swap_remove(position);
+    }
+}
