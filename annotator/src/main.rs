@@ -1,2 +1,71 @@
-//! Annotator app.
-fn main() {}
+//! `annotator --dataset ROOT [--scene NAME]`: the ReplicaSSG annotation app.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use clap::Parser;
+
+/// Label ReplicaSSG relationships in 3D, edit the class mapping, record camera paths.
+#[derive(Debug, Parser)]
+#[command(name = "annotator", version)]
+struct Args {
+    /// Dataset root (holds ReplicaSSG/ and data/<scene>/).
+    #[arg(long)]
+    dataset: PathBuf,
+    /// Scene to open (else a scene picker is shown).
+    #[arg(long)]
+    scene: Option<String>,
+    /// Print how many of the scene's relationships the geometric suggestions recover (and how
+    /// many false ones they add), then exit. Needs --scene.
+    #[arg(long)]
+    evaluate_suggestions: bool,
+    /// Widest 3D render in pixels (the view is scaled beyond it).
+    #[arg(long, default_value_t = 640)]
+    max_render_width: u32,
+}
+
+fn run() -> anyhow::Result<()> {
+    let args = Args::parse();
+    if args.evaluate_suggestions {
+        let scene = args
+            .scene
+            .as_deref()
+            .context("--evaluate-suggestions needs --scene")?;
+        let report = annotator::state::evaluate_suggestions(&args.dataset, scene)
+            .with_context(|| format!("evaluate suggestions on {scene:?}"))?;
+        println!("{report}");
+        return Ok(());
+    }
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1400.0, 860.0])
+            .with_title("ReplicaSSG annotator"),
+        ..Default::default()
+    };
+    let dataset = args.dataset.clone();
+    let scene = args.scene.clone();
+    let max_width = args.max_render_width;
+    eframe::run_native(
+        "ReplicaSSG annotator",
+        options,
+        Box::new(move |_cc| {
+            // The 3D view renders on its own headless device and is shown as a texture.
+            let factory = annotator::viewport::gpu_factory();
+            let app = annotator::AnnotatorApp::new(&dataset, scene.as_deref(), factory, max_width);
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))
+    .context("run the window")
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("annotator: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Camera path keyframes: add (K), list, delete, reorder, jump to, preview the interpolated
+//! path with the renderer's trajectory code; saved to `trajectories.json` (habitat frame,
+//! rotation `w, x, y, z`).
+
+use schema::Pose;
+
+use super::Action;
+use crate::camera::FlyCamera;
+use crate::files::Keyframe;
+use crate::state::AnnotatorState;
+
+/// Poses of the interpolated path through `keyframes` (smooth, no jitter), as the published
+/// sequences are budgeted (60 fps, 60 s, 150 s for apartment_0).
+///
+/// # Errors
+/// The trajectory code's message (for instance fewer than two keyframes).
+pub fn path_poses(
+    scene: &str,
+    keyframes: &[Keyframe],
+    samples: usize,
+) -> Result<Vec<Pose>, String> {
+    let keys: Vec<renderer::trajectory::Keyframe> = keyframes
+        .iter()
+        .map(|k| renderer::trajectory::Keyframe {
+            translation: glam::DVec3::from_array(k.translation),
+            rotation_wxyz: k.rotation,
+        })
+        .collect();
+    let options = renderer::trajectory::TrajectoryOptions::published(scene);
+    renderer::trajectory::interpolate(&keys, &options, samples).map_err(|e| e.to_string())
+}
+
+/// The keyframes panel.
+pub fn keyframes_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, camera: &FlyCamera) -> Action {
+    let mut action = Action::None;
+    let keyframes = state.keyframes();
+    ui.label(format!(
+        "{} keyframes, saved to trajectories.json",
+        keyframes.len()
+    ));
+    ui.horizontal(|ui| {
+        if ui.button("Add keyframe (K)").clicked() {
+            state.add_keyframe(&camera.pose());
+        }
+        if ui
+            .add_enabled(keyframes.len() >= 2, egui::Button::new("Preview path"))
+            .clicked()
+        {
+            let scene = state.scene_name().unwrap_or_default().to_owned();
+            match path_poses(&scene, &keyframes, 600) {
+                Ok(poses) => action = Action::Preview(poses),
+                Err(e) => state.message = Some(Err(format!("cannot preview: {e}"))),
+            }
+        }
+    });
+    let mut delete = None;
+    let mut up = None;
+    let mut down = None;
+    egui::ScrollArea::vertical()
+        .id_salt("keyframes")
+        .show(ui, |ui| {
+            egui::Grid::new("keyframe_table")
+                .striped(true)
+                .num_columns(2)
+                .show(ui, |ui| {
+                    for (i, k) in keyframes.iter().enumerate() {
+                        let [x, y, z] = k.translation;
+                        ui.label(format!("#{i}  ({x:.2}, {y:.2}, {z:.2})"));
+                        ui.horizontal(|ui| {
+                            if ui
+                                .small_button("Go")
+                                .on_hover_text("jump to this keyframe")
+                                .clicked()
+                            {
+                                action = Action::JumpTo(k.to_pose());
+                            }
+                            if ui
+                                .add_enabled(i > 0, egui::Button::new("Up").small())
+                                .clicked()
+                            {
+                                up = Some(i);
+                            }
+                            if ui
+                                .add_enabled(
+                                    i + 1 < keyframes.len(),
+                                    egui::Button::new("Down").small(),
+                                )
+                                .clicked()
+                            {
+                                down = Some(i);
+                            }
+                            if ui.small_button("Remove").clicked() {
+                                delete = Some(i);
+                            }
+                        });
+                        ui.end_row();
+                    }
+                });
+        });
+    if let Some(i) = delete {
+        state.delete_keyframe(i);
+    }
+    if let Some(i) = up {
+        state.move_keyframe(i, true);
+    }
+    if let Some(i) = down {
+        state.move_keyframe(i, false);
+    }
+    action
+}

@@ -1,0 +1,110 @@
+//! The UI functions of the annotator's panels (each ends in `_ui`).
+
+pub mod help;
+pub mod keyframes;
+pub mod mapping;
+pub mod objects;
+pub mod picker;
+pub mod relations;
+pub mod status;
+pub mod suggestions;
+
+use schema::Pose;
+
+use crate::app::{Tab, UiState};
+use crate::camera::FlyCamera;
+use crate::state::AnnotatorState;
+
+/// Something a panel asks the app to do (camera and screen changes live in the app).
+#[derive(Clone, Debug, Default)]
+pub enum Action {
+    /// Nothing.
+    #[default]
+    None,
+    /// Open another scene.
+    OpenScene(String),
+    /// Show the scene picker.
+    ShowPicker,
+    /// Move the camera to look at an object.
+    LookAt(u32),
+    /// Put the camera at a pose.
+    JumpTo(Pose),
+    /// Play these poses.
+    Preview(Vec<Pose>),
+}
+
+impl Action {
+    /// `other` unless it is `None`.
+    #[must_use]
+    pub fn or(self, other: Self) -> Self {
+        if matches!(other, Self::None) {
+            self
+        } else {
+            other
+        }
+    }
+}
+
+/// The right panel: tabs for relationships, suggestions, mapping, keyframes and rules.
+pub fn tools_ui(
+    ui: &mut egui::Ui,
+    state: &mut AnnotatorState,
+    ui_state: &mut UiState,
+    camera: &FlyCamera,
+) -> Action {
+    ui.horizontal_wrapped(|ui| {
+        for (tab, label) in [
+            (Tab::Relationships, "Relationships"),
+            (Tab::Suggestions, "Suggestions"),
+            (Tab::Mapping, "Class mapping"),
+            (Tab::Keyframes, "Camera path"),
+            (Tab::Rules, "Rules"),
+        ] {
+            ui.selectable_value(&mut ui_state.tab, tab, label);
+        }
+    });
+    ui.separator();
+    match ui_state.tab {
+        Tab::Relationships => relations::relationships_ui(ui, state, ui_state),
+        Tab::Suggestions => suggestions::suggestions_ui(ui, state, ui_state),
+        Tab::Mapping => {
+            mapping::mapping_ui(ui, state, ui_state);
+            Action::None
+        }
+        Tab::Keyframes => keyframes::keyframes_ui(ui, state, camera),
+        Tab::Rules => {
+            rules_ui(ui, state);
+            Action::None
+        }
+    }
+}
+
+/// The inverse rules, each with a switch.
+pub fn rules_ui(ui: &mut egui::Ui, state: &mut AnnotatorState) {
+    ui.label("Adding `s predicate o` also adds `o inverse s` (undone together):");
+    for rule in &mut state.rules.inverses {
+        ui.checkbox(
+            &mut rule.enabled,
+            format!("{} adds inverse {}", rule.predicate, rule.inverse),
+        );
+    }
+    ui.separator();
+    ui.label("Suggestion distances (metres):");
+    let th = &mut state.thresholds;
+    let mut changed = false;
+    changed |= ui
+        .add(egui::Slider::new(&mut th.near_m, 0.05..=1.5).text("near: largest box gap"))
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut th.on_above_m, 0.0..=0.2).text("on: largest float"))
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut th.on_below_m, 0.0..=0.2).text("on: deepest sink"))
+        .changed();
+    changed |= ui
+        .add(egui::Slider::new(&mut th.above_max_m, 0.1..=3.0).text("above: largest gap"))
+        .changed();
+    if changed {
+        state.refresh_suggestions();
+    }
+}
