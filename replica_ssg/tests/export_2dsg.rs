@@ -1,0 +1,178 @@
+//! `export-2dsg` on the golden fixture dataset (byte-identical to the published `boxes2coco.py`
+//! output), its options, its errors, and one run of the real `replica-ssg` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use replica_ssg::commands::export_2dsg::{Export2dsgOptions, Split, export_2dsg};
+
+fn fixture_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+}
+
+/// Copies what export-2dsg reads (annotations, `_info.txt`, `bb.txt`) of the fixture dataset
+/// into a fresh temporary dataset root.
+fn copy_fixture_dataset() -> tempfile::TempDir {
+    let source = fixture_root();
+    let temp = tempfile::tempdir().expect("temp dir");
+    let annotations = temp.path().join("ReplicaSSG");
+    std::fs::create_dir_all(&annotations).expect("mkdir");
+    for entry in std::fs::read_dir(source.join("ReplicaSSG")).expect("fixture annotations") {
+        let entry = entry.expect("entry");
+        std::fs::copy(entry.path(), annotations.join(entry.file_name())).expect("copy");
+    }
+    for scene in ["synth_room", "synth_office"] {
+        let from = source.join("data").join(scene).join("sequence");
+        let to = temp.path().join("data").join(scene).join("sequence");
+        std::fs::create_dir_all(&to).expect("mkdir");
+        for entry in std::fs::read_dir(&from).expect("fixture sequence") {
+            let entry = entry.expect("entry");
+            let name = entry.file_name();
+            let name = name.to_str().expect("utf-8 name");
+            if name == "_info.txt" || name.ends_with(".bb.txt") {
+                std::fs::copy(entry.path(), to.join(name)).expect("copy");
+            }
+        }
+    }
+    temp
+}
+
+#[test]
+fn fixture_export_is_byte_identical_to_published() {
+    let dataset = copy_fixture_dataset();
+    let summary = export_2dsg(dataset.path(), &Export2dsgOptions::default()).expect("export");
+    for name in ["train.json", "val.json", "test.json", "rel.json"] {
+        let ours = std::fs::read(dataset.path().join("2DSG").join(name)).expect("written");
+        let published = std::fs::read(fixture_root().join("2DSG").join(name)).expect("fixture");
+        assert!(
+            ours == published,
+            "2DSG/{name} differs from the published file"
+        );
+    }
+    // Counts from tests/fixtures/README.md: 1346 boxes, 1639 per-image relationships; 2 x 80 frames.
+    let test = summary.split(Split::Test);
+    assert_eq!(test.images, 160);
+    assert_eq!(test.annotations, 1346);
+    assert_eq!(test.relationships, 1639);
+    // Image ids follow sorted scene order, not the order of test_scans.txt.
+    assert_eq!(test.scenes, ["synth_office", "synth_room"]);
+    assert_eq!(summary.split(Split::Val).images, 0);
+    assert_eq!(summary.boxes_of_unlisted_ids, 0);
+}
+
+#[test]
+fn min_box_area_drops_small_boxes_and_their_relationships() {
+    let dataset = copy_fixture_dataset();
+    // A huge minimum area drops every box, so no relationship can have both ends annotated.
+    let options = Export2dsgOptions {
+        min_box_area: 1.0e9,
+    };
+    let summary = export_2dsg(dataset.path(), &options).expect("export");
+    let test = summary.split(Split::Test);
+    assert_eq!(
+        (test.images, test.annotations, test.relationships),
+        (160, 0, 0)
+    );
+    let rel: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dataset.path().join("2DSG/rel.json")).expect("rel"))
+            .expect("json");
+    // Every image still has its (empty) entry.
+    assert_eq!(rel["test"].as_object().expect("test map").len(), 160);
+    assert_eq!(rel["test"]["159"], serde_json::json!([]));
+
+    // Area 0 keeps the degenerate boxes the default drops: the fixture's boxes with w*h == 0
+    // (counted by a python3 one-liner over the fixture's mapped bb.txt lines).
+    let summary =
+        export_2dsg(dataset.path(), &Export2dsgOptions { min_box_area: 0.0 }).expect("export");
+    assert_eq!(
+        summary.split(Split::Test).annotations,
+        1346 + DEGENERATE_MAPPED_BOXES
+    );
+}
+
+/// Boxes of mapped objects with `(x2 - x1) * (y2 - y1) == 0` in the fixture's bb.txt files.
+const DEGENERATE_MAPPED_BOXES: usize = 1;
+
+#[test]
+fn malformed_box_line_names_file_and_line() {
+    let dataset = copy_fixture_dataset();
+    let path = dataset
+        .path()
+        .join("data/synth_room/sequence/frame-000003.bb.txt");
+    let mut text = std::fs::read_to_string(&path).expect("read");
+    text.push_str("12 3 4 five 6\n");
+    let line = text.lines().count();
+    std::fs::write(&path, text).expect("write");
+    let error =
+        export_2dsg(dataset.path(), &Export2dsgOptions::default()).expect_err("malformed line");
+    let message = error.to_string();
+    assert!(message.contains("frame-000003.bb.txt"), "{message}");
+    assert!(message.contains(&format!("line {line}")), "{message}");
+    assert!(
+        !dataset.path().join("2DSG/test.json").exists(),
+        "nothing written on error"
+    );
+}
+
+#[test]
+fn scene_of_a_split_without_objects_is_an_error() {
+    let dataset = copy_fixture_dataset();
+    let objects = dataset.path().join("ReplicaSSG/objects.json");
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&objects).expect("read")).expect("json");
+    value["scans"]
+        .as_array_mut()
+        .expect("scans")
+        .retain(|scan| scan["scan"] != "synth_office");
+    std::fs::write(&objects, serde_json::to_vec(&value).expect("json")).expect("write");
+    let message = export_2dsg(dataset.path(), &Export2dsgOptions::default())
+        .expect_err("no objects")
+        .to_string();
+    assert!(
+        message.contains("objects.json") && message.contains("synth_office"),
+        "{message}"
+    );
+}
+
+#[test]
+fn binary_reports_malformed_box_file_and_exits_nonzero() {
+    let dataset = copy_fixture_dataset();
+    let path = dataset
+        .path()
+        .join("data/synth_office/sequence/frame-000010.bb.txt");
+    std::fs::write(&path, "1 0 0 10 10\n2 0 0 10\n").expect("write");
+    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .arg("export-2dsg")
+        .arg("--dataset")
+        .arg(dataset.path())
+        .output()
+        .expect("run replica-ssg");
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("frame-000010.bb.txt") && stderr.contains("line 2"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn binary_exports_fixture() {
+    let dataset = copy_fixture_dataset();
+    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(["export-2dsg", "--min-box-area", "1", "--dataset"])
+        .arg(dataset.path())
+        .output()
+        .expect("run replica-ssg");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("160 images, 1346 boxes, 1639 relationships"),
+        "{stdout}"
+    );
+    let ours = std::fs::read(dataset.path().join("2DSG/rel.json")).expect("written");
+    assert!(ours == std::fs::read(fixture_root().join("2DSG/rel.json")).expect("fixture"));
+}
