@@ -1,1 +1,88 @@
-//! (in progress)
+//! The error type of every reader and writer in this crate.
+//!
+//! Every message names the place (a JSON path, a line and column, a line number or a byte offset),
+//! what was expected and what was found, and ends with the file.
+
+use std::path::PathBuf;
+
+/// An error reading, parsing, checking or writing a dataset file.
+#[derive(Debug, thiserror::Error)]
+pub enum SchemaError {
+    /// The file could not be read.
+    #[error("cannot read {path:?}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The IO error.
+        source: std::io::Error,
+    },
+    /// The file could not be written.
+    #[error("cannot write {path:?}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The IO error.
+        source: std::io::Error,
+    },
+    /// The file is not valid JSON.
+    #[error("invalid JSON at line {line} column {column}: {message} in {path:?}")]
+    JsonSyntax {
+        /// Line (1-based) where parsing stopped.
+        line: usize,
+        /// Column (1-based) where parsing stopped.
+        column: usize,
+        /// What the parser expected or found.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// A JSON value has the wrong type or is missing.
+    #[error("at {json_path}: expected {expected}, found {found} in {path:?}")]
+    JsonShape {
+        /// Where in the document, e.g. `$.scans[3].objects[7].id`.
+        json_path: String,
+        /// What was expected there.
+        expected: String,
+        /// What was found there.
+        found: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// A line of a text file does not parse.
+    #[error("line {line}: expected {expected}, found {found:?} in {path:?}")]
+    TextLine {
+        /// Line number (1-based).
+        line: usize,
+        /// What the line should hold.
+        expected: String,
+        /// What the line (or the offending part of it) holds.
+        found: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// A binary file does not have the expected content.
+    #[error("at byte {offset}: expected {expected}, found {found} in {path:?}")]
+    Binary {
+        /// Byte offset in the file.
+        offset: usize,
+        /// What was expected there.
+        expected: String,
+        /// What was found there.
+        found: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// The content parses but breaks a rule of the format (e.g. an unknown predicate).
+    #[error("at {place}: {message} in {path:?}")]
+    Invalid {
+        /// Where (a JSON path, a line number, an element index).
+        place: String,
+        /// What is wrong and what was expected.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// Result type of this crate.
+pub type Result<T, E = SchemaError> = std::result::Result<T, E>;

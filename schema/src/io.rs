@@ -1,1 +1,668 @@
-//! (in progress)
+//! Reading and writing files: JSON parsing with located errors, a typed walker over parsed JSON
+//! that names the JSON path of every mismatch, a JSON printer byte-compatible with Python's
+//! `json.dump` (the published files were written by Python), Python's float `repr`, C's `%.18g`,
+//! and atomic writes (temp file in the same folder, then rename).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use crate::error::{Result, SchemaError};
+
+/// Reads a whole file as bytes.
+///
+/// # Errors
+/// [`SchemaError::Read`] when the file cannot be read.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| SchemaError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Reads a whole file as UTF-8 text.
+///
+/// # Errors
+/// [`SchemaError::Read`] when the file cannot be read or is not UTF-8.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| SchemaError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Parses JSON text; `path` is only used in error messages.
+///
+/// # Errors
+/// [`SchemaError::JsonSyntax`] with the line and column where parsing stopped.
+pub fn parse_json(text: &str, path: &Path) -> Result<Value> {
+    serde_json::from_str(text).map_err(|error| {
+        let full = error.to_string();
+        // serde_json appends " at line L column C"; the line and column get their own fields.
+        let message = match full.rfind(" at line ") {
+            Some(at) => full[..at].to_owned(),
+            None => full,
+        };
+        SchemaError::JsonSyntax {
+            line: error.line(),
+            column: error.column(),
+            message,
+            path: path.to_path_buf(),
+        }
+    })
+}
+
+/// Reads and parses a JSON file.
+///
+/// # Errors
+/// [`SchemaError::Read`] or [`SchemaError::JsonSyntax`].
+pub fn read_json(path: &Path) -> Result<Value> {
+    parse_json(&read_text(path)?, path)
+}
+
+/// Writes `bytes` to `path` atomically: to a temp file in the same folder, then renamed over
+/// `path`, so a reader never sees a half-written file. The folder must exist.
+///
+/// # Errors
+/// [`SchemaError::Write`].
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let write_error = |source| SchemaError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    let mut file = tempfile::NamedTempFile::new_in(dir).map_err(write_error)?;
+    file.write_all(bytes).map_err(write_error)?;
+    file.flush().map_err(write_error)?;
+    file.persist(path)
+        .map_err(|error| write_error(error.error))?;
+    Ok(())
+}
+
+/// How a JSON document is laid out by [`to_python_json`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JsonStyle {
+    /// `json.dump(obj, f)`: one line, `", "` and `": "` separators.
+    Compact,
+    /// `json.dump(obj, f, indent=n)`: `n` spaces per level, `","` at line ends and `": "`.
+    Indent(usize),
+}
+
+/// Prints `value` exactly as Python's `json.dumps(value, indent=...)` does with its defaults
+/// (`ensure_ascii=True`, floats as `repr`, keys in map order). Adds no trailing newline.
+#[must_use]
+pub fn to_python_json(value: &Value, style: JsonStyle) -> String {
+    let mut out = String::new();
+    write_value(&mut out, value, style, 0);
+    out
+}
+
+/// Writes `value` to `path` with [`to_python_json`], atomically, optionally ending with `\n`.
+///
+/// # Errors
+/// [`SchemaError::Write`].
+pub fn write_python_json(
+    path: &Path,
+    value: &Value,
+    style: JsonStyle,
+    trailing_newline: bool,
+) -> Result<()> {
+    let mut text = to_python_json(value, style);
+    if trailing_newline {
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes())
+}
+
+fn write_newline_indent(out: &mut String, width: usize, level: usize) {
+    out.push('\n');
+    for _ in 0..width * level {
+        out.push(' ');
+    }
+}
+
+fn write_value(out: &mut String, value: &Value, style: JsonStyle, level: usize) {
+    match value {
+        Value::Null => out.push_str("null"),
+        Value::Bool(true) => out.push_str("true"),
+        Value::Bool(false) => out.push_str("false"),
+        Value::Number(number) => {
+            if let Some(integer) = number.as_i64() {
+                let _ = write!(out, "{integer}");
+            } else if let Some(integer) = number.as_u64() {
+                let _ = write!(out, "{integer}");
+            } else if let Some(float) = number.as_f64() {
+                out.push_str(&python_float_repr(float));
+            }
+        }
+        Value::String(text) => write_python_string(out, text),
+        Value::Array(items) => {
+            if items.is_empty() {
+                out.push_str("[]");
+                return;
+            }
+            out.push('[');
+            for (index, item) in items.iter().enumerate() {
+                separator(out, style, level, index == 0);
+                write_value(out, item, style, level + 1);
+            }
+            close(out, style, level, ']');
+        }
+        Value::Object(map) => {
+            if map.is_empty() {
+                out.push_str("{}");
+                return;
+            }
+            out.push('{');
+            for (index, (key, item)) in map.iter().enumerate() {
+                separator(out, style, level, index == 0);
+                write_python_string(out, key);
+                out.push_str(": ");
+                write_value(out, item, style, level + 1);
+            }
+            close(out, style, level, '}');
+        }
+    }
+}
+
+fn separator(out: &mut String, style: JsonStyle, level: usize, first: bool) {
+    match style {
+        JsonStyle::Compact => {
+            if !first {
+                out.push_str(", ");
+            }
+        }
+        JsonStyle::Indent(width) => {
+            if !first {
+                out.push(',');
+            }
+            write_newline_indent(out, width, level + 1);
+        }
+    }
+}
+
+fn close(out: &mut String, style: JsonStyle, level: usize, bracket: char) {
+    if let JsonStyle::Indent(width) = style {
+        write_newline_indent(out, width, level);
+    }
+    out.push(bracket);
+}
+
+/// Writes a JSON string as Python's `json` module does with `ensure_ascii=True`.
+fn write_python_string(out: &mut String, text: &str) {
+    out.push('"');
+    for ch in text.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            '\u{8}' => out.push_str("\\b"),
+            '\u{c}' => out.push_str("\\f"),
+            ' '..='~' => out.push(ch),
+            _ => {
+                let mut units = [0_u16; 2];
+                for unit in ch.encode_utf16(&mut units) {
+                    let _ = write!(out, "\\u{unit:04x}");
+                }
+            }
+        }
+    }
+    out.push('"');
+}
+
+/// Splits a finite, non-zero `f64` printed by `{:e}`-style formatting into its digits (no sign,
+/// no point) and the decimal exponent of the first digit.
+fn split_exponential(text: &str) -> (bool, String, i32) {
+    let (negative, text) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text),
+    };
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((text, "0"));
+    let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+    (negative, digits, exponent.parse().unwrap_or(0))
+}
+
+fn push_exponent(out: &mut String, exponent: i32) {
+    let sign = if exponent < 0 { '-' } else { '+' };
+    let _ = write!(out, "e{sign}{:02}", exponent.unsigned_abs());
+}
+
+/// Python's `repr(float)`: the shortest digits that round-trip, in fixed notation when the
+/// decimal exponent is in `-4..16` (`0.0001`, `1000000000000000.0`), else scientific with at
+/// least two exponent digits (`1e-05`, `1.5e+16`). `nan`, `inf` and `-inf` as Python's `json`
+/// writes them (`NaN`, `Infinity`, `-Infinity`).
+#[must_use]
+pub fn python_float_repr(value: f64) -> String {
+    if value.is_nan() {
+        return "NaN".to_owned();
+    }
+    if value.is_infinite() {
+        return if value > 0.0 { "Infinity" } else { "-Infinity" }.to_owned();
+    }
+    if value == 0.0 {
+        return if value.is_sign_negative() {
+            "-0.0"
+        } else {
+            "0.0"
+        }
+        .to_owned();
+    }
+    // `{:e}` gives the shortest round-tripping digit count, but when two strings of that length
+    // round-trip it may pick either; Python picks the one nearest the exact value (ties to
+    // even), which is the correctly rounded string of that length.
+    let (_, shortest, _) = split_exponential(&format!("{value:e}"));
+    let precision = shortest.len().saturating_sub(1);
+    let (negative, digits, exponent) = split_exponential(&format!("{value:.precision$e}"));
+    let mut out = String::with_capacity(digits.len() + 8);
+    if negative {
+        out.push('-');
+    }
+    if (-4..16).contains(&exponent) {
+        push_fixed(&mut out, &digits, exponent, true);
+    } else {
+        push_scientific(&mut out, &digits, exponent);
+    }
+    out
+}
+
+/// Fixed notation of `digits` x 10^(exponent - len + 1); with `force_point` an integer gets `.0`.
+fn push_fixed(out: &mut String, digits: &str, exponent: i32, force_point: bool) {
+    if exponent < 0 {
+        out.push_str("0.");
+        for _ in 0..(-exponent - 1) {
+            out.push('0');
+        }
+        out.push_str(digits);
+        return;
+    }
+    let integer_len = usize::try_from(exponent).unwrap_or(0) + 1;
+    if digits.len() <= integer_len {
+        out.push_str(digits);
+        for _ in digits.len()..integer_len {
+            out.push('0');
+        }
+        if force_point {
+            out.push_str(".0");
+        }
+    } else {
+        out.push_str(&digits[..integer_len]);
+        out.push('.');
+        out.push_str(&digits[integer_len..]);
+    }
+}
+
+fn push_scientific(out: &mut String, digits: &str, exponent: i32) {
+    out.push_str(&digits[..1]);
+    if digits.len() > 1 {
+        out.push('.');
+        out.push_str(&digits[1..]);
+    }
+    push_exponent(out, exponent);
+}
+
+/// C's `printf("%.*g", significant, value)`: `significant` significant digits, trailing zeros
+/// removed, scientific when the exponent is below -4 or at least `significant`. Numpy and
+/// plyfile write ascii PLY floats with `%.18g`.
+#[must_use]
+pub fn c_format_g(value: f64, significant: usize) -> String {
+    if value.is_nan() {
+        return "nan".to_owned();
+    }
+    if value.is_infinite() {
+        return if value > 0.0 { "inf" } else { "-inf" }.to_owned();
+    }
+    let significant = significant.max(1);
+    if value == 0.0 {
+        return if value.is_sign_negative() { "-0" } else { "0" }.to_owned();
+    }
+    let (negative, digits, exponent) = split_exponential(&format!(
+        "{value:.precision$e}",
+        precision = significant - 1
+    ));
+    let digits = digits.trim_end_matches('0');
+    let digits = if digits.is_empty() { "0" } else { digits };
+    let mut out = String::with_capacity(significant + 8);
+    if negative {
+        out.push('-');
+    }
+    let limit = i32::try_from(significant).unwrap_or(i32::MAX);
+    if exponent < -4 || exponent >= limit {
+        push_scientific(&mut out, digits, exponent);
+    } else {
+        push_fixed(&mut out, digits, exponent, false);
+    }
+    out
+}
+
+/// Describes a JSON value for error messages: `number 7`, `string "x"`, `array of 3`, ...
+#[must_use]
+pub fn describe_json(value: &Value) -> String {
+    match value {
+        Value::Null => "null".to_owned(),
+        Value::Bool(flag) => format!("boolean {flag}"),
+        Value::Number(number) => format!("number {number}"),
+        Value::String(text) => {
+            let mut shown: String = text.chars().take(40).collect();
+            if shown.len() < text.len() {
+                shown.push_str("...");
+            }
+            format!("string {shown:?}")
+        }
+        Value::Array(items) => format!("an array of {} elements", items.len()),
+        Value::Object(map) => format!("an object with {} keys", map.len()),
+    }
+}
+
+/// A value inside a parsed JSON document, with the file and the JSON path that lead to it, so
+/// every type mismatch becomes a [`SchemaError::JsonShape`] naming both.
+#[derive(Clone, Debug)]
+pub struct JsonNode<'a> {
+    value: &'a Value,
+    file: &'a Path,
+    json_path: String,
+}
+
+impl<'a> JsonNode<'a> {
+    /// The root (`$`) of a document read from `file`.
+    #[must_use]
+    pub fn root(value: &'a Value, file: &'a Path) -> Self {
+        Self {
+            value,
+            file,
+            json_path: "$".to_owned(),
+        }
+    }
+
+    /// The JSON value.
+    #[must_use]
+    pub fn value(&self) -> &'a Value {
+        self.value
+    }
+
+    /// The JSON path, e.g. `$.scans[2].objects`.
+    #[must_use]
+    pub fn json_path(&self) -> &str {
+        &self.json_path
+    }
+
+    /// The file.
+    #[must_use]
+    pub fn file(&self) -> &'a Path {
+        self.file
+    }
+
+    /// A shape error at this node.
+    #[must_use]
+    pub fn error(&self, expected: impl Into<String>) -> SchemaError {
+        SchemaError::JsonShape {
+            json_path: self.json_path.clone(),
+            expected: expected.into(),
+            found: describe_json(self.value),
+            path: self.file.to_path_buf(),
+        }
+    }
+
+    /// A rule error at this node ([`SchemaError::Invalid`]).
+    #[must_use]
+    pub fn invalid(&self, message: impl Into<String>) -> SchemaError {
+        SchemaError::Invalid {
+            place: self.json_path.clone(),
+            message: message.into(),
+            path: self.file.to_path_buf(),
+        }
+    }
+
+    /// The value as an object.
+    ///
+    /// # Errors
+    /// When it is not an object.
+    pub fn object(&self) -> Result<&'a Map<String, Value>> {
+        self.value
+            .as_object()
+            .ok_or_else(|| self.error("an object"))
+    }
+
+    /// The member `key` of this object.
+    ///
+    /// # Errors
+    /// When this is not an object or has no member `key`.
+    pub fn field(&self, key: &str) -> Result<JsonNode<'a>> {
+        let map = self.object()?;
+        let json_path = format!("{}.{key}", self.json_path);
+        match map.get(key) {
+            Some(value) => Ok(JsonNode {
+                value,
+                file: self.file,
+                json_path,
+            }),
+            None => Err(SchemaError::JsonShape {
+                json_path,
+                expected: format!("a member {key:?}"),
+                found: "nothing".to_owned(),
+                path: self.file.to_path_buf(),
+            }),
+        }
+    }
+
+    /// The members of this object, in file order.
+    ///
+    /// # Errors
+    /// When this is not an object.
+    pub fn entries(&self) -> Result<Vec<(&'a str, JsonNode<'a>)>> {
+        let map = self.object()?;
+        Ok(map
+            .iter()
+            .map(|(key, value)| {
+                (
+                    key.as_str(),
+                    JsonNode {
+                        value,
+                        file: self.file,
+                        json_path: format!("{}[{key:?}]", self.json_path),
+                    },
+                )
+            })
+            .collect())
+    }
+
+    /// The elements of this array.
+    ///
+    /// # Errors
+    /// When this is not an array.
+    pub fn elements(&self) -> Result<Vec<JsonNode<'a>>> {
+        let items = self
+            .value
+            .as_array()
+            .ok_or_else(|| self.error("an array"))?;
+        Ok(items
+            .iter()
+            .enumerate()
+            .map(|(index, value)| JsonNode {
+                value,
+                file: self.file,
+                json_path: format!("{}[{index}]", self.json_path),
+            })
+            .collect())
+    }
+
+    /// The elements of this array, which must have exactly `N` of them.
+    ///
+    /// # Errors
+    /// When this is not an array of `N` elements.
+    pub fn elements_exact<const N: usize>(&self) -> Result<[JsonNode<'a>; N]> {
+        let elements = self.elements()?;
+        <[JsonNode<'a>; N]>::try_from(elements)
+            .map_err(|_| self.error(format!("an array of {N} elements")))
+    }
+
+    /// The value as a string.
+    ///
+    /// # Errors
+    /// When it is not a string.
+    pub fn str(&self) -> Result<&'a str> {
+        self.value.as_str().ok_or_else(|| self.error("a string"))
+    }
+
+    /// The value as a number.
+    ///
+    /// # Errors
+    /// When it is not a number.
+    pub fn f64(&self) -> Result<f64> {
+        self.value.as_f64().ok_or_else(|| self.error("a number"))
+    }
+
+    /// The value as an integer.
+    ///
+    /// # Errors
+    /// When it is not an integer that fits an `i64`.
+    pub fn i64(&self) -> Result<i64> {
+        self.value.as_i64().ok_or_else(|| self.error("an integer"))
+    }
+
+    /// The value as a non-negative integer that fits a `u32`.
+    ///
+    /// # Errors
+    /// When it is not one.
+    pub fn u32(&self) -> Result<u32> {
+        self.value
+            .as_u64()
+            .and_then(|v| u32::try_from(v).ok())
+            .ok_or_else(|| self.error("a non-negative integer below 2^32"))
+    }
+
+    /// The value as an integer that fits an `i32`.
+    ///
+    /// # Errors
+    /// When it is not one.
+    pub fn i32(&self) -> Result<i32> {
+        self.value
+            .as_i64()
+            .and_then(|v| i32::try_from(v).ok())
+            .ok_or_else(|| self.error("an integer that fits 32 bits"))
+    }
+
+    /// The value as a non-negative integer index.
+    ///
+    /// # Errors
+    /// When it is not one.
+    pub fn usize(&self) -> Result<usize> {
+        self.value
+            .as_u64()
+            .and_then(|v| usize::try_from(v).ok())
+            .ok_or_else(|| self.error("a non-negative integer"))
+    }
+
+    /// The value as an array of exactly `N` numbers.
+    ///
+    /// # Errors
+    /// When it is not one.
+    pub fn f64_array<const N: usize>(&self) -> Result<[f64; N]> {
+        let mut out = [0.0; N];
+        for (slot, node) in out.iter_mut().zip(self.elements_exact::<N>()?) {
+            *slot = node.f64()?;
+        }
+        Ok(out)
+    }
+}
+
+/// A JSON number for a float, or `null` for NaN and infinities (which JSON cannot hold).
+#[must_use]
+pub fn float_value(value: f64) -> Value {
+    serde_json::Number::from_f64(value).map_or(Value::Null, Value::Number)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn float_repr_matches_python() {
+        // Expected strings are Python 3 `repr(float(x))`.
+        let cases = [
+            (0.1, "0.1"),
+            (1.0, "1.0"),
+            (-0.0, "-0.0"),
+            (100.0, "100.0"),
+            (1e15, "1000000000000000.0"),
+            (1e16, "1e+16"),
+            (1.5e16, "1.5e+16"),
+            (0.0001, "0.0001"),
+            (0.00001, "1e-05"),
+            (1.9637338866118625e-08, "1.9637338866118625e-08"),
+            (-0.5351434350013733, "-0.5351434350013733"),
+            (123456.789, "123456.789"),
+            // Two 16-digit strings round-trip; Python takes the nearer (tie: even) one.
+            // 0.95877838134765625 = 125669 / 2^17 and 0.75028228759765625 = 98341 / 2^17 (exact).
+            (125_669.0 / 131_072.0, "0.9587783813476562"),
+            (98_341.0 / 131_072.0, "0.7502822875976562"),
+            (1e-310, "1e-310"),
+            (1.7976931348623157e308, "1.7976931348623157e+308"),
+        ];
+        for (value, expected) in cases {
+            assert_eq!(python_float_repr(value), expected, "{value:e}");
+        }
+    }
+
+    #[test]
+    fn c_format_g_matches_printf() {
+        // Expected strings are Python `'%.18g' % x` (C printf).
+        let cases = [
+            (f64::from(0.158_333_33_f32), "0.158333331346511841"),
+            (0.0, "0"),
+            (1.0, "1"),
+            (1.5, "1.5"),
+            (1e-5, "1.00000000000000008e-05"),
+            (1e18, "1e+18"),
+            (123_456_789_012_345_680.0, "123456789012345680"),
+            (-2.5, "-2.5"),
+        ];
+        for (value, expected) in cases {
+            assert_eq!(c_format_g(value, 18), expected, "{value:e}");
+        }
+    }
+
+    #[test]
+    fn python_json_layouts() {
+        let value: Value =
+            serde_json::from_str(r#"{"a": [1, 2.5, "é\n"], "b": {}, "c": [], "d": {"x": null}}"#)
+                .unwrap();
+        assert_eq!(
+            to_python_json(&value, JsonStyle::Compact),
+            r#"{"a": [1, 2.5, "\u00e9\n"], "b": {}, "c": [], "d": {"x": null}}"#
+        );
+        assert_eq!(
+            to_python_json(&value, JsonStyle::Indent(4)),
+            "{\n    \"a\": [\n        1,\n        2.5,\n        \"\\u00e9\\n\"\n    ],\n    \"b\": {},\n    \"c\": [],\n    \"d\": {\n        \"x\": null\n    }\n}"
+        );
+        let emoji = Value::String("\u{1F600}\u{7f}".to_owned());
+        assert_eq!(
+            to_python_json(&emoji, JsonStyle::Compact),
+            r#""\ud83d\ude00\u007f""#
+        );
+    }
+
+    #[test]
+    fn syntax_error_has_line_and_column() {
+        let error = parse_json("{\n  \"a\": [1,\n", Path::new("x.json")).unwrap_err();
+        let message = error.to_string();
+        assert!(message.contains("line 3 column 0"), "{message}");
+        assert!(message.contains("x.json"), "{message}");
+    }
+
+    #[test]
+    fn atomic_write_replaces_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.txt");
+        write_atomic(&path, b"one").unwrap();
+        write_atomic(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}

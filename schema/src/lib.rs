@@ -18,3 +18,10 @@ pub mod splits;
 pub mod trajectories;
 
 pub use camera::{Intrinsics, Pose};
+pub use error::{Result, SchemaError};
+pub use layout::{DatasetLayout, FrameFile};
+pub use mapping::{ClassIndex, ClassMapping, PredicateIndex};
+pub use objects::{InstanceId, ObjectsFile};
+pub use relationships::{Relationship, RelationshipsFile};
+pub use splits::{SceneList, Split};
+pub use trajectories::{Keyframe, Trajectories};

@@ -1,1 +1,226 @@
-//! (in progress)
+//! `ReplicaSSG/objects.json`: the Replica class label of every instance id of every scene.
+
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use crate::error::Result;
+use crate::info_semantic::InfoSemantic;
+use crate::io::{self, JsonNode, JsonStyle};
+use crate::mapping::UNKNOWN_CLASS;
+
+/// An instance id: the `object_id` of a `mesh_semantic.ply` face, an index of
+/// `info_semantic.json`'s `id_to_label`, a pixel of the instance image. 0 is void.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct InstanceId(pub u32);
+
+impl std::fmt::Display for InstanceId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+/// One entry of a scan's `objects`: `{"label": replica_class, "id": "7"}`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ObjectEntry {
+    /// The instance id (a string in the file).
+    pub id: InstanceId,
+    /// The Replica class, `"unknown"` for ids without an object.
+    pub label: String,
+}
+
+/// The objects of one scene.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct ScanObjects {
+    /// Scene name, e.g. `room_0`.
+    pub scan: String,
+    /// One entry per instance id, in file order (by id in the published file).
+    pub objects: Vec<ObjectEntry>,
+}
+
+impl ScanObjects {
+    /// The label of `id`, if the scene lists it.
+    #[must_use]
+    pub fn label_of(&self, id: InstanceId) -> Option<&str> {
+        // Published scans list ids 0..n in order: try the direct index first.
+        let direct = usize::try_from(id.0)
+            .ok()
+            .and_then(|index| self.objects.get(index))
+            .filter(|entry| entry.id == id);
+        direct
+            .or_else(|| self.objects.iter().find(|entry| entry.id == id))
+            .map(|entry| entry.label.as_str())
+    }
+
+    /// The objects of a scene as the published `extract_objects.py` builds them: one entry per
+    /// index of `id_to_label`, labelled with the `class_name` of the object with that id, or
+    /// `"unknown"` when `objects` has no such id.
+    #[must_use]
+    pub fn from_info_semantic(scan: &str, info: &InfoSemantic) -> Self {
+        let mut labels = vec![UNKNOWN_CLASS; info.id_to_label.len()];
+        for object in &info.objects {
+            if let Some(slot) = usize::try_from(object.id)
+                .ok()
+                .and_then(|index| labels.get_mut(index))
+            {
+                *slot = object.class_name.as_str();
+            }
+        }
+        Self {
+            scan: scan.to_owned(),
+            objects: labels
+                .into_iter()
+                .zip(0_u32..)
+                .map(|(label, id)| ObjectEntry {
+                    id: InstanceId(id),
+                    label: label.to_owned(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The contents of `objects.json`.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct ObjectsFile {
+    /// One entry per scene, in file order.
+    pub scans: Vec<ScanObjects>,
+}
+
+impl ObjectsFile {
+    /// File name inside `ReplicaSSG/`.
+    pub const FILE_NAME: &'static str = "objects.json";
+
+    /// The objects of `scan`.
+    #[must_use]
+    pub fn scan(&self, scan: &str) -> Option<&ScanObjects> {
+        self.scans.iter().find(|entry| entry.scan == scan)
+    }
+
+    /// Parses the JSON text; `path` is used in messages.
+    ///
+    /// # Errors
+    /// Syntax or shape errors naming the file and the JSON path.
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
+        Self::from_json(&io::parse_json(text, path)?, path)
+    }
+
+    /// Decodes a parsed document.
+    ///
+    /// # Errors
+    /// Shape errors naming the file and the JSON path.
+    pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
+        let root = JsonNode::root(value, path);
+        let scans = root
+            .field("scans")?
+            .elements()?
+            .iter()
+            .map(|scan| {
+                let objects = scan
+                    .field("objects")?
+                    .elements()?
+                    .iter()
+                    .map(|object| {
+                        let label = object.field("label")?.str()?.to_owned();
+                        let id_node = object.field("id")?;
+                        let id = parse_id_string(&id_node)?;
+                        Ok(ObjectEntry { id, label })
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                Ok(ScanObjects {
+                    scan: scan.field("scan")?.str()?.to_owned(),
+                    objects,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self { scans })
+    }
+
+    /// Reads the file.
+    ///
+    /// # Errors
+    /// Read, syntax or shape errors naming the file.
+    pub fn read(path: &Path) -> Result<Self> {
+        Self::from_json_str(&io::read_text(path)?, path)
+    }
+
+    /// The JSON document.
+    #[must_use]
+    pub fn to_json(&self) -> Value {
+        let scans = self
+            .scans
+            .iter()
+            .map(|scan| {
+                let objects = scan
+                    .objects
+                    .iter()
+                    .map(|object| {
+                        let mut entry = Map::new();
+                        entry.insert("label".to_owned(), Value::String(object.label.clone()));
+                        entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
+                        Value::Object(entry)
+                    })
+                    .collect();
+                let mut entry = Map::new();
+                entry.insert("scan".to_owned(), Value::String(scan.scan.clone()));
+                entry.insert("objects".to_owned(), Value::Array(objects));
+                Value::Object(entry)
+            })
+            .collect();
+        let mut root = Map::new();
+        root.insert("scans".to_owned(), Value::Array(scans));
+        Value::Object(root)
+    }
+
+    /// The file's text as published (indent 4, no trailing newline).
+    #[must_use]
+    pub fn to_json_string(&self) -> String {
+        io::to_python_json(&self.to_json(), JsonStyle::Indent(4))
+    }
+
+    /// Writes the file atomically.
+    ///
+    /// # Errors
+    /// [`crate::error::SchemaError::Write`].
+    pub fn write(&self, path: &Path) -> Result<()> {
+        io::write_atomic(path, self.to_json_string().as_bytes())
+    }
+}
+
+/// Parses an id written as a decimal string (`"7"`), as `objects.json` does.
+fn parse_id_string(node: &JsonNode<'_>) -> Result<InstanceId> {
+    let text = node.str()?;
+    let canonical = !text.is_empty()
+        && text.bytes().all(|byte| byte.is_ascii_digit())
+        && (text == "0" || !text.starts_with('0'));
+    match text.parse::<u32>() {
+        Ok(id) if canonical => Ok(InstanceId(id)),
+        _ => Err(node.error("a decimal instance id string such as \"7\"")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn id_must_be_a_decimal_string() {
+        let text = r#"{"scans": [{"scan": "a", "objects": [{"label": "x", "id": "07"}]}]}"#;
+        let message = ObjectsFile::from_json_str(text, Path::new("objects.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("$.scans[0].objects[0].id"), "{message}");
+        assert!(message.contains("objects.json"), "{message}");
+    }
+
+    #[test]
+    fn label_lookup() {
+        let text = r#"{"scans": [{"scan": "a", "objects": [{"label": "unknown", "id": "0"},
+            {"label": "chair", "id": "1"}, {"label": "cup", "id": "5"}]}]}"#;
+        let file = ObjectsFile::from_json_str(text, Path::new("objects.json")).unwrap();
+        let scan = file.scan("a").unwrap();
+        assert_eq!(scan.label_of(InstanceId(1)), Some("chair"));
+        assert_eq!(scan.label_of(InstanceId(5)), Some("cup"));
+        assert_eq!(scan.label_of(InstanceId(2)), None);
+    }
+}

@@ -1,1 +1,208 @@
-//! (in progress)
+//! `ReplicaSSG/relationships.json`: the annotated `(subject, object, predicate)` triplets.
+
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use crate::error::{Result, SchemaError};
+use crate::io::{self, JsonNode, JsonStyle};
+use crate::mapping::{ClassMapping, PredicateIndex};
+use crate::objects::InstanceId;
+
+/// One relationship `[subject_id, object_id, predicate_index, "predicate"]`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Relationship {
+    /// Instance id of the subject.
+    pub subject: InstanceId,
+    /// Instance id of the object.
+    pub object: InstanceId,
+    /// Index into `VisualGenome_rel`.
+    pub predicate_index: PredicateIndex,
+    /// The predicate name, which should equal `VisualGenome_rel[predicate_index]`.
+    pub predicate: String,
+}
+
+/// The relationships of one scene.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct ScanRelationships {
+    /// Scene name.
+    pub scan: String,
+    /// Relationships in file (annotation) order.
+    pub relationships: Vec<Relationship>,
+}
+
+/// The contents of `relationships.json`.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct RelationshipsFile {
+    /// One entry per scene, in file order.
+    pub scans: Vec<ScanRelationships>,
+}
+
+impl RelationshipsFile {
+    /// File name inside `ReplicaSSG/`.
+    pub const FILE_NAME: &'static str = "relationships.json";
+
+    /// The relationships of `scan`.
+    #[must_use]
+    pub fn scan(&self, scan: &str) -> Option<&ScanRelationships> {
+        self.scans.iter().find(|entry| entry.scan == scan)
+    }
+
+    /// Number of relationships over all scans.
+    #[must_use]
+    pub fn num_relationships(&self) -> usize {
+        self.scans.iter().map(|scan| scan.relationships.len()).sum()
+    }
+
+    /// Parses the JSON text (structure only; see [`Self::check_predicates`]); `path` is used in
+    /// messages.
+    ///
+    /// # Errors
+    /// Syntax or shape errors naming the file and the JSON path.
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
+        Self::from_json(&io::parse_json(text, path)?, path)
+    }
+
+    /// Decodes a parsed document (structure only).
+    ///
+    /// # Errors
+    /// Shape errors naming the file and the JSON path.
+    pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
+        let root = JsonNode::root(value, path);
+        let scans = root
+            .field("scans")?
+            .elements()?
+            .iter()
+            .map(|scan| {
+                let relationships = scan
+                    .field("relationships")?
+                    .elements()?
+                    .iter()
+                    .map(|entry| {
+                        let [subject, object, index, predicate] = entry.elements_exact::<4>()?;
+                        Ok(Relationship {
+                            subject: InstanceId(subject.u32()?),
+                            object: InstanceId(object.u32()?),
+                            predicate_index: PredicateIndex(index.usize()?),
+                            predicate: predicate.str()?.to_owned(),
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                Ok(ScanRelationships {
+                    scan: scan.field("scan")?.str()?.to_owned(),
+                    relationships,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self { scans })
+    }
+
+    /// Reads the file (structure only).
+    ///
+    /// # Errors
+    /// Read, syntax or shape errors naming the file.
+    pub fn read(path: &Path) -> Result<Self> {
+        Self::from_json_str(&io::read_text(path)?, path)
+    }
+
+    /// Reads the file and checks every predicate against the mapping.
+    ///
+    /// # Errors
+    /// As [`Self::read`] and [`Self::check_predicates`].
+    pub fn read_checked(path: &Path, mapping: &ClassMapping) -> Result<Self> {
+        let file = Self::read(path)?;
+        file.check_predicates(mapping, path)?;
+        Ok(file)
+    }
+
+    /// Checks that every predicate name is in `VisualGenome_rel` at its index.
+    ///
+    /// # Errors
+    /// [`SchemaError::Invalid`] naming `path` and the JSON path of the first bad relationship.
+    pub fn check_predicates(&self, mapping: &ClassMapping, path: &Path) -> Result<()> {
+        for (scan_index, scan) in self.scans.iter().enumerate() {
+            for (index, relationship) in scan.relationships.iter().enumerate() {
+                let place = format!("$.scans[{scan_index}].relationships[{index}]");
+                let invalid = |message: String| SchemaError::Invalid {
+                    place: place.clone(),
+                    message,
+                    path: path.to_path_buf(),
+                };
+                let Some(expected) = mapping.predicate_index(&relationship.predicate) else {
+                    return Err(invalid(format!(
+                        "unknown predicate {:?}: expected one of the {} names of VisualGenome_rel",
+                        relationship.predicate,
+                        mapping.vg_predicates().len()
+                    )));
+                };
+                if expected != relationship.predicate_index {
+                    return Err(invalid(format!(
+                        "predicate index {} does not match {:?}, expected {}",
+                        relationship.predicate_index.0, relationship.predicate, expected.0
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The JSON document.
+    #[must_use]
+    pub fn to_json(&self) -> Value {
+        let scans = self
+            .scans
+            .iter()
+            .map(|scan| {
+                let relationships = scan
+                    .relationships
+                    .iter()
+                    .map(|relationship| {
+                        Value::Array(vec![
+                            Value::from(relationship.subject.0),
+                            Value::from(relationship.object.0),
+                            Value::from(relationship.predicate_index.0),
+                            Value::String(relationship.predicate.clone()),
+                        ])
+                    })
+                    .collect();
+                let mut entry = Map::new();
+                entry.insert("scan".to_owned(), Value::String(scan.scan.clone()));
+                entry.insert("relationships".to_owned(), Value::Array(relationships));
+                Value::Object(entry)
+            })
+            .collect();
+        let mut root = Map::new();
+        root.insert("scans".to_owned(), Value::Array(scans));
+        Value::Object(root)
+    }
+
+    /// The file's text as published (indent 4, no trailing newline).
+    #[must_use]
+    pub fn to_json_string(&self) -> String {
+        io::to_python_json(&self.to_json(), JsonStyle::Indent(4))
+    }
+
+    /// Writes the file atomically.
+    ///
+    /// # Errors
+    /// [`SchemaError::Write`].
+    pub fn write(&self, path: &Path) -> Result<()> {
+        io::write_atomic(path, self.to_json_string().as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrong_arity_names_the_path() {
+        let text =
+            r#"{"scans": [{"scan": "a", "relationships": [[1, 2, 28, "near"], [1, 2, 28]]}]}"#;
+        let message = RelationshipsFile::from_json_str(text, Path::new("relationships.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("$.scans[0].relationships[1]"), "{message}");
+        assert!(message.contains("an array of 4 elements"), "{message}");
+    }
+}

@@ -1,1 +1,164 @@
-//! (in progress)
+//! `ReplicaSSG/{train,validation,test}_scans.txt`: one scene name per line.
+
+use std::path::Path;
+
+use crate::error::{Result, SchemaError};
+use crate::io;
+
+/// A dataset split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Split {
+    /// `train_scans.txt`, `2DSG/train.json`.
+    Train,
+    /// `validation_scans.txt`, `2DSG/val.json`.
+    Validation,
+    /// `test_scans.txt`, `2DSG/test.json`.
+    Test,
+}
+
+impl Split {
+    /// The three splits in the order `rel.json` lists them.
+    pub const ALL: [Self; 3] = [Self::Train, Self::Validation, Self::Test];
+
+    /// The scene list file name inside `ReplicaSSG/`.
+    #[must_use]
+    pub fn scans_file_name(self) -> &'static str {
+        match self {
+            Self::Train => "train_scans.txt",
+            Self::Validation => "validation_scans.txt",
+            Self::Test => "test_scans.txt",
+        }
+    }
+
+    /// The short name used by the 2D scene graph files: `train`, `val`, `test`.
+    #[must_use]
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Self::Train => "train",
+            Self::Validation => "val",
+            Self::Test => "test",
+        }
+    }
+
+    /// Parses `train`, `val`/`validation` or `test`.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "train" => Some(Self::Train),
+            "val" | "validation" => Some(Self::Validation),
+            "test" => Some(Self::Test),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Split {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.short_name())
+    }
+}
+
+/// The scenes of a split, in file order (FROSS runs them in this order).
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct SceneList {
+    /// Scene names in file order.
+    pub scenes: Vec<String>,
+    /// Whether the last line ends with a newline (the published `test_scans.txt` and
+    /// `validation_scans.txt` do not). Kept so files round-trip byte for byte.
+    pub trailing_newline: bool,
+}
+
+impl SceneList {
+    /// A list written with a trailing newline.
+    #[must_use]
+    pub fn new(scenes: Vec<String>) -> Self {
+        Self {
+            scenes,
+            trailing_newline: true,
+        }
+    }
+
+    /// Parses the text; `path` is used in messages. `\r\n` line ends are accepted.
+    ///
+    /// # Errors
+    /// [`SchemaError::TextLine`] for an empty line before the end, or a name with whitespace.
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
+        let trailing_newline = text.ends_with('\n');
+        let body = text.strip_suffix('\n').unwrap_or(text);
+        let mut scenes = Vec::new();
+        if !body.is_empty() {
+            for (index, line) in body.split('\n').enumerate() {
+                let line = line.strip_suffix('\r').unwrap_or(line);
+                if line.is_empty() || line.chars().any(char::is_whitespace) {
+                    return Err(SchemaError::TextLine {
+                        line: index + 1,
+                        expected: "a scene name without whitespace".to_owned(),
+                        found: line.to_owned(),
+                        path: path.to_path_buf(),
+                    });
+                }
+                scenes.push(line.to_owned());
+            }
+        }
+        Ok(Self {
+            scenes,
+            trailing_newline,
+        })
+    }
+
+    /// Reads the file.
+    ///
+    /// # Errors
+    /// Read or parse errors naming the file.
+    pub fn read(path: &Path) -> Result<Self> {
+        Self::parse(&io::read_text(path)?, path)
+    }
+
+    /// The file's text.
+    #[must_use]
+    pub fn to_text(&self) -> String {
+        let mut text = self.scenes.join("\n");
+        if self.trailing_newline && !self.scenes.is_empty() {
+            text.push('\n');
+        }
+        text
+    }
+
+    /// Writes the file atomically.
+    ///
+    /// # Errors
+    /// [`SchemaError::Write`].
+    pub fn write(&self, path: &Path) -> Result<()> {
+        io::write_atomic(path, self.to_text().as_bytes())
+    }
+
+    /// Whether the list names `scene`.
+    #[must_use]
+    pub fn contains(&self, scene: &str) -> bool {
+        self.scenes.iter().any(|name| name == scene)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trailing_newline_round_trips() {
+        for text in ["a\nb", "a\nb\n", ""] {
+            let list = SceneList::parse(text, Path::new("s.txt")).unwrap();
+            assert_eq!(list.to_text(), text);
+        }
+        let list = SceneList::parse("a\r\nb\r\n", Path::new("s.txt")).unwrap();
+        assert_eq!(list.scenes, ["a", "b"]);
+    }
+
+    #[test]
+    fn blank_line_is_an_error() {
+        let message = SceneList::parse("a\n\nb\n", Path::new("s.txt"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("line 2"), "{message}");
+        assert!(message.contains("s.txt"), "{message}");
+    }
+}
