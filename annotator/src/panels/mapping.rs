@@ -14,7 +14,7 @@ pub fn mapping_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, ui_state: &mut 
     if let Some(class) = ui_state.mapping_editing.clone() {
         ui.separator();
         ui.strong(format!("Visual Genome class for {class}"));
-        let label = ui.label("Visual Genome class");
+        let label = ui.label("Search Visual Genome classes");
         let r = ui
             .add(egui::TextEdit::singleline(&mut ui_state.vg_search).desired_width(f32::INFINITY))
             .labelled_by(label.id);

@@ -118,8 +118,11 @@ pub fn relationships_ui(
         if let Some((p, _)) = matches.get(cursor) {
             state.draft.predicate = Some(p.clone());
             ui_state.predicate_search = p.clone();
-            if state.draft.subject.is_some() && state.draft.object.is_some() {
-                let _refusal_shown_in_status = state.apply_draft();
+            if state.draft.subject.is_some()
+                && state.draft.object.is_some()
+                && state.apply_draft().is_ok()
+            {
+                ui_state.predicate_search.clear();
             }
         } else {
             state.message = Some(Err(format!(

@@ -1,0 +1,338 @@
+//! UI tests with egui_kittest: the annotator driven through its real widgets (labels, keys),
+//! checked through its state and the files it writes. No GPU needed (the 3D view has no
+//! renderer here; `gpu.rs` tests the view on lavapipe).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use annotator::AnnotatorApp;
+use annotator::files::{self, MappingDoc, RelationshipsDoc, Triplet};
+use egui::{Key, Modifiers};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+
+fn mapping_bytes() -> Vec<u8> {
+    fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../replica_ssg/data/replica_to_visual_genome.json"),
+    )
+    .unwrap()
+}
+
+fn tiny() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    annotator::state::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
+    dir
+}
+
+fn harness(root: &Path, scene: Option<&str>) -> Harness<'static, AnnotatorApp> {
+    let app = AnnotatorApp::new(root, scene, None, 320);
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut AnnotatorApp| app.show(ui), app)
+}
+
+fn saved(root: &Path) -> Vec<String> {
+    let (doc, _): (RelationshipsDoc, _) =
+        files::read_json(&root.join("ReplicaSSG/relationships.json")).unwrap();
+    doc.scan("tiny").iter().map(Triplet::text).collect()
+}
+
+/// Whether some widget's label contains `text`.
+fn shows(h: &Harness<'_, AnnotatorApp>, text: &str) -> bool {
+    h.get_all_by_label_contains(text).next().is_some()
+}
+
+fn rels(h: &Harness<'_, AnnotatorApp>) -> Vec<String> {
+    h.state()
+        .state
+        .as_ref()
+        .unwrap()
+        .scene_relationships()
+        .iter()
+        .map(Triplet::text)
+        .collect()
+}
+
+/// Clicks the object row of `id` in the objects panel.
+fn click_object(h: &mut Harness<'_, AnnotatorApp>, id: u32) {
+    let prefix = format!("{id}: ");
+    h.get_by(|n| {
+        n.label()
+            .is_some_and(|l| l.starts_with(&prefix) && l.contains(" rel"))
+    })
+    .click();
+    h.run();
+}
+
+/// Subject by list, predicate typed (keyboard only) and Enter.
+fn add_through_ui(h: &mut Harness<'_, AnnotatorApp>, subject: u32, predicate: &str, object: u32) {
+    click_object(h, subject);
+    click_object(h, object);
+    h.get_by_label("Predicate").click();
+    h.run();
+    h.get_by_label("Predicate").type_text(predicate);
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+}
+
+#[test]
+fn add_relationship_through_the_ui_saves_it_with_its_inverse() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), None);
+    h.run();
+    // Scene picker first.
+    h.get_by(|n| n.label().is_some_and(|l| l.starts_with("tiny")))
+        .click();
+    h.run();
+    add_through_ui(&mut h, 2, "near", 3);
+    assert_eq!(rels(&h), vec!["2 near 3", "3 near 2"]);
+    assert_eq!(saved(dir.path()), vec!["2 near 3", "3 near 2"]);
+    // The saved file is the published layout: [subject, object, predicate index, name].
+    let text = fs::read_to_string(dir.path().join("ReplicaSSG/relationships.json")).unwrap();
+    assert!(text.contains("                [\n                    2,\n                    3,\n                    28,\n                    \"near\"\n                ]"));
+    // The status bar says it is saved.
+    h.get_by_label("All changes saved");
+    // The table shows both rows.
+    h.get_by_label("2 near 3");
+    h.get_by_label("3 near 2");
+}
+
+#[test]
+fn undo_and_redo_with_the_keyboard_take_the_inverse_along() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    add_through_ui(&mut h, 2, "above", 1);
+    assert_eq!(saved(dir.path()), vec!["2 above 1", "1 under 2"]);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(saved(dir.path()).is_empty());
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.run();
+    assert_eq!(saved(dir.path()), vec!["2 above 1", "1 under 2"]);
+    // Undo button too.
+    h.get_by_label("Undo").click();
+    h.run();
+    assert!(rels(&h).is_empty());
+}
+
+#[test]
+fn inverse_rule_can_be_switched_off() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.get_by_label("Rules").click();
+    h.run();
+    h.get_by_label("near adds inverse near").click();
+    h.run();
+    h.get_by_label("Relationships").click();
+    h.run();
+    add_through_ui(&mut h, 2, "near", 3);
+    assert_eq!(saved(dir.path()), vec!["2 near 3"]);
+}
+
+#[test]
+fn duplicate_and_invalid_triplets_are_refused() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    let command = |h: &mut Harness<'_, AnnotatorApp>, text: &str| {
+        h.get_by_label("Command").click();
+        h.run();
+        // Select what a refused line left in the field, then type over it.
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.run();
+        h.get_by_label("Command").type_text(text);
+        h.run();
+        h.key_press(Key::Enter);
+        h.run();
+    };
+    command(&mut h, "2 on 1");
+    assert_eq!(saved(dir.path()), vec!["2 on 1"]);
+    let before = fs::read(dir.path().join("ReplicaSSG/relationships.json")).unwrap();
+    command(&mut h, "2 on 1");
+    assert!(shows(&h, "refused: 2 on 1 exists already"));
+    command(&mut h, "4 on 1");
+    assert!(shows(&h, "has no Visual Genome class"));
+    command(&mut h, "2 sits on 1");
+    assert!(shows(&h, "unknown predicate"));
+    command(&mut h, "-1 on 1");
+    assert!(shows(&h, "outside the scene"));
+    assert_eq!(
+        fs::read(dir.path().join("ReplicaSSG/relationships.json")).unwrap(),
+        before
+    );
+    // The typed undo of the published labeller works too.
+    command(&mut h, "undo");
+    assert!(saved(dir.path()).is_empty());
+}
+
+#[test]
+fn delete_and_edit_from_the_table() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    add_through_ui(&mut h, 2, "near", 1);
+    assert_eq!(saved(dir.path()).len(), 2);
+    // Edit the first row: change the predicate to "on"; the inverse goes with the old one.
+    h.get_all_by_label("Edit").next().unwrap().click();
+    h.run();
+    h.get_by_label("Predicate").click();
+    h.run();
+    for _ in 0..4 {
+        h.key_press(Key::Backspace);
+        h.run();
+    }
+    // Type "on" and Enter: the edit is applied at once (subject and object are set).
+    h.get_by_label("Predicate").type_text("on");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    let s = h.state().state.as_ref().unwrap();
+    assert_eq!(
+        saved(dir.path()),
+        vec!["2 on 1"],
+        "{:?} {:?}",
+        s.message,
+        s.draft
+    );
+    h.get_all_by_label("Delete").next().unwrap().click();
+    h.run();
+    assert!(saved(dir.path()).is_empty());
+}
+
+#[test]
+fn mapping_edit_is_saved() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.get_by_label("Class mapping").click();
+    h.run();
+    // bathtub -> unknown in the published map; choose "sink" among the 150.
+    h.get_by_label("unknown").click();
+    h.run();
+    h.get_by_label("Search Visual Genome classes")
+        .type_text("sin");
+    h.run();
+    h.get_by(|n| n.label().is_some_and(|l| l == "sink")).click();
+    h.run();
+    let (m, _): (MappingDoc, _) =
+        files::read_json(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
+    assert_eq!(m.vg_class("bathtub"), Some("sink"));
+    assert_eq!(m.vg_classes.len(), 150);
+    // Object 4 (bathtub) can now take part in relationships.
+    assert_eq!(h.state().state.as_ref().unwrap().vg_class(4), Some("sink"));
+}
+
+#[test]
+fn keyframes_are_added_with_k_and_saved_in_the_habitat_convention() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    let pose = h.state().camera.pose();
+    h.key_press(Key::K);
+    h.run();
+    h.key_down(Key::W);
+    h.run_steps(5);
+    h.key_up(Key::W);
+    h.run();
+    h.key_press(Key::K);
+    h.run();
+    let doc: files::TrajectoriesDoc =
+        files::read_json(&dir.path().join("ReplicaSSG/trajectories.json"))
+            .unwrap()
+            .0;
+    let k = files::keyframes_of(&doc, "tiny", Path::new("t")).unwrap();
+    assert_eq!(k.len(), 2);
+    // Habitat frame: p_h = (x, z, -y) of the Replica camera centre.
+    assert!((k[0].translation[0] - pose.translation.x).abs() < 1e-9);
+    assert!((k[0].translation[1] - pose.translation.z).abs() < 1e-9);
+    assert!((k[0].translation[2] + pose.translation.y).abs() < 1e-9);
+    let [w, x, y, z] = k[0].rotation;
+    assert!((w * w + x * x + y * y + z * z - 1.0).abs() < 1e-9);
+    assert_ne!(k[0].translation, k[1].translation, "W moved the camera");
+    // Reorder, jump and delete from the panel.
+    h.get_by_label("Camera path").click();
+    h.run();
+    h.get_all_by_label("Down").next().unwrap().click();
+    h.run();
+    let k2 = h.state().state.as_ref().unwrap().keyframes();
+    assert_eq!(k2[0], k[1]);
+    h.get_all_by_label("Remove").next().unwrap().click();
+    h.run();
+    assert_eq!(h.state().state.as_ref().unwrap().keyframes(), vec![k[0]]);
+}
+
+#[test]
+fn file_changed_on_disk_is_not_overwritten_and_can_be_merged() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    add_through_ui(&mut h, 2, "on", 1);
+    // Another annotator writes the file.
+    let path: PathBuf = dir.path().join("ReplicaSSG/relationships.json");
+    let mut other: RelationshipsDoc = files::read_json(&path).unwrap().0;
+    other
+        .scan_mut("tiny")
+        .push(Triplet::from((3, 1, 28, "near".to_owned())));
+    fs::write(&path, files::to_python_json(&other)).unwrap();
+    add_through_ui(&mut h, 2, "near", 3);
+    h.get_by_label("relationships.json changed on disk");
+    assert_eq!(
+        files::read_json::<RelationshipsDoc>(&path).unwrap().0,
+        other,
+        "not overwritten"
+    );
+    h.get_by_label("Merge").click();
+    h.run();
+    assert_eq!(
+        saved(dir.path()),
+        vec!["2 on 1", "3 near 1", "2 near 3", "3 near 2"]
+    );
+    h.get_by_label("All changes saved");
+}
+
+#[test]
+fn suggestions_are_accepted_and_rejected_with_one_key() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.get_by_label("Suggestions").click();
+    h.run();
+    h.get_by_label("book's bottom 1 cm above the table top, inside its outline");
+    // First suggestion: 1 near 3 (table, chair); reject it, then accept 2 on 1.
+    h.key_press(Key::N);
+    h.run();
+    h.key_press(Key::Y);
+    h.run();
+    assert_eq!(saved(dir.path()), vec!["2 on 1"]);
+    let review = fs::read_to_string(dir.path().join("annotator/review/tiny.json")).unwrap();
+    assert!(review.contains("1 near 3"));
+    // The published files are untouched by the review.
+    assert!(!dir.path().join("ReplicaSSG/review").exists());
+}
+
+#[test]
+fn help_overlay_and_error_screen() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.key_press(Key::F1);
+    h.run();
+    h.get_by_label("Keyboard and mouse shortcuts");
+    h.get_by_label("add the current view as a camera path keyframe");
+    let missing = dir.path().join("nope");
+    let mut h = harness(&missing, None);
+    h.run();
+    h.get_by_label("Cannot open the dataset");
+    fs::write(
+        dir.path().join("ReplicaSSG/relationships.json"),
+        b"{\"scans\": [}",
+    )
+    .unwrap();
+    let mut h = harness(dir.path(), None);
+    h.run();
+    h.get_by_label_contains("malformed JSON at line 1");
+}
