@@ -1,1 +1,179 @@
-//! (in progress)
+//! Headless wgpu rendering of RGB, z-depth and instance-id images (the only module naming wgpu).
+//!
+//! # Usage
+//! ```no_run
+//! use renderer::gpu::{CameraView, ColorSource, FrameRenderer, GpuContext, Outputs, SceneGpu};
+//! # fn demo(semantic: &renderer::CpuMesh, color: &renderer::CpuMesh, view: &CameraView)
+//! #     -> Result<(), renderer::gpu::RenderError> {
+//! let ctx = GpuContext::new_headless()?;
+//! let scene = SceneGpu::upload(&ctx, semantic, ColorSource::VertexColors(color))?;
+//! let mut frames = FrameRenderer::new(&ctx, view.intrinsics.width, view.intrinsics.height)?;
+//! let frame = frames.render(&ctx, &scene, view, Outputs::ALL)?;
+//! assert_eq!(frame.depth_meters.len(), (frame.width * frame.height) as usize);
+//! # Ok(()) }
+//! ```
+//! For throughput, [`FrameRenderer::submit`] queues a frame and [`FrameRenderer::finish`] reads
+//! it back later, so the GPU renders frame N+1 while frame N is copied out (a ring of
+//! [`FrameRenderer::num_slots`] readback buffers).
+//!
+//! # Conventions
+//! - Camera: OpenCV pinhole (x right, y down, z forward), `world_from_camera` in the Replica
+//!   world (z up). Pixels use continuous coordinates: pixel `(i, j)` spans `[i, i+1] x [j, j+1]`
+//!   and is sampled at its centre `(i + 0.5, j + 0.5)`; a camera point `(x, y, z)` lands at
+//!   `u = fx x / z + cx`, `v = fy y / z + cy`. At 960 x 540 and 90 degrees, fx = fy = 480,
+//!   cx = 480, cy = 270.
+//! - Depth is the z coordinate in the camera (not the ray length), in metres, f32, written from
+//!   an interpolated varying into an `R32Float` target; 0 where nothing is hit. Visibility uses a
+//!   reverse-z `Depth32Float` buffer; geometry outside `[near, far]` is clipped.
+//! - Instance ids are written flat into `R32Uint` (no MSAA, blending or filtering); 0 = nothing.
+//! - RGB is written into `Rgba8Unorm` (not sRGB), alpha dropped on readback. Culling is off.
+//! - Depth and instance ids come from the semantic mesh; colour from a separate pass over the
+//!   colour mesh ([`ColorSource`]), with its own depth test, so the two meshes never mix.
+
+mod camera;
+mod context;
+mod frame_renderer;
+mod pipelines;
+mod readback;
+mod scene;
+mod targets;
+
+pub use camera::{CameraUniform, CameraView};
+pub use context::{AdapterPreference, GpuContext};
+pub use frame_renderer::{FrameRenderer, FrameTicket, PixelSample};
+pub use scene::{ColorSource, SceneGpu, UploadOptions};
+
+/// The WGSL sources of the renderer, by file name (for validation and debugging).
+pub const SHADER_SOURCES: [(&str, &str); 3] = [
+    ("semantic.wgsl", include_str!("../shader/semantic.wgsl")),
+    (
+        "vertex_color.wgsl",
+        include_str!("../shader/vertex_color.wgsl"),
+    ),
+    ("ptex.wgsl", include_str!("../shader/ptex.wgsl")),
+];
+
+/// Which images a frame produces. Depth and instance ids are always rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    /// Also render the RGB colour image.
+    pub rgb: bool,
+}
+
+impl Outputs {
+    /// Depth and instance ids only.
+    pub const DEPTH_INSTANCE: Self = Self { rgb: false };
+    /// RGB, depth and instance ids.
+    pub const ALL: Self = Self { rgb: true };
+}
+
+/// Errors of the GPU renderer.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No wgpu adapter was found.
+    #[error(
+        "no GPU adapter found ({detail}); for a CPU Vulkan driver run `apt-get install mesa-vulkan-drivers libvulkan1` \
+         (then e.g. WGPU_BACKEND=vulkan VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json)"
+    )]
+    NoAdapter {
+        /// What wgpu reported.
+        detail: String,
+    },
+    /// The adapter refused to create a device.
+    #[error("adapter {adapter:?} could not create a device: {detail}")]
+    RequestDevice {
+        /// Adapter name.
+        adapter: String,
+        /// What wgpu reported.
+        detail: String,
+    },
+    /// A camera view is unusable.
+    #[error("invalid camera view: {problem}")]
+    InvalidView {
+        /// What is wrong.
+        problem: String,
+    },
+    /// Width or height is zero or above the adapter's texture limit.
+    #[error("image size {width} x {height} is not in 1..={max} on adapter {adapter:?}")]
+    ImageSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// `max_texture_dimension_2d`.
+        max: u32,
+        /// Adapter name.
+        adapter: String,
+    },
+    /// The view's intrinsics do not match the renderer's resolution.
+    #[error(
+        "intrinsics are {width} x {height}, the frame renderer is {renderer_width} x {renderer_height}"
+    )]
+    SizeMismatch {
+        /// Intrinsics width.
+        width: u32,
+        /// Intrinsics height.
+        height: u32,
+        /// Renderer width.
+        renderer_width: u32,
+        /// Renderer height.
+        renderer_height: u32,
+    },
+    /// RGB was requested from a scene uploaded without a colour source.
+    #[error("RGB requested but the scene was uploaded with ColorSource::None")]
+    NoColorSource,
+    /// A mesh refers to a vertex that does not exist, or its per-triangle arrays differ in length.
+    #[error("{mesh} mesh, triangle {triangle}: {problem}")]
+    Mesh {
+        /// Which mesh ("semantic" or "colour").
+        mesh: &'static str,
+        /// Triangle index.
+        triangle: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// Data does not fit the adapter's limits even after splitting.
+    #[error("{what} needs {needed}, adapter {adapter:?} allows {limit}")]
+    Limit {
+        /// What was being uploaded.
+        what: String,
+        /// What it needs.
+        needed: u64,
+        /// The limit.
+        limit: u64,
+        /// Adapter name.
+        adapter: String,
+    },
+    /// wgpu reported an error (out of memory, validation) while uploading or rendering.
+    #[error("wgpu error on adapter {adapter:?} while {action}: {detail}")]
+    Wgpu {
+        /// What was being done.
+        action: &'static str,
+        /// The error.
+        detail: String,
+        /// Adapter name.
+        adapter: String,
+    },
+    /// Waiting for the GPU or mapping a readback buffer failed.
+    #[error("readback failed on adapter {adapter:?}: {detail}")]
+    Readback {
+        /// What failed.
+        detail: String,
+        /// Adapter name.
+        adapter: String,
+    },
+    /// All readback slots hold frames not yet finished.
+    #[error(
+        "all {num_slots} readback slots are in flight: finish a frame before submitting another"
+    )]
+    RingFull {
+        /// Number of slots.
+        num_slots: usize,
+    },
+    /// A ticket was finished twice or belongs to another frame renderer.
+    #[error("frame ticket {ticket} is not in flight in this frame renderer")]
+    UnknownTicket {
+        /// The ticket's frame number.
+        ticket: u64,
+    },
+}
