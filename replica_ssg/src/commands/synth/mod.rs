@@ -1,19 +1,279 @@
-//! `replica-ssg synth` (in progress: arguments and implementation land with its issue).
+//! `replica-ssg synth`: generates a furnished room in Replica's exact file format (meshes, PTex
+//! textures, `info_semantic.json`) with its ReplicaSSG annotations (objects, relationships true
+//! of the geometry, a keyframe path that sees every annotated object from several sides).
+//!
+//! The same seed gives the same bytes. Programmatic use: [`generate`] builds a [`SynthScene`] in
+//! memory, [`write`] writes it into a dataset root; [`synthesize`] does both from [`SynthArgs`].
+//!
+//! Class ids are Replica's: the 1-based position of the class name in Replica's 101-name class
+//! list, which is the key order of the published mapping's `Replica2VisualGenome`
+//! ([`layout::REPLICA_CLASSES`]; e.g. book = 13, chair = 20, table = 80, wall = 93).
+//! Instance ids are dense, `1..=K` in [`Layout::objects`] order; 0 is void.
 
-use std::path::PathBuf;
+pub mod geometry;
+pub mod layout;
+pub mod path;
+pub mod ptex;
+pub mod relations;
+pub mod write;
 
-/// Arguments of `replica-ssg synth`.
-#[derive(Debug, clap::Args)]
-pub struct SynthArgs {
-    /// Dataset root.
-    #[arg(long, default_value = "out")]
-    pub dataset: PathBuf,
+use std::path::{Path, PathBuf};
+
+use rand::SeedableRng as _;
+use rand_chacha::ChaCha8Rng;
+
+pub use geometry::QuadMesh;
+pub use layout::{Layout, SynthObject};
+pub use path::SynthKeyframe;
+pub use relations::SynthRelationship;
+pub use write::{Mapping, WrittenFiles};
+
+/// How finely the scene is tessellated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Scale {
+    /// A few thousand quads (cells of 0.2 m): quick to render on a CPU driver.
+    Small,
+    /// At least 1,000,000 quads, like a real Replica scene (for benchmarks).
+    Replica,
 }
 
-/// Runs the command.
+/// Which split file lists a new scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Split {
+    /// `test_scans.txt`.
+    Test,
+    /// `validation_scans.txt`.
+    Val,
+}
+
+impl Split {
+    /// The split file's name in `ReplicaSSG/`.
+    #[must_use]
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Self::Test => "test_scans.txt",
+            Self::Val => "validation_scans.txt",
+        }
+    }
+}
+
+/// Arguments of `replica-ssg synth`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct SynthArgs {
+    /// Dataset root: the scene goes to `ROOT/data/NAME/`, its annotations to `ROOT/ReplicaSSG/`.
+    #[arg(long, visible_alias = "dataset", default_value = "out")]
+    pub out: PathBuf,
+    /// Scene name.
+    #[arg(long, default_value = "synth_0")]
+    pub scene: String,
+    /// Random seed: the same seed gives the same bytes.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Tessellation: `small` (a few thousand quads) or `replica` (at least 1,000,000 quads).
+    #[arg(long, value_enum, default_value_t = Scale::Small)]
+    pub scale: Scale,
+    /// Split file that lists the scene, unless a split already lists it.
+    #[arg(long, value_enum, default_value_t = Split::Test)]
+    pub split: Split,
+}
+
+/// Errors of scene generation and writing.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthError {
+    /// A file or folder could not be written or read.
+    #[error("cannot write or read {path:?}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The IO error.
+        source: std::io::Error,
+    },
+    /// A JSON file could not be read or written.
+    #[error(transparent)]
+    Schema(#[from] schema::error::SchemaError),
+    /// A mesh could not be written.
+    #[error(transparent)]
+    Mesh(#[from] renderer::mesh::MeshError),
+    /// The mapping in use lacks something synth needs.
+    #[error("{message} in {path:?}")]
+    Mapping {
+        /// What is wrong.
+        message: String,
+        /// The mapping file.
+        path: PathBuf,
+    },
+    /// An existing annotation file has an unexpected shape.
+    #[error("at {place}: {message} in {path:?}")]
+    Existing {
+        /// JSON path.
+        place: String,
+        /// What was expected.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// The scene name cannot be a folder name.
+    #[error("scene name {name:?} must be non-empty and must not contain '/', '\\\\' or '..'")]
+    SceneName {
+        /// The name given.
+        name: String,
+    },
+}
+
+/// A generated scene, in memory.
+#[derive(Clone, Debug)]
+pub struct SynthScene {
+    /// Scene name (folder name under `data/`).
+    pub name: String,
+    /// The seed it was generated from.
+    pub seed: u64,
+    /// The room and its objects (ids `1..=K` in order).
+    pub layout: Layout,
+    /// The tessellated quad mesh (both `mesh.ply` and `mesh_semantic.ply` hold this geometry).
+    pub mesh: QuadMesh,
+    /// Relationships (with the annotator's inverses), true of the geometry.
+    pub relationships: Vec<SynthRelationship>,
+    /// Camera keyframes, habitat world frame.
+    pub keyframes: Vec<SynthKeyframe>,
+    /// PTex sub-meshes: face indices of each `sorted_faces.bin` block.
+    pub ptex_blocks: Vec<Vec<u32>>,
+    /// `splitSize` of `textures/parameters.json`, metres.
+    pub split_size_m: f64,
+    /// `tileSize` of `textures/parameters.json`, texels per quad edge.
+    pub tile_size: u32,
+    /// Tessellation cell size used, metres.
+    pub cell_m: f64,
+}
+
+/// Cell size of the small scale, metres.
+const SMALL_CELL_M: f64 = 0.2;
+/// Face count the replica scale reaches at least.
+pub const REPLICA_MIN_FACES: u64 = 1_000_000;
+
+fn cell_size(layout: &Layout, scale: Scale) -> f64 {
+    match scale {
+        Scale::Small => SMALL_CELL_M,
+        Scale::Replica => {
+            let mut cell = 0.05;
+            while geometry::count_quads(layout, cell) < REPLICA_MIN_FACES {
+                cell *= 0.95;
+            }
+            cell
+        }
+    }
+}
+
+/// Generates a scene in memory with the published mapping (see [`generate_with_mapping`]).
+#[must_use]
+pub fn generate(name: &str, seed: u64, scale: Scale) -> SynthScene {
+    generate_with_mapping(name, seed, scale, &Mapping::published())
+}
+
+/// Generates a scene in memory: layout from `seed`, tessellation at `scale`, relationships
+/// between objects whose class `mapping` maps to Visual Genome, keyframes, PTex blocks.
+#[must_use]
+pub fn generate_with_mapping(name: &str, seed: u64, scale: Scale, mapping: &Mapping) -> SynthScene {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let layout = layout::generate_layout(&mut rng);
+    let cell_m = cell_size(&layout, scale);
+    let mesh = geometry::tessellate(&layout, cell_m);
+    let relationships = relations::derive_relationships(&layout, |c| mapping.is_annotatable(c));
+    let targets: Vec<path::Target> = layout
+        .objects
+        .iter()
+        .map(|o| path::Target {
+            center: path::habitat_from_replica(o.oriented_box().center),
+            required: mapping.is_annotatable(o.class_name),
+        })
+        .collect();
+    let keyframes = path::plan_keyframes(&layout, &targets, &mut rng);
+    let split_size_m = ptex::choose_split_size(&mesh);
+    let ptex_blocks = ptex::split_faces(&mesh, split_size_m);
+    let tile_size = match scale {
+        Scale::Small => 8,
+        Scale::Replica => 4,
+    };
+    SynthScene {
+        name: name.to_owned(),
+        seed,
+        layout,
+        mesh,
+        relationships,
+        keyframes,
+        ptex_blocks,
+        split_size_m,
+        tile_size,
+        cell_m,
+    }
+}
+
+fn check_scene_name(name: &str) -> Result<(), SynthError> {
+    if name.is_empty() || name.contains(['/', '\\']) || name == "." || name.contains("..") {
+        return Err(SynthError::SceneName {
+            name: name.to_owned(),
+        });
+    }
+    Ok(())
+}
+
+/// Writes a generated scene into the dataset root `root` (scene folder and annotations).
 ///
 /// # Errors
-/// Always, until the command is implemented.
-pub fn run(_args: &SynthArgs) -> anyhow::Result<()> {
-    anyhow::bail!("replica-ssg synth is not implemented yet")
+/// [`SynthError`] naming the file that could not be written.
+pub fn write(root: &Path, scene: &SynthScene, split: Split) -> Result<WrittenFiles, SynthError> {
+    check_scene_name(&scene.name)?;
+    let mut files = WrittenFiles::default();
+    write::write_scene_folder(root, scene, &mut files)?;
+    write::write_annotations(root, scene, split.file_name(), &mut files)?;
+    Ok(files)
+}
+
+/// Generates and writes the scene `args` describe; returns the scene and the files written.
+///
+/// # Errors
+/// [`SynthError`] naming the file that could not be written or read.
+pub fn synthesize(args: &SynthArgs) -> Result<(SynthScene, WrittenFiles), SynthError> {
+    check_scene_name(&args.scene)?;
+    let mapping_path = args
+        .out
+        .join("ReplicaSSG")
+        .join("replica_to_visual_genome.json");
+    let mapping = if mapping_path.exists() {
+        Mapping::from_value(&schema::io::read_json(&mapping_path)?, &mapping_path)?
+    } else {
+        Mapping::published()
+    };
+    let scene = generate_with_mapping(&args.scene, args.seed, args.scale, &mapping);
+    let files = write(&args.out, &scene, args.split)?;
+    Ok((scene, files))
+}
+
+/// Runs the command: generates, writes and logs what was written.
+///
+/// # Errors
+/// Any failure of [`synthesize`], with the scene named.
+pub fn run(args: &SynthArgs) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let (scene, files) = synthesize(args)
+        .with_context(|| format!("synthesize scene {:?} into {:?}", args.scene, args.out))?;
+    let total_bytes: u64 = files
+        .paths
+        .iter()
+        .filter_map(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .sum();
+    tracing::info!(
+        scene = %scene.name,
+        seed = scene.seed,
+        objects = scene.layout.objects.len(),
+        relationships = scene.relationships.len(),
+        keyframes = scene.keyframes.len(),
+        vertices = scene.mesh.positions.len(),
+        faces = scene.mesh.quads.len(),
+        sub_meshes = scene.ptex_blocks.len(),
+        bytes = total_bytes,
+        "wrote {}",
+        args.out.join("data").join(&scene.name).display()
+    );
+    Ok(())
 }
