@@ -67,7 +67,7 @@ end_header
 ";
 
 fn read(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap()
+    std::fs::read(path).expect("read the written file")
 }
 
 #[test]

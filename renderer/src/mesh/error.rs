@@ -249,7 +249,7 @@ pub enum MeshError {
     #[error("cannot import glTF: {source} in {path:?}")]
     Gltf {
         /// The gltf crate's error.
-        source: gltf::Error,
+        source: ::gltf::Error,
         /// The file.
         path: PathBuf,
     },
@@ -267,9 +267,9 @@ pub enum MeshError {
         /// The file.
         path: PathBuf,
     },
-    /// A glTF node's `extras` are not a JSON object with an unsigned integer `instance_id`.
-    #[error("glTF node {node} extras: {problem} in {path:?}")]
-    GltfExtras {
+    /// A glTF node is unusable (bad `extras.instance_id`, a cycle in the node tree).
+    #[error("glTF node {node}: {problem} in {path:?}")]
+    GltfNode {
         /// Node index.
         node: usize,
         /// What is wrong.
@@ -281,7 +281,7 @@ pub enum MeshError {
     #[error("cannot load OBJ: {source} in {path:?}")]
     Obj {
         /// The tobj error.
-        source: tobj::LoadError,
+        source: ::tobj::LoadError,
         /// The file.
         path: PathBuf,
     },

@@ -11,18 +11,27 @@
 //!   centroids); [`ReplicaQuadMesh::write_mesh_ply`] / [`ReplicaQuadMesh::write_semantic_ply`]
 //!   write them byte for byte in the layout of replica-format.md 2.2/2.3.
 //!
+//! - [`load_gltf`]: glTF 2.0 nodes and primitives, instance ids from node `extras`
+//!   `{"instance_id": n}`; details on [`load_gltf`].
+//! - [`load_obj`]: one instance per object/group, ids from the sidecar
+//!   `<file>.instances.json` (`{"name": id, ...}`), else 1, 2, 3, ... in file order.
+//!
 //! Every loader ends with [`CpuMesh::sanity_check`]. Errors are [`MeshError`]s that name the file
 //! and the element/index at fault; malformed input never panics.
 
 mod cpu_mesh;
 mod error;
+mod gltf;
+mod obj;
 mod ply;
 mod replica;
 
 use std::path::Path;
 
+pub use self::gltf::load_gltf;
 pub use cpu_mesh::{CpuMesh, MeshBounds};
 pub use error::{MeshError, SanityError};
+pub use obj::{load_obj, obj_sidecar_path};
 pub use replica::{
     MESH_FACE_RECORD_BYTES, ReplicaQuadMesh, SEMANTIC_FACE_RECORD_BYTES, VERTEX_RECORD_BYTES,
 };
@@ -57,6 +66,8 @@ pub fn load_mesh(path: &Path) -> Result<CpuMesh, MeshError> {
         .unwrap_or_default();
     match extension.as_str() {
         "ply" => load_ply(path),
+        "gltf" | "glb" => load_gltf(path),
+        "obj" => load_obj(path),
         _ => Err(MeshError::UnsupportedExtension {
             extension,
             path: path.to_path_buf(),

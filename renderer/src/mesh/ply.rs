@@ -435,6 +435,11 @@ fn read_fast(path: &Path, data: &[u8], layout: &FastLayout) -> Result<Option<Ply
         }
     }
     if quads.len() < layout.num_faces {
+        // A shorter, non-quad face at the end looks like truncation to the fixed stride.
+        let next_count = face_data.get(quads.len() * layout.face_stride);
+        if next_count.is_some_and(|&c| c != 4) {
+            return Ok(None);
+        }
         return Err(MeshError::Truncated {
             element: "face",
             index: quads.len(),

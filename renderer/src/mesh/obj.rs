@@ -1,0 +1,199 @@
+//! Wavefront OBJ loading into [`CpuMesh`] (tobj).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+use super::cpu_mesh::vertex_normals;
+use super::{CpuMesh, MeshError};
+
+/// The sidecar path of an OBJ file: `<file>.instances.json`.
+pub fn obj_sidecar_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".instances.json");
+    PathBuf::from(name)
+}
+
+fn unit_to_u8(v: f32) -> u8 {
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "clamped to 0..=255"
+    )]
+    let byte = (f64::from(v).clamp(0.0, 1.0) * 255.0).round() as u8;
+    byte
+}
+
+fn read_sidecar(path: &Path) -> Result<Option<BTreeMap<String, u32>>, MeshError> {
+    let sidecar = obj_sidecar_path(path);
+    let bytes = match std::fs::read(&sidecar) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => {
+            return Err(MeshError::Io {
+                action: "read",
+                source,
+                path: sidecar,
+            });
+        }
+    };
+    serde_json::from_slice(&bytes)
+        .map(Some)
+        .map_err(|e| MeshError::ObjSidecar {
+            message: e.to_string(),
+            path: sidecar,
+        })
+}
+
+/// Loads an OBJ file.
+///
+/// - One instance per object/group (`o` / `g`, as tobj splits the file into models). Polygons
+///   are fan-triangulated (v0, vi, vi+1); `triangle_source_faces` index the file's polygons
+///   across all models in file order.
+/// - Instance ids come from the sidecar `<file>.instances.json` next to the OBJ (for
+///   `scene.obj`: `scene.obj.instances.json`) when it exists: a JSON object mapping an
+///   object/group name to an unsigned 32-bit instance id, e.g.
+///   `{"chair_1": 3, "table": 7, "walls": 0}`. Names missing from the sidecar get 0 (void);
+///   sidecar names not in the file are ignored. Without a sidecar, distinct names get ids
+///   1, 2, 3, ... in order of first appearance.
+/// - Colours: vertex colours (`v x y z r g b`) if present, else the material's diffuse `Kd`,
+///   else white; OBJ/MTL values are taken as display (sRGB) values in 0..1. A missing or broken
+///   MTL file only loses the material colours.
+/// - Normals: the file's normals when every vertex has one, else area-weighted normals.
+///
+/// # Errors
+/// [`MeshError::Obj`] when tobj cannot parse the file, [`MeshError::ObjSidecar`] for a malformed
+/// sidecar, [`MeshError::FaceIndexOutOfRange`] / [`MeshError::FaceSize`] for bad faces,
+/// [`MeshError::Sanity`] if the result is inconsistent (e.g. non-finite positions).
+pub fn load_obj(path: &Path) -> Result<CpuMesh, MeshError> {
+    let path_buf = || path.to_path_buf();
+    let sidecar = read_sidecar(path)?;
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, materials) = tobj::load_obj(path, &options).map_err(|source| MeshError::Obj {
+        source,
+        path: path_buf(),
+    })?;
+    let materials = materials.unwrap_or_default();
+
+    let mut ids_by_name: Vec<(String, u32)> = Vec::new();
+    let mut mesh = CpuMesh::default();
+    for model in &models {
+        let instance_id = match &sidecar {
+            Some(map) => map.get(&model.name).copied().unwrap_or(0),
+            None => {
+                if let Some((_, id)) = ids_by_name.iter().find(|(n, _)| *n == model.name) {
+                    *id
+                } else {
+                    let id = u32::try_from(ids_by_name.len() + 1).unwrap_or(u32::MAX);
+                    ids_by_name.push((model.name.clone(), id));
+                    id
+                }
+            }
+        };
+        let m = &model.mesh;
+        let positions: Vec<Vec3> = m
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
+        let num_vertices = positions.len();
+        let face_offset = mesh.num_source_faces as usize;
+        let mut triangles = Vec::with_capacity(m.indices.len() / 3);
+        let mut sources = Vec::with_capacity(m.indices.len() / 3);
+        let mut start = 0_usize;
+        let mut num_faces = 0_usize;
+        let arities: Box<dyn Iterator<Item = usize>> = if m.face_arities.is_empty() {
+            Box::new(std::iter::repeat_n(3, m.indices.len() / 3))
+        } else {
+            Box::new(m.face_arities.iter().map(|&a| a as usize))
+        };
+        for arity in arities {
+            let face = face_offset + num_faces;
+            let Some(corners) = m.indices.get(start..start + arity) else {
+                return Err(MeshError::FaceSize {
+                    face,
+                    num_corners: arity,
+                    expected: "as many indices as the face arity",
+                    path: path_buf(),
+                });
+            };
+            if arity < 3 {
+                return Err(MeshError::FaceSize {
+                    face,
+                    num_corners: arity,
+                    expected: "at least 3",
+                    path: path_buf(),
+                });
+            }
+            if let Some((corner, &v)) = corners
+                .iter()
+                .enumerate()
+                .find(|&(_, &v)| v as usize >= num_vertices)
+            {
+                return Err(MeshError::FaceIndexOutOfRange {
+                    face,
+                    corner,
+                    vertex: i64::from(v),
+                    num_vertices,
+                    path: path_buf(),
+                });
+            }
+            let source = u32::try_from(num_faces).unwrap_or(u32::MAX);
+            for pair in corners[1..].windows(2) {
+                triangles.push([corners[0], pair[0], pair[1]]);
+                sources.push(source);
+            }
+            start += arity;
+            num_faces += 1;
+        }
+        let normals = if m.normals.len() == m.positions.len() {
+            m.normals
+                .chunks_exact(3)
+                .map(|n| {
+                    Vec3::new(n[0], n[1], n[2])
+                        .try_normalize()
+                        .unwrap_or(Vec3::Z)
+                })
+                .collect()
+        } else {
+            vertex_normals(&positions, &triangles)
+        };
+        let colors = if m.vertex_color.len() == m.positions.len() {
+            m.vertex_color
+                .chunks_exact(3)
+                .map(|c| [unit_to_u8(c[0]), unit_to_u8(c[1]), unit_to_u8(c[2])])
+                .collect()
+        } else {
+            let kd = m
+                .material_id
+                .and_then(|i| materials.get(i))
+                .and_then(|mat| mat.diffuse)
+                .unwrap_or([1.0; 3]);
+            vec![kd.map(unit_to_u8); num_vertices]
+        };
+        let part = CpuMesh {
+            positions,
+            normals,
+            colors,
+            triangle_instance_ids: vec![instance_id; triangles.len()],
+            triangle_source_faces: sources,
+            triangles,
+            num_source_faces: u32::try_from(num_faces).unwrap_or(u32::MAX),
+        };
+        mesh.append(&part).map_err(|source| MeshError::Sanity {
+            source,
+            path: path_buf(),
+        })?;
+    }
+    mesh.sanity_check().map_err(|source| MeshError::Sanity {
+        source,
+        path: path_buf(),
+    })?;
+    Ok(mesh)
+}

@@ -1,0 +1,476 @@
+//! Malformed mesh files give clear errors (naming the file and what is wrong), never panics.
+//! Every file is generated in a temporary directory by the test.
+
+use std::path::{Path, PathBuf};
+
+use renderer::mesh::{MeshError, ReplicaQuadMesh, load_mesh, load_ply, load_replica_ply};
+
+const VERTEX_PROPS: &str = "property float x\nproperty float y\nproperty float z\n\
+property float nx\nproperty float ny\nproperty float nz\n\
+property uchar red\nproperty uchar green\nproperty uchar blue\n";
+
+/// A Replica-layout header with `num_vertices` vertices and `num_faces` faces.
+fn replica_header(num_vertices: usize, num_faces: usize, object_id: Option<&str>) -> String {
+    let id = object_id.map_or(String::new(), |t| format!("property {t} object_id\n"));
+    format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {num_vertices}\n{VERTEX_PROPS}\
+         element face {num_faces}\nproperty list uchar int vertex_indices\n{id}end_header\n"
+    )
+}
+
+/// A 27-byte Replica vertex record.
+fn vertex(p: [f32; 3]) -> Vec<u8> {
+    let mut v = Vec::new();
+    for c in p.into_iter().chain([0.0, 0.0, 1.0]) {
+        v.extend_from_slice(&c.to_le_bytes());
+    }
+    v.extend_from_slice(&[200, 100, 50]);
+    v
+}
+
+/// A face record: count byte, `int` indices, optional ushort id.
+fn face(indices: &[i32], ushort_id: Option<u16>) -> Vec<u8> {
+    let mut f = vec![u8::try_from(indices.len()).unwrap()];
+    for i in indices {
+        f.extend_from_slice(&i.to_le_bytes());
+    }
+    if let Some(id) = ushort_id {
+        f.extend_from_slice(&id.to_le_bytes());
+    }
+    f
+}
+
+fn unit_square_vertices() -> Vec<u8> {
+    [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ]
+    .into_iter()
+    .flat_map(vertex)
+    .collect()
+}
+
+struct Fixture {
+    dir: tempfile::TempDir,
+}
+
+impl Fixture {
+    fn new() -> Self {
+        Self {
+            dir: tempfile::tempdir().unwrap(),
+        }
+    }
+
+    fn write(&self, name: &str, bytes: &[u8]) -> PathBuf {
+        let path = self.dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    }
+}
+
+fn message(result: Result<impl std::fmt::Debug, MeshError>) -> String {
+    result.expect_err("the file is malformed").to_string()
+}
+
+/// Asserts that the message contains `expected` and names the file.
+fn assert_error(message: &str, expected: &str, path: &Path) {
+    assert!(message.contains(expected), "{message:?} lacks {expected:?}");
+    let name = path.file_name().unwrap().to_string_lossy();
+    assert!(message.contains(&*name), "{message:?} does not name {name}");
+}
+
+#[test]
+fn empty_file() {
+    let f = Fixture::new();
+    let path = f.write("mesh_semantic.ply", b"");
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "file is empty (0 bytes)",
+        &path,
+    );
+    assert_error(
+        &message(ReplicaQuadMesh::read_ply(&path)),
+        "file is empty",
+        &path,
+    );
+}
+
+#[test]
+fn not_a_ply_file() {
+    let f = Fixture::new();
+    let path = f.write("mesh.ply", b"solid cube\nfacet normal 0 0 1\n");
+    assert_error(&message(load_ply(&path)), "invalid PLY header", &path);
+}
+
+#[test]
+fn missing_file() {
+    let path = Path::new("/nonexistent/dir/mesh.ply");
+    let m = message(load_ply(path));
+    assert_error(&m, "I/O error (read)", path);
+}
+
+#[test]
+fn ascii_where_binary_little_endian_required() {
+    let f = Fixture::new();
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                property float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+                end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    let path = f.write("mesh.ply", text.as_bytes());
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "PLY format is ascii, but Replica meshes must be binary_little_endian",
+        &path,
+    );
+    assert_error(
+        &message(ReplicaQuadMesh::read_ply(&path)),
+        "must be binary_little_endian",
+        &path,
+    );
+    // The generic loader accepts it: one triangle, computed normal +Z, white.
+    let mesh = load_ply(&path).unwrap();
+    assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+    assert_eq!(mesh.normals[0].to_array(), [0.0, 0.0, 1.0]);
+    assert_eq!(mesh.colors[0], [255, 255, 255]);
+}
+
+#[test]
+fn face_element_before_vertex() {
+    let f = Fixture::new();
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\nelement face 1\n\
+         property list uchar int vertex_indices\nelement vertex 4\n{VERTEX_PROPS}end_header\n"
+    );
+    let mut bytes = header.into_bytes();
+    bytes.extend(face(&[0, 1, 2, 3], None));
+    bytes.extend(unit_square_vertices());
+    let path = f.write("mesh.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "PLY element 'face' is declared before element 'vertex'",
+        &path,
+    );
+}
+
+#[test]
+fn missing_face_element() {
+    let f = Fixture::new();
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\n{VERTEX_PROPS}end_header\n"
+    );
+    let mut bytes = header.into_bytes();
+    bytes.extend(unit_square_vertices());
+    let path = f.write("points.ply", &bytes);
+    assert_error(
+        &message(load_ply(&path)),
+        "PLY header has no element 'face'",
+        &path,
+    );
+}
+
+#[test]
+fn missing_position_property() {
+    let f = Fixture::new();
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+                0 0\n1 0\n0 1\n3 0 1 2\n";
+    let path = f.write("flat.ply", text.as_bytes());
+    assert_error(
+        &message(load_ply(&path)),
+        "PLY element 'vertex' has no property 'z'",
+        &path,
+    );
+}
+
+#[test]
+fn wrong_position_type() {
+    let f = Fixture::new();
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty int x\nproperty float y\n\
+                property float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+                end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    let path = f.write("int_x.ply", text.as_bytes());
+    assert_error(
+        &message(load_ply(&path)),
+        "PLY property 'x' of element 'vertex' has type int, expected float or double",
+        &path,
+    );
+}
+
+#[test]
+fn wrong_object_id_type() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 1, Some("float")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], None));
+    bytes.extend(1.0_f32.to_le_bytes());
+    let path = f.write("mesh_semantic.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "PLY property 'object_id' of element 'face' has type float, expected an integer scalar",
+        &path,
+    );
+}
+
+#[test]
+fn wrong_index_list_type() {
+    let f = Fixture::new();
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\n{VERTEX_PROPS}\
+         element face 1\nproperty list uchar float vertex_indices\nend_header\n"
+    );
+    let mut bytes = header.into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.push(4);
+    for i in 0..4_u8 {
+        bytes.extend(f32::from(i).to_le_bytes());
+    }
+    let path = f.write("mesh.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "PLY property 'vertex_indices' of element 'face' has type list uchar float, expected a list of integers",
+        &path,
+    );
+}
+
+#[test]
+fn truncated_vertex_data() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 1, Some("ushort")).into_bytes();
+    let vertices = unit_square_vertices();
+    // Three full vertices and half of the fourth.
+    bytes.extend(&vertices[..3 * 27 + 13]);
+    let path = f.write("mesh_semantic.ply", &bytes);
+    // 4 * 27 + 19 = 127 bytes needed; 3 * 27 + 13 = 94 present.
+    let expected = "file is truncated: it ends inside vertex 3 of 4 (94 bytes of data after the \
+                    header, 127 needed)";
+    assert_error(&message(load_replica_ply(&path)), expected, &path);
+    assert_error(&message(ReplicaQuadMesh::read_ply(&path)), expected, &path);
+}
+
+#[test]
+fn truncated_face_data() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 2, Some("ushort")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], Some(1)));
+    bytes.extend(&face(&[0, 1, 2, 3], Some(2))[..10]);
+    let path = f.write("mesh_semantic.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "it ends inside face 1 of 2",
+        &path,
+    );
+}
+
+#[test]
+fn truncated_ascii_data_general_path() {
+    let f = Fixture::new();
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                property float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+                end_header\n0 0 0\n1 0 0\n";
+    let path = f.write("short.ply", text.as_bytes());
+    assert_error(
+        &message(load_ply(&path)),
+        "invalid PLY data in element 'vertex'",
+        &path,
+    );
+}
+
+#[test]
+fn index_out_of_range() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 2, Some("ushort")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], Some(1)));
+    bytes.extend(face(&[0, 1, 4, 3], Some(1)));
+    let path = f.write("mesh_semantic.ply", &bytes);
+    let expected = "face 1 corner 2 refers to vertex 4, but there are only 4 vertices";
+    assert_error(&message(load_replica_ply(&path)), expected, &path);
+    assert_error(&message(ReplicaQuadMesh::read_ply(&path)), expected, &path);
+}
+
+#[test]
+fn negative_index() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 1, None).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, -1, 2, 3], None));
+    let path = f.write("mesh.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "face 0 corner 1 refers to vertex -1, but there are only 4 vertices",
+        &path,
+    );
+    // Same through the general path (a triangle makes the fast path give up).
+    let mut bytes = replica_header(4, 1, None).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 2, -7], None));
+    let path = f.write("tri.ply", &bytes);
+    assert_error(
+        &message(load_ply(&path)),
+        "face 0 corner 2 refers to vertex -7, but there are only 4 vertices",
+        &path,
+    );
+}
+
+#[test]
+fn nan_position() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 1, None).into_bytes();
+    let mut vertices = unit_square_vertices();
+    vertices[2 * 27 + 4..2 * 27 + 8].copy_from_slice(&f32::NAN.to_le_bytes());
+    bytes.extend(vertices);
+    bytes.extend(face(&[0, 1, 2, 3], None));
+    let path = f.write("mesh.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "vertex 2 has a non-finite position [1.0, NaN, 0.0]",
+        &path,
+    );
+}
+
+#[test]
+fn infinite_position_general_path() {
+    let f = Fixture::new();
+    // 1e300 does not fit in f32: it becomes +inf and must be reported, not rendered.
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n\
+                property double z\nelement face 1\nproperty list uchar int vertex_indices\n\
+                end_header\n0 0 0\n1e300 0 0\n0 1 0\n3 0 1 2\n";
+    let path = f.write("huge.ply", text.as_bytes());
+    assert_error(
+        &message(load_ply(&path)),
+        "vertex 1 has a non-finite position [inf, 0.0, 0.0]",
+        &path,
+    );
+}
+
+#[test]
+fn triangle_where_quads_required() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 2, Some("ushort")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], Some(1)));
+    bytes.extend(face(&[0, 1, 2], Some(1)));
+    let path = f.write("mesh_semantic.ply", &bytes);
+    assert_error(
+        &message(ReplicaQuadMesh::read_ply(&path)),
+        "face 1 has 3 vertices, expected 4 (a quad)",
+        &path,
+    );
+    // The triangle loader fans instead: quad 0 -> 2 triangles, triangle 1 -> 1.
+    let mesh = load_replica_ply(&path).unwrap();
+    assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 1, 2]]);
+    assert_eq!(mesh.triangle_source_faces, vec![0, 0, 1]);
+    assert_eq!(mesh.num_source_faces, 2);
+}
+
+#[test]
+fn face_with_two_vertices() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 1, None).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1], None));
+    let path = f.write("mesh.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "face 0 has 2 vertices, expected at least 3",
+        &path,
+    );
+}
+
+#[test]
+fn object_id_too_large_for_quad_mesh() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 1, Some("int")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], None));
+    bytes.extend(70_000_i32.to_le_bytes());
+    let path = f.write("mesh_semantic.ply", &bytes);
+    assert_error(
+        &message(ReplicaQuadMesh::read_ply(&path)),
+        "face 0 has object_id 70000, expected 0..=65535",
+        &path,
+    );
+    // The triangle mesh has 32-bit ids and keeps it.
+    assert_eq!(
+        load_replica_ply(&path).unwrap().triangle_instance_ids,
+        vec![70_000, 70_000]
+    );
+    // A negative int id is rejected by both.
+    let mut bytes = replica_header(4, 1, Some("int")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], None));
+    bytes.extend((-2_i32).to_le_bytes());
+    let path = f.write("negative.ply", &bytes);
+    assert_error(
+        &message(load_replica_ply(&path)),
+        "face 0 has object_id -2",
+        &path,
+    );
+}
+
+#[test]
+fn unsupported_extension() {
+    let f = Fixture::new();
+    let path = f.write("mesh.stl", b"solid");
+    assert_error(
+        &message(load_mesh(&path)),
+        "unsupported mesh file extension \"stl\"",
+        &path,
+    );
+}
+
+#[test]
+fn gltf_malformed_json() {
+    let f = Fixture::new();
+    let path = f.write(
+        "scene.gltf",
+        b"{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [",
+    );
+    assert_error(&message(load_mesh(&path)), "cannot import glTF", &path);
+}
+
+#[test]
+fn gltf_bad_instance_id_extras() {
+    let f = Fixture::new();
+    let json = r#"{"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "scene": 0,
+        "nodes": [{"extras": {"instance_id": -3}}]}"#;
+    let path = f.write("scene.gltf", json.as_bytes());
+    assert_error(
+        &message(load_mesh(&path)),
+        "glTF node 0: extras.instance_id is -3, expected an unsigned 32-bit integer",
+        &path,
+    );
+}
+
+#[test]
+fn gltf_missing_buffer_file() {
+    let f = Fixture::new();
+    let json = r#"{"asset": {"version": "2.0"},
+        "buffers": [{"uri": "missing.bin", "byteLength": 36}]}"#;
+    let path = f.write("scene.gltf", json.as_bytes());
+    assert_error(&message(load_mesh(&path)), "cannot import glTF", &path);
+}
+
+#[test]
+fn obj_malformed_sidecar() {
+    let f = Fixture::new();
+    let path = f.write("room.obj", b"o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    f.write("room.obj.instances.json", br#"{"a": "three"}"#);
+    let m = message(load_mesh(&path));
+    assert!(m.contains("invalid OBJ instance sidecar"), "{m}");
+    assert!(m.contains("line 1 column"), "{m}");
+    assert!(m.contains("room.obj.instances.json"), "{m}");
+}
+
+#[test]
+fn obj_face_index_out_of_range() {
+    let f = Fixture::new();
+    let path = f.write("room.obj", b"o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    assert_error(
+        &message(load_mesh(&path)),
+        "cannot load OBJ: face vertex index out of bounds",
+        &path,
+    );
+}
