@@ -30,7 +30,7 @@ fn vertex(p: [f32; 3]) -> Vec<u8> {
 
 /// A face record: count byte, `int` indices, optional ushort id.
 fn face(indices: &[i32], ushort_id: Option<u16>) -> Vec<u8> {
-    let mut f = vec![u8::try_from(indices.len()).unwrap()];
+    let mut f = vec![u8::try_from(indices.len()).expect("short face")];
     for i in indices {
         f.extend_from_slice(&i.to_le_bytes());
     }
@@ -59,13 +59,13 @@ struct Fixture {
 impl Fixture {
     fn new() -> Self {
         Self {
-            dir: tempfile::tempdir().unwrap(),
+            dir: tempfile::tempdir().expect("temp dir"),
         }
     }
 
     fn write(&self, name: &str, bytes: &[u8]) -> PathBuf {
         let path = self.dir.path().join(name);
-        std::fs::write(&path, bytes).unwrap();
+        std::fs::write(&path, bytes).expect("write fixture");
         path
     }
 }
@@ -77,7 +77,7 @@ fn message(result: Result<impl std::fmt::Debug, MeshError>) -> String {
 /// Asserts that the message contains `expected` and names the file.
 fn assert_error(message: &str, expected: &str, path: &Path) {
     assert!(message.contains(expected), "{message:?} lacks {expected:?}");
-    let name = path.file_name().unwrap().to_string_lossy();
+    let name = path.file_name().expect("file name").to_string_lossy();
     assert!(message.contains(&*name), "{message:?} does not name {name}");
 }
 
