@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use replica_ssg::commands::export_2dsg::{Export2dsgOptions, Split, export_2dsg};
+use replica_ssg::commands::export_2dsg::{Export2dsgOptions, export_2dsg};
+use schema::splits::Split;
 
 fn fixture_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
@@ -56,7 +57,7 @@ fn fixture_export_is_byte_identical_to_published() {
     assert_eq!(test.relationships, 1639);
     // Image ids follow sorted scene order, not the order of test_scans.txt.
     assert_eq!(test.scenes, ["synth_office", "synth_room"]);
-    assert_eq!(summary.split(Split::Val).images, 0);
+    assert_eq!(summary.split(Split::Validation).images, 0);
     assert_eq!(summary.boxes_of_unlisted_ids, 0);
 }
 

@@ -11,17 +11,21 @@
 //! Visual Genome predicate. The output is byte-identical to the published files.
 
 mod pyjson;
-mod readers;
 
 use std::collections::HashMap;
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use schema::error::SchemaError;
+use schema::layout::DatasetLayout;
+use schema::mapping::ClassMapping;
+use schema::objects::ObjectsFile;
+use schema::relationships::RelationshipsFile;
+use schema::sequence::SequenceInfo;
+use schema::splits::{SceneList, Split};
 use serde::Serialize;
 use serde::ser::SerializeMap as _;
-
-use readers::BoxLine;
 
 /// Arguments of `replica-ssg export-2dsg`.
 #[derive(Debug, clap::Args)]
@@ -48,104 +52,42 @@ impl Default for Export2dsgOptions {
     }
 }
 
-/// The three splits, in the order the published export tests membership.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Split {
-    /// `train_scans.txt`, written to `train.json`.
-    Train,
-    /// `validation_scans.txt`, written to `val.json`.
-    Val,
-    /// `test_scans.txt`, written to `test.json`.
-    Test,
-}
-
-impl Split {
-    /// All splits in membership order.
-    pub const ALL: [Split; 3] = [Split::Train, Split::Val, Split::Test];
-
-    /// The COCO file's and `rel.json`'s name of the split (`train`, `val`, `test`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Split::Train => "train",
-            Split::Val => "val",
-            Split::Test => "test",
-        }
-    }
-
-    /// The split list file under `ReplicaSSG/`.
-    pub fn scans_file(self) -> &'static str {
-        match self {
-            Split::Train => "train_scans.txt",
-            Split::Val => "validation_scans.txt",
-            Split::Test => "test_scans.txt",
-        }
-    }
-
-    fn index(self) -> usize {
-        match self {
-            Split::Train => 0,
-            Split::Val => 1,
-            Split::Test => 2,
-        }
-    }
-}
-
 /// What went wrong in [`export_2dsg`]. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum Export2dsgError {
-    /// A file or folder could not be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file or folder.
+    /// A dataset file is missing or malformed (the message names the file and the line or JSON
+    /// path), or an output file cannot be written.
+    #[error(transparent)]
+    Schema(#[from] SchemaError),
+    /// A folder could not be listed.
+    #[error("cannot list {}: {source}", path.display())]
+    List {
+        /// The folder.
         path: PathBuf,
         /// The IO error.
         source: std::io::Error,
     },
-    /// A JSON file is not valid JSON.
-    #[error("{}: line {line}, column {column}: {message}", path.display())]
-    JsonSyntax {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// serde_json's message.
-        message: String,
-    },
-    /// A JSON file does not have the expected structure.
-    #[error("{}: at {json_path}: expected {expected}", path.display())]
-    Json {
-        /// The file.
-        path: PathBuf,
-        /// Where in the document (`$.scans[3].objects[7].id`).
-        json_path: String,
-        /// What was expected there.
-        expected: String,
-    },
-    /// A text file has a malformed line.
-    #[error("{}: line {line}: {message}", path.display())]
-    Line {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line number.
-        line: usize,
-        /// What was expected and what was found.
-        message: String,
-    },
     /// A scene of a split has no entry in `objects.json`, so its boxes cannot be labelled.
-    #[error("{}: no scan {scene:?} (scene of the {split} split)", path.display())]
+    #[error("no scan {scene:?} (a scene of the {split} split) in {}", path.display())]
     SceneWithoutObjects {
         /// `objects.json`.
         path: PathBuf,
         /// The scene.
         scene: String,
         /// Its split.
-        split: &'static str,
+        split: Split,
     },
     /// The minimum box area is not a finite number.
     #[error("the minimum box area must be a finite number, found {0}")]
     BadMinimumArea(f64),
+}
+
+fn split_index(split: Split) -> usize {
+    match split {
+        Split::Train => 0,
+        Split::Validation => 1,
+        Split::Test => 2,
+    }
 }
 
 /// Counts of one split of an export.
@@ -180,7 +122,7 @@ pub struct Export2dsgSummary {
 impl Export2dsgSummary {
     /// The counts of one split.
     pub fn split(&self, split: Split) -> &SplitSummary {
-        &self.splits[split.index()]
+        &self.splits[split_index(split)]
     }
 }
 
@@ -195,7 +137,7 @@ struct CocoImage {
 #[derive(Serialize)]
 struct CocoAnnotation {
     id: u64,
-    category_id: u32,
+    category_id: usize,
     iscrowd: u8,
     image_id: u64,
     area: i64,
@@ -237,16 +179,12 @@ struct RelFile<'a> {
     rel_categories: &'a [String],
 }
 
-/// Per-scene lookup tables: instance id to COCO category id (`None`: no Visual Genome class).
-struct SceneLabels {
-    category_of_id: HashMap<u32, Option<u32>>,
-}
-
 /// Writes `2DSG/{train,val,test}.json` and `2DSG/rel.json` of the dataset at `dataset_root`.
 ///
 /// # Errors
 /// A missing or malformed annotation file, `_info.txt` or `bb.txt` (naming the file and the line
-/// or JSON path), a scene of a split without an `objects.json` entry, or a write failure.
+/// or JSON path), a scene of a split without an `objects.json` entry, or a write failure. Nothing
+/// is written when reading fails.
 pub fn export_2dsg(
     dataset_root: &Path,
     options: &Export2dsgOptions,
@@ -254,31 +192,22 @@ pub fn export_2dsg(
     if !options.min_box_area.is_finite() {
         return Err(Export2dsgError::BadMinimumArea(options.min_box_area));
     }
-    let annotations_dir = dataset_root.join("ReplicaSSG");
-    let mapping = readers::read_mapping(&annotations_dir.join("replica_to_visual_genome.json"))?;
-    let objects_path = annotations_dir.join("objects.json");
-    let objects = readers::read_objects(&objects_path)?;
-    let relationships = readers::read_relationships(&annotations_dir.join("relationships.json"))?;
-    let mut split_lists: [Vec<String>; 3] = Default::default();
+    let layout = DatasetLayout::new(dataset_root);
+    let mapping = ClassMapping::read(&layout.mapping_json())?;
+    let objects_path = layout.objects_json();
+    let objects = ObjectsFile::read(&objects_path)?;
+    let relationships = RelationshipsFile::read(&layout.relationships_json())?;
+    let mut split_lists: [SceneList; 3] = Default::default();
     for split in Split::ALL {
-        split_lists[split.index()] =
-            readers::read_split(&annotations_dir.join(split.scans_file()))?;
+        // A missing list is an empty split (ReplicaSSG's train split is empty).
+        let path = layout.split_file(split);
+        if path.exists() {
+            split_lists[split_index(split)] = SceneList::read(&path)?;
+        }
     }
 
-    let category_of_class: HashMap<&str, u32> = mapping
-        .classes
-        .iter()
-        .enumerate()
-        .map(|(index, name)| (name.as_str(), index as u32 + 1))
-        .collect();
-    let predicate_of_name: HashMap<&str, usize> = mapping
-        .predicates
-        .iter()
-        .enumerate()
-        .map(|(index, name)| (name.as_str(), index))
-        .collect();
     let categories: Vec<CocoCategory<'_>> = mapping
-        .classes
+        .vg_classes()
         .iter()
         .enumerate()
         .map(|(index, name)| CocoCategory {
@@ -286,67 +215,46 @@ pub fn export_2dsg(
             name,
         })
         .collect();
-
-    let mut labels_of_scene: HashMap<&str, SceneLabels> = HashMap::with_capacity(objects.len());
-    for (scene, entries) in &objects {
-        let category_of_id = entries
-            .iter()
-            .map(|(id, label)| {
-                let category = mapping
-                    .replica_to_visual_genome
-                    .get(label)
-                    .and_then(|class| category_of_class.get(class.as_str()).copied());
-                (*id, category)
-            })
-            .collect();
-        labels_of_scene.insert(scene.as_str(), SceneLabels { category_of_id });
-    }
-    // Each relationship as (subject, object, predicate index); unknown predicates left out.
-    let relationships_of_scene: HashMap<&str, Vec<(u32, u32, usize)>> = relationships
+    // Per scene: instance id to COCO category id (`None`: no Visual Genome class).
+    let categories_of_scene: HashMap<&str, HashMap<u32, Option<usize>>> = objects
+        .scans
         .iter()
-        .map(|(scene, entries)| {
-            let list = entries
+        .map(|scan| {
+            let table = scan
+                .objects
                 .iter()
-                .filter_map(|(subject, object, name)| {
-                    predicate_of_name
-                        .get(name.as_str())
-                        .map(|&predicate| (*subject, *object, predicate))
+                .map(|object| {
+                    let category = mapping
+                        .vg_class_of(&object.label)
+                        .map(|(class, _)| class.0 + 1);
+                    (object.id.0, category)
                 })
                 .collect();
-            (scene.as_str(), list)
+            (scan.scan.as_str(), table)
+        })
+        .collect();
+    // Per scene: (subject, object, predicate index by name); unknown predicates left out.
+    let relationships_of_scene: HashMap<&str, Vec<(u32, u32, usize)>> = relationships
+        .scans
+        .iter()
+        .map(|scan| {
+            let list = scan
+                .relationships
+                .iter()
+                .filter_map(|relationship| {
+                    let predicate = mapping.predicate_index(&relationship.predicate)?;
+                    Some((relationship.subject.0, relationship.object.0, predicate.0))
+                })
+                .collect();
+            (scan.scan.as_str(), list)
         })
         .collect();
 
-    let data_dir = dataset_root.join("data");
-    let mut folders = Vec::new();
-    for entry in std::fs::read_dir(&data_dir).map_err(|source| Export2dsgError::Io {
-        path: data_dir.clone(),
-        source,
-    })? {
-        let entry = entry.map_err(|source| Export2dsgError::Io {
-            path: data_dir.clone(),
-            source,
-        })?;
-        let is_dir = entry
-            .file_type()
-            .map_err(|source| Export2dsgError::Io {
-                path: entry.path(),
-                source,
-            })?
-            .is_dir()
-            || entry.path().is_dir();
-        if let (true, Some(name)) = (is_dir, entry.file_name().to_str()) {
-            folders.push(name.to_owned());
-        }
-    }
-    folders.sort_unstable();
-
+    let folders = layout.scenes_on_disk()?;
     let mut summary = Export2dsgSummary::default();
     for split in Split::ALL {
-        for scene in &split_lists[split.index()] {
-            if !folders.iter().any(|folder| folder == scene)
-                && !summary.missing_scenes.contains(scene)
-            {
+        for scene in &split_lists[split_index(split)].scenes {
+            if !folders.contains(scene) && !summary.missing_scenes.contains(scene) {
                 summary.missing_scenes.push(scene.clone());
             }
         }
@@ -358,33 +266,32 @@ pub fn export_2dsg(
     let mut rel_splits: [RelSplit; 3] = Default::default();
     let mut next_image_id: u64 = 0;
     let mut next_annotation_id: u64 = 0;
-    let mut text = String::new();
-    let mut boxes: Vec<BoxLine> = Vec::new();
-    // Instance ids annotated in the current frame, and their index among the frame's annotations.
+    // Instance ids annotated in the current frame, and their index among the frame's
+    // annotations (a repeated id: the last line wins, as in the published export).
     let mut frame_ids: HashMap<u32, usize> = HashMap::new();
 
     for folder in &folders {
         let Some(split) = Split::ALL
             .into_iter()
-            .find(|split| split_lists[split.index()].contains(folder))
+            .find(|split| split_lists[split_index(*split)].contains(folder))
         else {
             summary.unlisted_folders.push(folder.clone());
             continue;
         };
-        let labels = labels_of_scene.get(folder.as_str()).ok_or_else(|| {
+        let categories_of_id = categories_of_scene.get(folder.as_str()).ok_or_else(|| {
             Export2dsgError::SceneWithoutObjects {
                 path: objects_path.clone(),
                 scene: folder.clone(),
-                split: split.name(),
+                split,
             }
         })?;
         let scene_relationships = relationships_of_scene
             .get(folder.as_str())
             .unwrap_or(&empty_relationships);
-        let sequence = data_dir.join(folder).join("sequence");
-        let (width, height) = readers::read_color_size(&sequence.join("_info.txt"))?;
-        let frames = readers::list_box_files(&sequence)?;
-        let index = split.index();
+        let info = SequenceInfo::read(&layout.info_txt(folder))?;
+        let (width, height) = (info.color.width, info.color.height);
+        let frames = list_box_files(&layout.sequence_dir(folder))?;
+        let index = split_index(split);
         summary.splits[index].scenes.push(folder.clone());
         for (_, digits, path) in &frames {
             let image_id = next_image_id;
@@ -395,10 +302,10 @@ pub fn export_2dsg(
                 width,
                 height,
             });
-            readers::read_boxes(path, &mut text, &mut boxes)?;
+            let boxes = schema::sequence::read_boxes(path)?;
             frame_ids.clear();
             for bb in &boxes {
-                let category = match labels.category_of_id.get(&bb.id) {
+                let category = match categories_of_id.get(&bb.id.0) {
                     Some(Some(category)) => *category,
                     Some(None) => continue,
                     None => {
@@ -406,19 +313,20 @@ pub fn export_2dsg(
                         continue;
                     }
                 };
-                let (w, h) = (bb.x2 - bb.x1, bb.y2 - bb.y1);
+                let (w, h) = (i64::from(bb.x2 - bb.x1), i64::from(bb.y2 - bb.y1));
                 let area = w * h;
+                #[expect(clippy::cast_precision_loss, reason = "pixel areas are far below 2^52")]
                 if (area as f64) < options.min_box_area {
                     continue;
                 }
-                frame_ids.insert(bb.id, frame_ids.len());
+                frame_ids.insert(bb.id.0, frame_ids.len());
                 coco_annotations[index].push(CocoAnnotation {
                     id: next_annotation_id,
                     category_id: category,
                     iscrowd: 0,
                     image_id,
                     area,
-                    bbox: [bb.x1, bb.y1, w, h],
+                    bbox: [i64::from(bb.x1), i64::from(bb.y1), w, h],
                 });
                 next_annotation_id += 1;
             }
@@ -437,13 +345,13 @@ pub fn export_2dsg(
         }
     }
 
-    let output_dir = dataset_root.join("2DSG");
-    std::fs::create_dir_all(&output_dir).map_err(|source| Export2dsgError::Io {
+    let output_dir = layout.two_d_sg_dir();
+    std::fs::create_dir_all(&output_dir).map_err(|source| SchemaError::Write {
         path: output_dir.clone(),
         source,
     })?;
     for split in Split::ALL {
-        let index = split.index();
+        let index = split_index(split);
         summary.splits[index].images = coco_images[index].len();
         summary.splits[index].annotations = coco_annotations[index].len();
         let file = CocoFile {
@@ -451,7 +359,7 @@ pub fn export_2dsg(
             annotations: std::mem::take(&mut coco_annotations[index]),
             categories: &categories,
         };
-        let path = output_dir.join(format!("{}.json", split.name()));
+        let path = layout.coco_json(split);
         write_python_json(&path, &file)?;
         summary.written.push(path);
     }
@@ -460,17 +368,47 @@ pub fn export_2dsg(
         train,
         val,
         test,
-        rel_categories: &mapping.predicates,
+        rel_categories: mapping.vg_predicates(),
     };
-    let path = output_dir.join("rel.json");
+    let path = layout.rel_json();
     write_python_json(&path, &rel)?;
     summary.written.push(path);
     Ok(summary)
 }
 
+/// The frames of a sequence folder: `(frame number, digits as in the name, path)` of every
+/// `frame-XXXXXX.bb.txt`, in frame order.
+fn list_box_files(sequence: &Path) -> Result<Vec<(u64, String, PathBuf)>, Export2dsgError> {
+    let list_error = |source| Export2dsgError::List {
+        path: sequence.to_path_buf(),
+        source,
+    };
+    let mut frames = Vec::new();
+    for entry in std::fs::read_dir(sequence).map_err(list_error)? {
+        let entry = entry.map_err(list_error)?;
+        let name = entry.file_name();
+        let Some(digits) = name
+            .to_str()
+            .and_then(|name| name.strip_prefix("frame-"))
+            .and_then(|rest| rest.strip_suffix(".bb.txt"))
+        else {
+            continue;
+        };
+        if digits.is_empty() || !digits.bytes().all(|byte| byte.is_ascii_digit()) {
+            continue;
+        }
+        let Ok(number) = digits.parse::<u64>() else {
+            continue;
+        };
+        frames.push((number, digits.to_owned(), entry.path()));
+    }
+    frames.sort_unstable_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+    Ok(frames)
+}
+
 /// Writes `value` as Python's `json.dump` would, through a temporary file in the same folder.
 fn write_python_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Export2dsgError> {
-    let io_error = |source: std::io::Error| Export2dsgError::Io {
+    let io_error = |source: std::io::Error| SchemaError::Write {
         path: path.to_path_buf(),
         source,
     };
@@ -514,7 +452,7 @@ pub fn print_summary(summary: &Export2dsgSummary) {
         let counts = summary.split(split);
         println!(
             "  {:<5} {} scenes, {} images, {} boxes, {} relationships",
-            split.name(),
+            split.short_name(),
             counts.scenes.len(),
             counts.images,
             counts.annotations,
