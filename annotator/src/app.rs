@@ -465,6 +465,13 @@ impl AnnotatorApp {
         }
     }
 
+    /// Only the 3D view with its shortcuts (for small image snapshots).
+    pub fn view_only_ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.shortcuts(&ctx);
+        self.view_ui(ui);
+    }
+
     fn view_ui(&mut self, ui: &mut egui::Ui) {
         let (rect, response) = crate::viewport::allocate_view(ui);
         let ppp = ui.ctx().pixels_per_point();

@@ -81,17 +81,15 @@ pub fn parse_json<T: for<'de> Deserialize<'de>>(path: &Path, bytes: &[u8]) -> Re
     })
 }
 
-/// Serializes like Python's `json.dump(value, f, indent=4)`.
+/// Serializes like Python's `json.dump(value, f, indent=4)`, through `schema::io`'s printer
+/// (floats as Python's `repr`, `ensure_ascii`), without a trailing newline.
 #[must_use]
 pub fn to_python_json<T: Serialize>(value: &T) -> Vec<u8> {
-    let mut out = Vec::new();
-    let formatter = serde_json::ser::PrettyFormatter::with_indent(b"    ");
-    let mut ser = serde_json::Serializer::with_formatter(&mut out, formatter);
-    // Serializing plain data structs into a Vec cannot fail.
-    if value.serialize(&mut ser).is_err() {
-        out.clear();
+    match serde_json::to_value(value) {
+        Ok(v) => schema::io::to_python_json(&v, schema::io::JsonStyle::Indent(4)).into_bytes(),
+        // Plain data structs with string keys always convert.
+        Err(_) => Vec::new(),
     }
-    out
 }
 
 /// Writes `bytes` to `path` atomically and durably: a temporary file in the same folder, written,
@@ -696,6 +694,11 @@ mod tests {
         assert!(ours == bytes, "replica_to_visual_genome.json differs");
         assert_eq!(map.vg_classes.len(), 150);
         assert_eq!(map.vg_predicates.len(), 50);
+        let (traj, bytes): (TrajectoriesDoc, _) =
+            read_json(&dir.join("trajectories.json")).unwrap();
+        assert!(to_python_json(&traj) == bytes, "trajectories.json differs");
+        let k = keyframes_of(&traj, "room_0", Path::new("t")).unwrap();
+        assert_eq!(k.len(), 20, "spec 6.1: room_0 has 20 keyframes");
     }
 
     #[test]

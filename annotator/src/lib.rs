@@ -15,6 +15,7 @@ pub mod panels;
 pub mod rules;
 pub mod state;
 pub mod suggestions;
+pub mod testing;
 pub mod viewport;
 
 pub use app::AnnotatorApp;

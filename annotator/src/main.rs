@@ -49,9 +49,9 @@ fn run() -> anyhow::Result<()> {
     eframe::run_native(
         "ReplicaSSG annotator",
         options,
-        Box::new(move |_cc| {
-            // The 3D view renders on its own headless device and is shown as a texture.
-            let factory = annotator::viewport::gpu_factory();
+        Box::new(move |cc| {
+            // The 3D view renders on egui's device and is shown as a texture.
+            let factory = annotator::viewport::gpu_factory(cc.wgpu_render_state.as_ref());
             let app = annotator::AnnotatorApp::new(&dataset, scene.as_deref(), factory, max_width);
             Ok(Box::new(app))
         }),

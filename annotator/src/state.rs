@@ -1540,45 +1540,6 @@ pub fn evaluate_state(state: &AnnotatorState) -> SuggestionEvaluation {
     out
 }
 
-/// Writes a tiny dataset (two scenes) into `root`, for tests and the demo: the published class
-/// mapping, `objects.json`, an empty `relationships.json`, `info_semantic.json` with boxes.
-///
-/// # Errors
-/// When a file cannot be written.
-pub fn write_tiny_dataset(root: &Path, mapping_json: &[u8]) -> Result<(), FileError> {
-    let ssg = root.join("ReplicaSSG");
-    let write = |path: PathBuf, bytes: &[u8]| files::write_atomic(&path, bytes);
-    write(ssg.join("replica_to_visual_genome.json"), mapping_json)?;
-    // Scene "tiny": 0 void, 1 table, 2 book on it, 3 chair beside it, 4 wall (no VG class).
-    let objects = r#"{"scans": [{"scan": "tiny", "objects": [
-        {"label": "unknown", "id": "0"}, {"label": "table", "id": "1"}, {"label": "book", "id": "2"},
-        {"label": "chair", "id": "3"}, {"label": "bathtub", "id": "4"}]},
-        {"scan": "other", "objects": [{"label": "unknown", "id": "0"}, {"label": "table", "id": "1"}]}]}"#;
-    write(ssg.join("objects.json"), objects.as_bytes())?;
-    write(
-        ssg.join("relationships.json"),
-        br#"{"scans": [{"scan": "other", "relationships": []}]}"#,
-    )?;
-    let info = r#"{"classes": [{"id": 1, "name": "table"}, {"id": 2, "name": "book"}, {"id": 3, "name": "chair"}, {"id": 4, "name": "bathtub"}],
-      "objects": [
-        {"id": 1, "class_id": 1, "class_name": "table", "oriented_bbox": {"abb": {"center": [0.6, 0.4, 0.375], "sizes": [1.2, 0.8, 0.75]}, "orientation": {"rotation": [0, 0, 0, 1], "translation": [0, 0, 0]}}},
-        {"id": 2, "class_id": 2, "class_name": "book", "oriented_bbox": {"abb": {"center": [0.54, 0.34, 0.81], "sizes": [0.08, 0.08, 0.1]}, "orientation": {"rotation": [0, 0, 0, 1], "translation": [0, 0, 0]}}},
-        {"id": 3, "class_id": 3, "class_name": "chair", "oriented_bbox": {"abb": {"center": [1.55, 0.25, 0.45], "sizes": [0.5, 0.5, 0.9]}, "orientation": {"rotation": [0, 0, 0, 1], "translation": [0, 0, 0]}}},
-        {"id": 4, "class_id": 4, "class_name": "bathtub", "oriented_bbox": {"abb": {"center": [5, 5, 0.3], "sizes": [1.5, 0.7, 0.6]}, "orientation": {"rotation": [0, 0, 0, 1], "translation": [0, 0, 0]}}}
-      ],
-      "id_to_label": [0, 1, 2, 3, 4]}"#;
-    for scene in ["tiny", "other"] {
-        write(
-            root.join("data")
-                .join(scene)
-                .join("habitat")
-                .join("info_semantic.json"),
-            info.as_bytes(),
-        )?;
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1593,7 +1554,7 @@ mod tests {
 
     fn open_tiny() -> (tempfile::TempDir, AnnotatorState) {
         let dir = tempfile::tempdir().unwrap();
-        write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
+        crate::testing::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
         let mut s = AnnotatorState::open(dir.path()).unwrap();
         s.open_scene("tiny").unwrap();
         (dir, s)
@@ -1794,7 +1755,7 @@ mod tests {
             AnnotatorState::open(dir.path()),
             Err(OpenError::NotADataset(_))
         ));
-        write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
+        crate::testing::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
         fs::write(
             dir.path().join("ReplicaSSG/relationships.json"),
             b"{\"scans\": [",

@@ -110,14 +110,23 @@ pub struct GpuSource {
     adapter: String,
 }
 
+/// A device to render on: egui's (shared with the window) or `None` for a headless one.
+#[cfg(feature = "gpu")]
+pub type SharedDevice = Option<(
+    renderer::external::wgpu::Device,
+    renderer::external::wgpu::Queue,
+    renderer::external::wgpu::AdapterInfo,
+)>;
+
 #[cfg(feature = "gpu")]
 impl GpuSource {
-    /// Loads `data/<scene>/habitat/mesh_semantic.ply` (ids, depth) and `data/<scene>/mesh.ply`
-    /// (colour; the semantic mesh's colours when it is missing) and uploads them.
+    /// Loads `data/<scene>/habitat/mesh_semantic.ply` (ids, depth) and the colour:
+    /// PTex textures on `data/<scene>/mesh.ply` when the scene has them, else `mesh.ply`'s
+    /// vertex colours, else the semantic mesh's; uploads them to `device` (or a headless one).
     ///
     /// # Errors
     /// A message naming the file or the GPU problem.
-    pub fn load(root: &Path, scene: &str) -> Result<Self, String> {
+    pub fn load(root: &Path, scene: &str, device: SharedDevice) -> Result<Self, String> {
         use renderer::gpu::{ColorSource, GpuContext, SceneGpu};
         let paths = crate::files::DatasetPaths {
             root: root.to_owned(),
@@ -130,8 +139,22 @@ impl GpuSource {
         } else {
             None
         };
-        let ctx = GpuContext::new_headless().map_err(|e| e.to_string())?;
-        let source = ColorSource::VertexColors(color.as_ref().unwrap_or(&semantic));
+        let scene_dir = paths.scene_dir(scene);
+        let ptex = match &color {
+            Some(c) if renderer::ptex::PtexScene::is_available(&scene_dir) => {
+                Some(renderer::ptex::PtexScene::load(&scene_dir, c).map_err(|e| e.to_string())?)
+            }
+            _ => None,
+        };
+        let ctx = match device {
+            Some((device, queue, info)) => GpuContext::from_device(device, queue, info),
+            None => GpuContext::new_headless().map_err(|e| e.to_string())?,
+        };
+        let source = match (&ptex, &color) {
+            (Some(p), _) => ColorSource::Ptex(p),
+            (None, Some(c)) => ColorSource::VertexColors(c),
+            (None, None) => ColorSource::VertexColors(&semantic),
+        };
         let scene_gpu = SceneGpu::upload(&ctx, &semantic, source).map_err(|e| e.to_string())?;
         Ok(Self {
             adapter: ctx.adapter_name().to_owned(),
@@ -177,19 +200,26 @@ impl FrameSource for GpuSource {
     }
 }
 
-/// The renderer factory the app uses for each scene (`renderer::gpu`).
+/// The renderer factory the app uses for each scene (`renderer::gpu`), on egui's device when
+/// `render_state` is given (eframe's wgpu backend), else on a headless device.
 #[cfg(feature = "gpu")]
 #[must_use]
-pub fn gpu_factory() -> Option<crate::app::SourceFactory> {
-    Some(Box::new(|root: &std::path::Path, scene: &str| {
-        GpuSource::load(root, scene).map(|s| Box::new(s) as Box<dyn FrameSource>)
+pub fn gpu_factory(
+    render_state: Option<&eframe::egui_wgpu::RenderState>,
+) -> Option<crate::app::SourceFactory> {
+    let shared: SharedDevice =
+        render_state.map(|rs| (rs.device.clone(), rs.queue.clone(), rs.adapter.get_info()));
+    Some(Box::new(move |root: &std::path::Path, scene: &str| {
+        GpuSource::load(root, scene, shared.clone()).map(|s| Box::new(s) as Box<dyn FrameSource>)
     }))
 }
 
 /// Without the `gpu` feature there is no renderer: the view says so.
 #[cfg(not(feature = "gpu"))]
 #[must_use]
-pub fn gpu_factory() -> Option<crate::app::SourceFactory> {
+pub fn gpu_factory(
+    _render_state: Option<&eframe::egui_wgpu::RenderState>,
+) -> Option<crate::app::SourceFactory> {
     None
 }
 

@@ -21,7 +21,7 @@ fn mapping_bytes() -> Vec<u8> {
 
 fn tiny() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    annotator::state::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
+    annotator::testing::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
     dir
 }
 
