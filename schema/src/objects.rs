@@ -189,13 +189,16 @@ impl ObjectsFile {
 
 /// Parses an id written as a decimal string (`"7"`), as `objects.json` does.
 fn parse_id_string(node: &JsonNode<'_>) -> Result<InstanceId> {
-    let text = node.str()?;
+    const EXPECTED: &str = "a decimal instance id string such as \"7\"";
+    let Some(text) = node.value().as_str() else {
+        return Err(node.error(EXPECTED));
+    };
     let canonical = !text.is_empty()
         && text.bytes().all(|byte| byte.is_ascii_digit())
         && (text == "0" || !text.starts_with('0'));
     match text.parse::<u32>() {
         Ok(id) if canonical => Ok(InstanceId(id)),
-        _ => Err(node.error("a decimal instance id string such as \"7\"")),
+        _ => Err(node.error(EXPECTED)),
     }
 }
 
