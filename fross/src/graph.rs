@@ -36,6 +36,22 @@ pub enum WeightMode {
     Detections,
 }
 
+/// What happens when a node's only merge candidate sits in slot 0.
+///
+/// The published code skips the merge: it tests its array of candidate slots for truth, and
+/// `[0]` is false. This is not in the paper nor in fross-spec.md; it was found by replaying the
+/// published per-frame trace of the golden fixture (`reference/fross_hell0.85_trace.json`), whose
+/// first scene's table is a lone candidate in slot 0 at a Hellinger distance of 0.59 and is not
+/// merged until a second table node exists.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LoneSlotZero {
+    /// A lone candidate in slot 0 is no candidate (the published behaviour, the default).
+    #[default]
+    Published,
+    /// A lone candidate in slot 0 is compared like any other.
+    Fixed,
+}
+
 /// The options of a FROSS run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrossOptions {
@@ -49,6 +65,8 @@ pub struct FrossOptions {
     pub sample_count: SampleCountMode,
     /// Length of every edge's predicate count vector (default 50).
     pub num_predicates: usize,
+    /// Whether a lone merge candidate in slot 0 counts (default: the published quirk).
+    pub lone_slot_zero: LoneSlotZero,
 }
 
 impl Default for FrossOptions {
@@ -59,6 +77,7 @@ impl Default for FrossOptions {
             weights: WeightMode::default(),
             sample_count: SampleCountMode::default(),
             num_predicates: DEFAULT_NUM_PREDICATES,
+            lone_slot_zero: LoneSlotZero::default(),
         }
     }
 }
@@ -377,10 +396,12 @@ impl SceneGraph {
         let gaussian_i = &self.gaussians[i as usize];
         let det_i = self.determinants[i as usize];
         let mut best: Option<(u32, f64)> = None;
+        let mut candidates = 0usize;
         for &k in members {
             if k == i {
                 continue;
             }
+            candidates += 1;
             let distance = hellinger_with_determinants(
                 gaussian_i,
                 det_i,
@@ -404,6 +425,14 @@ impl SceneGraph {
             if better {
                 best = Some((k, distance));
             }
+        }
+        if self.options.lone_slot_zero == LoneSlotZero::Published
+            && candidates == 1
+            && best.is_some_and(|(k, _)| k == 0)
+        {
+            // The published code tests its array of candidate slots for truth (`.any()`), which
+            // is false for `[0]`: a lone candidate in slot 0 counts as no candidate.
+            return None;
         }
         best
     }

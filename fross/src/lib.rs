@@ -20,7 +20,7 @@ pub mod hellinger;
 pub mod lift;
 
 pub use gaussian::Gaussian;
-pub use graph::{Edge, FrossOptions, NodeView, SceneGraph, UpdateStats, WeightMode};
+pub use graph::{Edge, FrossOptions, LoneSlotZero, NodeView, SceneGraph, UpdateStats, WeightMode};
 pub use lift::{
     DepthImage, Frame, FrameObject, FrameRelationship, JacobianMode, LiftedFrame, LiftedObject,
     SampleCountMode,

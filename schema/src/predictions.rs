@@ -13,6 +13,7 @@
 //!   "poses": "gt" | "slam",                  // pose.txt or slam.pose.txt
 //!   "options": {"hellinger_threshold": 0.85, "jacobian": "published" | "exact",
 //!               "weights": "points" | "detections", "sample_count": "real" | "published",
+//!               "lone_slot_zero": "published" | "fixed",
 //!               "object_threshold": 0.7, "top_k_relationships": 10},
 //!   "num_object_classes": 150, "num_predicates": 50,
 //!   "object_classes": [...], "predicates": [...],  // the names, VisualGenome_list / _rel
@@ -89,6 +90,8 @@ pub struct PredictionOptions {
     pub weights: String,
     /// `"real"` or `"published"`.
     pub sample_count: String,
+    /// `"published"` or `"fixed"` (a lone merge candidate in slot 0).
+    pub lone_slot_zero: String,
     /// Smallest object score kept, for predicted 2D scene graphs.
     pub object_threshold: f64,
     /// Relationships kept per frame, for predicted 2D scene graphs.

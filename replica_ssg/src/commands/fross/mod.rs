@@ -1,0 +1,535 @@
+//! `replica-ssg fross`: runs FROSS online over every frame of a split's scenes and writes the 3D
+//! scene graph predictions (`schema::predictions`).
+//!
+//! Input: ground-truth 2D scene graphs (`2DSG/<split>.json` + `rel.json`, with `--gt-2dsg`) or
+//! predicted ones (a JSON Lines file, `schema::predicted_2dsg`, with `--predictions FILE`), plus
+//! each frame's depth (`frame-XXXXXX.depth.pgm`) and pose (`frame-XXXXXX.pose.txt`, or
+//! `frame-XXXXXX.slam.pose.txt` with `--slam-poses`). Scenes run in the split file's order,
+//! frames in index order.
+
+pub mod inputs;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use fross::graph::DEFAULT_NUM_PREDICATES;
+use fross::{
+    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, JacobianMode, LoneSlotZero,
+    SampleCountMode, SceneGraph, WeightMode,
+};
+use rayon::prelude::*;
+use schema::predicted_2dsg::{self, Predicted2dsgFrame};
+use schema::predictions::{
+    self, PredictedEdge, PredictedNode, PredictionOptions, Predictions, ScenePredictions,
+};
+use schema::{Intrinsics, Pose};
+
+/// Frames whose files are read in parallel before they are processed in order.
+const READ_BATCH: usize = 32;
+
+/// `--jacobian`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum JacobianArg {
+    /// The published implementation's `-x fx / z^2` with normalised `x`.
+    Published,
+    /// The exact derivative `-x fx / z`.
+    Exact,
+}
+
+/// `--weights`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// Number of sample points (the published code).
+    Points,
+    /// Number of detections (the paper).
+    Detections,
+}
+
+/// `--sample-count`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SampleCountArg {
+    /// The points each object actually produced.
+    Real,
+    /// The published code's predicted counts (reproduces its known bug; matches its outputs).
+    Published,
+}
+
+/// `--lone-slot-zero`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum LoneSlotZeroArg {
+    /// A node whose only candidate is in slot 0 does not merge (the published code's quirk).
+    Published,
+    /// That candidate is compared like any other.
+    Fixed,
+}
+
+/// `--split`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SplitArg {
+    /// `test_scans.txt`, `2DSG/test.json`.
+    Test,
+    /// `validation_scans.txt`, `2DSG/val.json`.
+    Val,
+}
+
+impl SplitArg {
+    /// The split's name in file names and `rel.json`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Test => "test",
+            Self::Val => "val",
+        }
+    }
+}
+
+/// Arguments of `replica-ssg fross`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["gt_2dsg", "predictions"])))]
+pub struct FrossArgs {
+    /// Dataset root (holds `data/`, `ReplicaSSG/`, `2DSG/`).
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// The split to run.
+    #[arg(long, value_enum)]
+    pub split: SplitArg,
+    /// Use the ground-truth 2D scene graphs `2DSG/<split>.json` and `2DSG/rel.json`.
+    #[arg(long)]
+    pub gt_2dsg: bool,
+    /// Use predicted 2D scene graphs from this JSON Lines file (one line per frame).
+    #[arg(long)]
+    pub predictions: Option<PathBuf>,
+    /// Read poses from `frame-XXXXXX.slam.pose.txt` instead of `frame-XXXXXX.pose.txt`.
+    #[arg(long)]
+    pub slam_poses: bool,
+    /// Hellinger distance threshold below which nodes merge.
+    #[arg(long, default_value_t = 0.85)]
+    pub hellinger: f64,
+    /// Jacobian of the covariance lifting.
+    #[arg(long, value_enum, default_value_t = JacobianArg::Published)]
+    pub jacobian: JacobianArg,
+    /// Merge weights.
+    #[arg(long, value_enum, default_value_t = WeightsArg::Points)]
+    pub weights: WeightsArg,
+    /// Sample point counts: `published` reproduces the published code's known bug, so that its
+    /// outputs can be matched.
+    #[arg(long, value_enum, default_value_t = SampleCountArg::Real)]
+    pub sample_count: SampleCountArg,
+    /// A node whose only merge candidate sits in slot 0: `published` skips the merge as the
+    /// published code does (it tests the candidate index array `[0]` for truth), `fixed` does not.
+    #[arg(long, value_enum, default_value_t = LoneSlotZeroArg::Published)]
+    pub lone_slot_zero: LoneSlotZeroArg,
+    /// Smallest class score of a predicted box that is kept (predicted input only).
+    #[arg(long, default_value_t = 0.7)]
+    pub object_threshold: f64,
+    /// Relationships kept per predicted frame, best first (predicted input only).
+    #[arg(long, default_value_t = 10)]
+    pub top_k_relationships: usize,
+    /// The predictions file to write.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Per-frame timings and counts of a run.
+#[derive(Clone, Debug, Default)]
+pub struct RunSummary {
+    /// Frames processed.
+    pub frames: usize,
+    /// Lifting time per frame, microseconds.
+    pub lift_us: Vec<f64>,
+    /// Merging time per frame, microseconds.
+    pub merge_us: Vec<f64>,
+    /// Nodes over all scenes at the end.
+    pub nodes: usize,
+    /// Edges over all scenes at the end.
+    pub edges: usize,
+}
+
+/// One frame's 2D scene graph, as FROSS takes it.
+struct InputFrame {
+    frame: u32,
+    objects: Vec<FrameObject>,
+    relationships: Vec<FrameRelationship>,
+}
+
+impl FrossArgs {
+    fn options(&self) -> FrossOptions {
+        FrossOptions {
+            hellinger_threshold: self.hellinger,
+            jacobian: match self.jacobian {
+                JacobianArg::Published => JacobianMode::Published,
+                JacobianArg::Exact => JacobianMode::Exact,
+            },
+            weights: match self.weights {
+                WeightsArg::Points => WeightMode::Points,
+                WeightsArg::Detections => WeightMode::Detections,
+            },
+            sample_count: match self.sample_count {
+                SampleCountArg::Real => SampleCountMode::Real,
+                SampleCountArg::Published => SampleCountMode::Published,
+            },
+            num_predicates: DEFAULT_NUM_PREDICATES,
+            lone_slot_zero: match self.lone_slot_zero {
+                LoneSlotZeroArg::Published => LoneSlotZero::Published,
+                LoneSlotZeroArg::Fixed => LoneSlotZero::Fixed,
+            },
+        }
+    }
+}
+
+/// Converts a predicted frame: boxes kept by score, triplets ranked by
+/// `predicate score x subject score x object score`, the best `top_k` kept.
+fn predicted_frame(frame: &Predicted2dsgFrame, threshold: f64, top_k: usize) -> InputFrame {
+    let mut index = vec![None; frame.boxes.len()];
+    let mut objects = Vec::new();
+    let mut scores = Vec::new();
+    for (i, b) in frame.boxes.iter().enumerate() {
+        let Some((class, score)) = b.best_class() else {
+            continue;
+        };
+        if score < threshold {
+            continue;
+        }
+        let [x1, y1, x2, y2] = b.corners;
+        let (x, y) = (x1.trunc() as i64, y1.trunc() as i64);
+        let (w, h) = ((x2 - x1).trunc() as i64, (y2 - y1).trunc() as i64);
+        index[i] = Some(objects.len() as u32);
+        objects.push(FrameObject {
+            class,
+            center_u: x + w / 2,
+            center_v: y + h / 2,
+            width: w,
+            height: h,
+        });
+        scores.push(score);
+    }
+    let mut triplets: Vec<(f64, FrameRelationship)> = Vec::new();
+    for r in &frame.relationships {
+        let (Some(Some(s)), Some(Some(o))) =
+            (index.get(r.subject as usize), index.get(r.object as usize))
+        else {
+            continue;
+        };
+        let pair = scores[*s as usize] * scores[*o as usize];
+        for (p, &score) in r.scores.iter().enumerate() {
+            triplets.push((
+                score * pair,
+                FrameRelationship {
+                    subject: *s,
+                    object: *o,
+                    predicate: p as u32,
+                },
+            ));
+        }
+    }
+    // Stable: ties keep line order, then predicate order.
+    triplets.sort_by(|a, b| b.0.total_cmp(&a.0));
+    triplets.truncate(top_k);
+    InputFrame {
+        frame: frame.frame,
+        objects,
+        relationships: triplets.into_iter().map(|(_, r)| r).collect(),
+    }
+}
+
+fn gt_frames(frames: &[inputs::GtFrame]) -> Vec<InputFrame> {
+    frames
+        .iter()
+        .map(|f| {
+            let mut index = Vec::with_capacity(f.boxes.len());
+            let mut objects = Vec::with_capacity(f.boxes.len());
+            for &(category, [x, y, w, h]) in &f.boxes {
+                match FrameObject::from_coco(category, x, y, w, h) {
+                    Some(o) => {
+                        index.push(Some(objects.len() as u32));
+                        objects.push(o);
+                    }
+                    None => index.push(None),
+                }
+            }
+            let relationships = f
+                .relationships
+                .iter()
+                .filter_map(|&[s, o, p]| {
+                    Some(FrameRelationship {
+                        subject: (*index.get(s as usize)?)?,
+                        object: (*index.get(o as usize)?)?,
+                        predicate: p,
+                    })
+                })
+                .collect();
+            InputFrame {
+                frame: f.frame,
+                objects,
+                relationships,
+            }
+        })
+        .collect()
+}
+
+fn frame_files(sequence: &Path, frame: u32, slam: bool) -> (PathBuf, PathBuf) {
+    let depth = sequence.join(format!("frame-{frame:06}.depth.pgm"));
+    let pose = if slam {
+        sequence.join(format!("frame-{frame:06}.slam.pose.txt"))
+    } else {
+        sequence.join(format!("frame-{frame:06}.pose.txt"))
+    };
+    (depth, pose)
+}
+
+/// Runs FROSS on one scene.
+fn run_scene(
+    root: &Path,
+    scene: &str,
+    frames: &[InputFrame],
+    args: &FrossArgs,
+    summary: &mut RunSummary,
+    progress: &indicatif::ProgressBar,
+    on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
+) -> Result<SceneGraph> {
+    let options = args.options();
+    let mut graph = SceneGraph::new(options);
+    if frames.is_empty() {
+        return Ok(graph);
+    }
+    let sequence = root.join("data").join(scene).join("sequence");
+    let info = inputs::read_info(&sequence)?;
+    for batch in frames.chunks(READ_BATCH) {
+        let loaded: Vec<(Vec<f64>, Intrinsics, Pose)> = batch
+            .par_iter()
+            .map(|f| -> Result<(Vec<f64>, Intrinsics, Pose)> {
+                let (depth_path, pose_path) = frame_files(&sequence, f.frame, args.slam_poses);
+                let mut depth = Vec::new();
+                let (width, height) =
+                    inputs::read_depth_pgm(&depth_path, info.depth_shift, &mut depth)?;
+                let mut intrinsics = info.intrinsics;
+                intrinsics.width = width;
+                intrinsics.height = height;
+                let pose = inputs::read_pose(&pose_path)?;
+                Ok((depth, intrinsics, pose))
+            })
+            .collect::<Result<_>>()?;
+        for (f, (depth, intrinsics, pose)) in batch.iter().zip(&loaded) {
+            let frame = Frame {
+                objects: &f.objects,
+                relationships: &f.relationships,
+                depth: DepthImage {
+                    width: intrinsics.width,
+                    height: intrinsics.height,
+                    depth_meters: depth,
+                },
+                pose: *pose,
+                intrinsics: *intrinsics,
+            };
+            let start = Instant::now();
+            let lifted = graph.lift(&frame);
+            let lifted_at = Instant::now();
+            graph
+                .insert(lifted)
+                .with_context(|| format!("scene {scene}, frame {}", f.frame))?;
+            let merged_at = Instant::now();
+            summary
+                .lift_us
+                .push((lifted_at - start).as_secs_f64() * 1e6);
+            summary
+                .merge_us
+                .push((merged_at - lifted_at).as_secs_f64() * 1e6);
+            summary.frames += 1;
+            progress.inc(1);
+            on_frame(scene, f.frame, &graph);
+        }
+    }
+    Ok(graph)
+}
+
+/// The predictions of one scene's graph.
+#[must_use]
+pub fn scene_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions {
+    let weights = graph.options().weights;
+    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
+    let nodes = graph
+        .nodes()
+        .map(|n| {
+            id_of_slot.insert(n.slot, n.id);
+            PredictedNode {
+                id: n.id,
+                class: n.class,
+                mean: n.gaussian.mean.to_array(),
+                covariance: fross::gaussian::to_rows(&n.gaussian.covariance),
+                weight: match weights {
+                    WeightMode::Points => n.points.len() as f64,
+                    WeightMode::Detections => n.detections as f64,
+                },
+                detections: n.detections,
+                points: n.points.iter().map(|p| p.to_array()).collect(),
+            }
+        })
+        .collect();
+    let edges = graph
+        .edges()
+        .into_iter()
+        .filter_map(|e| {
+            Some(PredictedEdge {
+                subject: *id_of_slot.get(&e.subject)?,
+                object: *id_of_slot.get(&e.object)?,
+                counts: e.counts.to_vec(),
+            })
+        })
+        .collect();
+    ScenePredictions {
+        scene: scene.to_owned(),
+        frames: graph.frame_count(),
+        nodes,
+        edges,
+    }
+}
+
+/// Runs FROSS over the split and returns the predictions (without writing them).
+///
+/// # Errors
+/// Unreadable or inconsistent input files, named with their place.
+pub fn compute(args: &FrossArgs) -> Result<(Predictions, RunSummary)> {
+    compute_with(args, &mut |_, _, _| {})
+}
+
+/// As [`compute`], calling `on_frame(scene, frame index, graph)` after every frame's update (to
+/// trace the online state).
+///
+/// # Errors
+/// Unreadable or inconsistent input files, named with their place.
+pub fn compute_with(
+    args: &FrossArgs,
+    on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
+) -> Result<(Predictions, RunSummary)> {
+    let root = &args.dataset;
+    let split = args.split.name();
+    if !(args.hellinger.is_finite() && args.hellinger > 0.0) {
+        bail!(
+            "--hellinger: expected a positive number, found {}",
+            args.hellinger
+        );
+    }
+    let scenes = inputs::read_split(root, split)?;
+    let mapping = inputs::read_mapping(root)?;
+    let mut by_scene: HashMap<String, Vec<InputFrame>> = HashMap::new();
+    let input = if let Some(path) = &args.predictions {
+        let frames = predicted_2dsg::read(path, mapping.classes.len(), mapping.predicates.len())?;
+        for f in &frames {
+            by_scene
+                .entry(f.scene.clone())
+                .or_default()
+                .push(predicted_frame(
+                    f,
+                    args.object_threshold,
+                    args.top_k_relationships,
+                ));
+        }
+        for frames in by_scene.values_mut() {
+            frames.sort_by_key(|f| f.frame);
+        }
+        "predictions"
+    } else {
+        for (scene, frames) in inputs::read_gt_2dsg(root, split)? {
+            by_scene.insert(scene, gt_frames(&frames));
+        }
+        "gt-2dsg"
+    };
+    let total: usize = scenes
+        .iter()
+        .map(|s| by_scene.get(s).map_or(0, Vec::len))
+        .sum();
+    let progress = indicatif::ProgressBar::new(total as u64);
+    progress.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:>16} [{bar:40}] {pos}/{len} frames, {elapsed} (eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let mut summary = RunSummary::default();
+    let mut out_scenes = Vec::with_capacity(scenes.len());
+    let empty = Vec::new();
+    for scene in &scenes {
+        progress.set_message(scene.clone());
+        let frames = by_scene.get(scene).unwrap_or(&empty);
+        if frames.is_empty() {
+            tracing::warn!("scene {scene}: no 2D scene graphs in the input");
+        }
+        let graph = run_scene(root, scene, frames, args, &mut summary, &progress, on_frame)?;
+        summary.nodes += graph.node_count();
+        summary.edges += graph.edge_count();
+        out_scenes.push(scene_predictions(scene, &graph));
+    }
+    progress.finish_and_clear();
+    let predictions = Predictions {
+        format: predictions::FORMAT.to_owned(),
+        version: predictions::VERSION,
+        split: split.to_owned(),
+        input: input.to_owned(),
+        poses: if args.slam_poses { "slam" } else { "gt" }.to_owned(),
+        options: PredictionOptions {
+            hellinger_threshold: args.hellinger,
+            jacobian: format!("{:?}", args.jacobian).to_lowercase(),
+            weights: format!("{:?}", args.weights).to_lowercase(),
+            sample_count: format!("{:?}", args.sample_count).to_lowercase(),
+            lone_slot_zero: format!("{:?}", args.lone_slot_zero).to_lowercase(),
+            object_threshold: args.object_threshold,
+            top_k_relationships: args.top_k_relationships,
+        },
+        num_object_classes: mapping.classes.len(),
+        num_predicates: mapping.predicates.len(),
+        object_classes: mapping.classes,
+        predicates: mapping.predicates,
+        scenes: out_scenes,
+    };
+    Ok((predictions, summary))
+}
+
+fn stats(values: &[f64]) -> (f64, f64, f64) {
+    if values.is_empty() {
+        return (0.0, 0.0, 0.0);
+    }
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let median = if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
+    };
+    (mean, median, sorted[n - 1])
+}
+
+/// The end-of-run report: per-frame times and counts.
+#[must_use]
+pub fn summary_text(summary: &RunSummary) -> String {
+    let (lm, lmed, lmax) = stats(&summary.lift_us);
+    let (mm, mmed, mmax) = stats(&summary.merge_us);
+    format!(
+        "frames: {}\nnodes: {}\nedges: {}\nper-frame time (ms)   mean     median   max\n  lifting           {:>8.4} {:>8.4} {:>8.4}\n  merging           {:>8.4} {:>8.4} {:>8.4}\n",
+        summary.frames,
+        summary.nodes,
+        summary.edges,
+        lm / 1e3,
+        lmed / 1e3,
+        lmax / 1e3,
+        mm / 1e3,
+        mmed / 1e3,
+        mmax / 1e3
+    )
+}
+
+/// Runs the command: computes the predictions, writes them, prints the summary.
+///
+/// # Errors
+/// Unreadable or inconsistent input files, or an unwritable output.
+pub fn run(args: &FrossArgs) -> Result<()> {
+    let (predictions, summary) = compute(args)?;
+    predictions.write(&args.out)?;
+    print!("{}", summary_text(&summary));
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
