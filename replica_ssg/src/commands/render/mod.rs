@@ -1,0 +1,469 @@
+//! `replica-ssg render`: renders a scene's sequence along its `trajectories.json` keyframes into
+//! `data/<scene>/sequence/`, exactly in the published layout (replicassg-formats.md):
+//! `_info.txt`, and per frame `color.jpg`, `depth.pgm`, `depth.jpg`, `pose.txt`, `bb.txt`, plus
+//! `instance.png` (16-bit instance ids, which the published tools never wrote).
+//!
+//! The poses are those of the published `extract_path.py` ([`renderer::trajectory`]).
+//! Rendering runs on the GPU thread while a pool of workers encodes and writes (fed by a bounded
+//! channel); every file is written under a temporary name and renamed; a run started again skips
+//! the frames already complete ([`encode::is_complete`]) and never leaves a truncated file.
+
+pub mod boxes;
+pub mod encode;
+pub mod frames;
+mod pipeline;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use renderer::trajectory::{
+    Keyframe, SequencePoses, TrajectoryOptions, published_seconds, sequence_poses,
+};
+use schema::Intrinsics;
+use schema::layout::DatasetLayout;
+use schema::sequence::{SequenceInfo, pose_txt};
+use schema::trajectories::Trajectories;
+
+pub use boxes::instance_boxes;
+pub use frames::FrameRange;
+
+/// Where the colour image comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColorMode {
+    /// PTex textures when the scene has them (`textures/`, `habitat/sorted_faces.bin`), else the
+    /// vertex colours of `mesh.ply`.
+    Auto,
+    /// PTex textures (an error when missing).
+    Ptex,
+    /// Vertex colours of `mesh.ply`.
+    Vertex,
+}
+
+/// Arguments of `replica-ssg render`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct RenderArgs {
+    /// Dataset root (holding `ReplicaSSG/` and `data/`), or a folder holding the annotation files
+    /// directly such as `replica_ssg/data`.
+    #[arg(long, default_value = "out")]
+    pub dataset: PathBuf,
+    /// Scene name (`data/<scene>/`, a key of `trajectories.json`).
+    #[arg(long)]
+    pub scene: String,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 960)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 540)]
+    pub height: u32,
+    /// Horizontal field of view in degrees.
+    #[arg(long, default_value_t = 90.0)]
+    pub hfov: f64,
+    /// Frames per second of the frame budget.
+    #[arg(long, default_value_t = 60.0)]
+    pub fps: f64,
+    /// Sequence length in seconds [default: 60, 150 for apartment_0, as published].
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Render only these frames: `A..B` (half-open), `A..`, `..B`, `A..=B` or `N`; the end is
+    /// clamped to the sequence. For sharding a scene over a job array.
+    #[arg(long)]
+    pub frames: Option<FrameRange>,
+    /// Write `_info.txt` and every `pose.txt` only: no rendering, no GPU.
+    #[arg(long)]
+    pub poses_only: bool,
+    /// Leave out the Perlin jitter of the published camera path.
+    #[arg(long)]
+    pub no_jitter: bool,
+    /// Render frames again even when complete, and accept a sequence folder whose `_info.txt`
+    /// has other settings.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Colour source.
+    #[arg(long, value_enum, default_value_t = ColorMode::Auto)]
+    pub color: ColorMode,
+    /// Encoding and writing threads [default: number of cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Render and read back every frame but write no image (measures rendering alone).
+    #[arg(long)]
+    pub discard: bool,
+    /// Read the keyframes from this file instead of the dataset's `ReplicaSSG/trajectories.json`.
+    #[arg(long)]
+    pub trajectories: Option<PathBuf>,
+}
+
+impl RenderArgs {
+    /// The published settings (960 x 540, 90 degrees, 60 fps, 60 s or 150 s for apartment_0,
+    /// jitter on, every frame) for `scene` of the dataset at `dataset`.
+    #[must_use]
+    pub fn new(dataset: impl Into<PathBuf>, scene: &str) -> Self {
+        Self {
+            dataset: dataset.into(),
+            scene: scene.to_owned(),
+            width: 960,
+            height: 540,
+            hfov: 90.0,
+            fps: 60.0,
+            seconds: None,
+            frames: None,
+            poses_only: false,
+            no_jitter: false,
+            overwrite: false,
+            color: ColorMode::Auto,
+            jobs: None,
+            discard: false,
+            trajectories: None,
+        }
+    }
+}
+
+/// Errors of `replica-ssg render`.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderCommandError {
+    /// `trajectories.json` could not be read.
+    #[error(transparent)]
+    Schema(#[from] Box<schema::error::SchemaError>),
+    /// The scene has no keyframes in `trajectories.json`.
+    #[error("scene {scene:?} is not in {path:?} (it has: {available})")]
+    UnknownScene {
+        /// The scene asked for.
+        scene: String,
+        /// The trajectories file.
+        path: PathBuf,
+        /// The scenes it has.
+        available: String,
+    },
+    /// The keyframes do not make a trajectory.
+    #[error("trajectory of scene {scene:?} in {path:?}: {source}")]
+    Trajectory {
+        /// The scene.
+        scene: String,
+        /// The trajectories file.
+        path: PathBuf,
+        /// What is wrong.
+        source: renderer::trajectory::TrajectoryError,
+    },
+    /// A bad argument.
+    #[error("{0}")]
+    Argument(String),
+    /// The sequence folder holds frames rendered with other settings.
+    #[error(
+        "{path:?} was written with other settings (size, field of view or frame count); \
+         pass --overwrite to render over it, or choose another dataset root"
+    )]
+    SettingsChanged {
+        /// The existing `_info.txt`.
+        path: PathBuf,
+    },
+    /// A file could not be read or written.
+    #[error("cannot write or read {path:?}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The IO error.
+        source: std::io::Error,
+    },
+    /// A mesh could not be loaded.
+    #[error("loading {path:?}: {source}")]
+    Mesh {
+        /// The mesh file.
+        path: PathBuf,
+        /// What went wrong.
+        source: Box<renderer::mesh::MeshError>,
+    },
+    /// The PTex textures could not be loaded.
+    #[error("loading the PTex textures of {path:?}: {source}")]
+    Ptex {
+        /// The scene folder.
+        path: PathBuf,
+        /// What went wrong.
+        source: Box<renderer::ptex::PtexError>,
+    },
+    /// The GPU renderer failed.
+    #[error("rendering: {0}")]
+    Gpu(#[from] Box<renderer::gpu::RenderError>),
+    /// An image could not be encoded.
+    #[error("encoding {path:?}: {detail}")]
+    Encode {
+        /// The file being encoded.
+        path: PathBuf,
+        /// What went wrong.
+        detail: String,
+    },
+    /// An instance id does not fit the 16-bit `instance.png`.
+    #[error("{path:?}: instance id {id} does not fit a 16-bit PNG (at most 65535)")]
+    InstanceIdTooLarge {
+        /// The file being encoded.
+        path: PathBuf,
+        /// The id.
+        id: u32,
+    },
+    /// A writer thread stopped unexpectedly.
+    #[error("a writer thread stopped unexpectedly: {0}")]
+    Worker(String),
+}
+
+/// What a run did, with its timings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSummary {
+    /// Frames of the whole sequence (`m_frames.size`).
+    pub num_frames: usize,
+    /// The frames this run was asked for.
+    pub selected: std::ops::Range<usize>,
+    /// Frames rendered (or, with `--poses-only`, poses written) by this run.
+    pub rendered: usize,
+    /// Frames skipped because they were complete.
+    pub skipped: usize,
+    /// Wall-clock seconds from the first submitted frame to the last written file.
+    pub seconds: f64,
+    /// Seconds the render thread waited for the GPU (readback of finished frames).
+    pub gpu_wait_seconds: f64,
+    /// Seconds the render thread waited because every writer was busy (the queue was full).
+    pub writer_wait_seconds: f64,
+}
+
+impl RenderSummary {
+    /// Rendered frames per second, end to end.
+    #[must_use]
+    pub fn frames_per_second(&self) -> f64 {
+        if self.seconds > 0.0 {
+            self.rendered as f64 / self.seconds
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The keyframes of `scene` and the file they came from.
+fn load_keyframes(
+    args: &RenderArgs,
+    layout: &DatasetLayout,
+) -> Result<(Vec<Keyframe>, PathBuf), RenderCommandError> {
+    let path = args
+        .trajectories
+        .clone()
+        .unwrap_or_else(|| layout.trajectories_json());
+    let trajectories = Trajectories::read(&path).map_err(Box::new)?;
+    let Some(scene) = trajectories.scene(&args.scene) else {
+        let available: Vec<&str> = trajectories
+            .scenes
+            .iter()
+            .map(|s| s.scene.as_str())
+            .collect();
+        return Err(RenderCommandError::UnknownScene {
+            scene: args.scene.clone(),
+            path,
+            available: available.join(", "),
+        });
+    };
+    let keyframes = scene
+        .keyframes
+        .iter()
+        .map(|k| Keyframe {
+            translation: k.translation,
+            rotation_wxyz: [k.rotation.w, k.rotation.x, k.rotation.y, k.rotation.z],
+        })
+        .collect();
+    Ok((keyframes, path))
+}
+
+/// The sequence's poses for these arguments.
+///
+/// # Errors
+/// [`RenderCommandError`] for a missing scene or unusable keyframes.
+pub fn plan_poses(args: &RenderArgs) -> Result<SequencePoses, RenderCommandError> {
+    let layout = DatasetLayout::detect(&args.dataset);
+    let (keyframes, path) = load_keyframes(args, &layout)?;
+    let options = TrajectoryOptions {
+        fps: args.fps,
+        seconds: args
+            .seconds
+            .unwrap_or_else(|| published_seconds(&args.scene)),
+        jitter: !args.no_jitter,
+    };
+    sequence_poses(&keyframes, &options).map_err(|source| RenderCommandError::Trajectory {
+        scene: args.scene.clone(),
+        path,
+        source,
+    })
+}
+
+fn intrinsics(args: &RenderArgs) -> Result<Intrinsics, RenderCommandError> {
+    if args.width == 0 || args.height == 0 || args.width > 16384 || args.height > 16384 {
+        return Err(RenderCommandError::Argument(format!(
+            "--width {} --height {}: expected 1..=16384 pixels",
+            args.width, args.height
+        )));
+    }
+    if !(args.hfov > 0.0 && args.hfov < 180.0) {
+        return Err(RenderCommandError::Argument(format!(
+            "--hfov {}: expected degrees in (0, 180)",
+            args.hfov
+        )));
+    }
+    Ok(published_intrinsics(args.width, args.height, args.hfov))
+}
+
+/// The pinhole of `extract_path.py`: `f = (width / 2) / tan(hfov / 2)`, principal point at the
+/// image centre. At 90 degrees `tan` is taken as exactly 1, as numpy's SIMD `tan` returns for
+/// `pi / 4` (the published `_info.txt` prints `480.0`; libm's `tan` gives `0.9999999999999999`
+/// and `480.00000000000006`).
+#[must_use]
+pub fn published_intrinsics(width: u32, height: u32, hfov_deg: f64) -> Intrinsics {
+    let half = hfov_deg / 2.0;
+    let tan_half = if half == 45.0 {
+        1.0
+    } else {
+        half.to_radians().tan()
+    };
+    let focal = (f64::from(width) / 2.0) / tan_half;
+    Intrinsics {
+        width,
+        height,
+        fx: focal,
+        fy: focal,
+        cx: f64::from(width) / 2.0,
+        cy: f64::from(height) / 2.0,
+    }
+}
+
+/// Renders (or, with `--poses-only`, writes the poses of) the frames the arguments ask for.
+///
+/// # Errors
+/// [`RenderCommandError`] naming the file, scene or frame involved.
+pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
+    if args.scene.is_empty() || args.scene.contains(['/', '\\']) || args.scene.contains("..") {
+        return Err(RenderCommandError::Argument(format!(
+            "--scene {:?}: expected a scene folder name",
+            args.scene
+        )));
+    }
+    let intrinsics = intrinsics(args)?;
+    let poses = plan_poses(args)?;
+    let layout = DatasetLayout::detect(&args.dataset);
+    let dir = layout.sequence_dir(&args.scene);
+    std::fs::create_dir_all(&dir).map_err(|source| RenderCommandError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let info_path = dir.join(SequenceInfo::FILE_NAME);
+    let info_text = SequenceInfo::new(intrinsics, poses.num_frames).to_text();
+    if let Ok(existing) = std::fs::read_to_string(&info_path)
+        && existing != info_text
+        && !args.overwrite
+    {
+        return Err(RenderCommandError::SettingsChanged { path: info_path });
+    }
+    encode::write_atomic(&dir, SequenceInfo::FILE_NAME, info_text.as_bytes())?;
+    let range = args
+        .frames
+        .unwrap_or(FrameRange::ALL)
+        .resolve(poses.num_frames)
+        .map_err(RenderCommandError::Argument)?;
+    let removed = encode::remove_stale_partials(&dir, &range);
+    if removed > 0 {
+        tracing::info!("removed {removed} temporary files left by an interrupted run");
+    }
+    let pose_texts: Vec<String> = poses.poses[range.clone()].iter().map(pose_txt).collect();
+    let started = Instant::now();
+    if args.poses_only {
+        for (frame, text) in range.clone().zip(&pose_texts) {
+            encode::write_atomic(
+                &dir,
+                &encode::frame_file_name(frame, "pose.txt"),
+                text.as_bytes(),
+            )?;
+        }
+        return Ok(RenderSummary {
+            num_frames: poses.num_frames,
+            selected: range.clone(),
+            rendered: range.len(),
+            skipped: 0,
+            seconds: started.elapsed().as_secs_f64(),
+            gpu_wait_seconds: 0.0,
+            writer_wait_seconds: 0.0,
+        });
+    }
+    let todo: Vec<(usize, &str)> = range
+        .clone()
+        .zip(pose_texts.iter().map(String::as_str))
+        .filter(|&(frame, text)| {
+            args.overwrite || args.discard || !encode::is_complete(&dir, frame, text)
+        })
+        .collect();
+    let skipped = range.len() - todo.len();
+    if todo.is_empty() {
+        return Ok(RenderSummary {
+            num_frames: poses.num_frames,
+            selected: range,
+            rendered: 0,
+            skipped,
+            seconds: 0.0,
+            gpu_wait_seconds: 0.0,
+            writer_wait_seconds: 0.0,
+        });
+    }
+    let job = pipeline::Job {
+        layout: &layout,
+        scene: &args.scene,
+        dir: &dir,
+        intrinsics,
+        color: args.color,
+        jobs: args.jobs,
+        discard: args.discard,
+        frames: &todo,
+        poses: &poses.poses,
+    };
+    let timing = pipeline::run(&job)?;
+    Ok(RenderSummary {
+        num_frames: poses.num_frames,
+        selected: range,
+        rendered: todo.len(),
+        skipped,
+        seconds: timing.seconds,
+        gpu_wait_seconds: timing.gpu_wait_seconds,
+        writer_wait_seconds: timing.writer_wait_seconds,
+    })
+}
+
+/// Runs the command and prints what it did.
+///
+/// # Errors
+/// Any [`RenderCommandError`].
+pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let summary = render(args)?;
+    let layout = DatasetLayout::detect(&args.dataset);
+    let dir = layout.sequence_dir(&args.scene);
+    if args.poses_only {
+        println!(
+            "{}: wrote _info.txt ({} frames) and {} pose.txt files (frames {}..{}) to {}",
+            args.scene,
+            summary.num_frames,
+            summary.rendered,
+            summary.selected.start,
+            summary.selected.end,
+            dir.display()
+        );
+    } else {
+        println!(
+            "{}: frames {}..{} of {}: rendered {}, skipped {} complete; {:.1} s, {:.2} frames/s \
+             (render thread waited {:.1} s for the GPU, {:.1} s for the writers){}",
+            args.scene,
+            summary.selected.start,
+            summary.selected.end,
+            summary.num_frames,
+            summary.rendered,
+            summary.skipped,
+            summary.seconds,
+            summary.frames_per_second(),
+            summary.gpu_wait_seconds,
+            summary.writer_wait_seconds,
+            if args.discard {
+                "; --discard: nothing written"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! The GPU render loop and its writer pool: the render thread keeps the frame renderer's readback
+//! ring full (the GPU renders frame N+1 while frame N is copied out) and hands each finished frame
+//! to a bounded channel; a rayon pool of `--jobs` threads encodes and writes them.
+
+use std::path::Path;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::iter::{ParallelBridge as _, ParallelIterator as _};
+use renderer::RenderedFrame;
+use renderer::gpu::{CameraView, ColorSource, FrameRenderer, GpuContext, Outputs, SceneGpu};
+use renderer::mesh::load_replica_ply;
+use renderer::ptex::PtexScene;
+use schema::layout::DatasetLayout;
+use schema::{Intrinsics, Pose};
+
+use super::{ColorMode, RenderCommandError, encode};
+
+/// What to render.
+pub(super) struct Job<'a> {
+    pub layout: &'a DatasetLayout,
+    pub scene: &'a str,
+    pub dir: &'a Path,
+    pub intrinsics: Intrinsics,
+    pub color: ColorMode,
+    pub jobs: Option<usize>,
+    pub discard: bool,
+    /// Frames to render with the `pose.txt` text of each.
+    pub frames: &'a [(usize, &'a str)],
+    /// Every pose of the sequence, indexed by frame.
+    pub poses: &'a [Pose],
+}
+
+/// How long things took.
+pub(super) struct Timing {
+    pub seconds: f64,
+    pub gpu_wait_seconds: f64,
+    pub writer_wait_seconds: f64,
+}
+
+/// A finished frame on its way to a writer.
+struct Finished<'a> {
+    frame: usize,
+    pose_text: &'a str,
+    rendered: RenderedFrame,
+}
+
+fn progress_bar(len: usize) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:40}] {pos}/{len} frames, {per_sec}, {eta} left",
+    )
+    .map(|s| s.progress_chars("=> "));
+    if let Ok(style) = style {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Loads the scene, renders `job.frames` and writes them.
+pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
+    let semantic_path = job.layout.mesh_semantic_ply(job.scene);
+    let semantic = load_replica_ply(&semantic_path).map_err(|source| RenderCommandError::Mesh {
+        path: semantic_path.clone(),
+        source: Box::new(source),
+    })?;
+    let scene_dir = job.layout.scene_dir(job.scene);
+    let mesh_path = job.layout.mesh_ply(job.scene);
+    let color_mesh = load_replica_ply(&mesh_path).map_err(|source| RenderCommandError::Mesh {
+        path: mesh_path.clone(),
+        source: Box::new(source),
+    })?;
+    let use_ptex = match job.color {
+        ColorMode::Auto => PtexScene::is_available(&scene_dir),
+        ColorMode::Ptex => true,
+        ColorMode::Vertex => false,
+    };
+    let ptex = if use_ptex {
+        Some(PtexScene::load(&scene_dir, &color_mesh).map_err(|source| {
+            RenderCommandError::Ptex {
+                path: scene_dir.clone(),
+                source: Box::new(source),
+            }
+        })?)
+    } else {
+        None
+    };
+    let source = match &ptex {
+        Some(p) => ColorSource::Ptex(p),
+        None => ColorSource::VertexColors(&color_mesh),
+    };
+    let ctx = GpuContext::new_headless().map_err(Box::new)?;
+    tracing::info!(
+        "rendering {} frames of {} at {} x {} on {} ({} colour)",
+        job.frames.len(),
+        job.scene,
+        job.intrinsics.width,
+        job.intrinsics.height,
+        ctx.adapter_name(),
+        if ptex.is_some() { "PTex" } else { "vertex" }
+    );
+    let scene = SceneGpu::upload(&ctx, &semantic, source).map_err(Box::new)?;
+    // The GPU holds its own copies now.
+    drop(ptex);
+    drop(color_mesh);
+    drop(semantic);
+    let mut renderer =
+        FrameRenderer::new(&ctx, job.intrinsics.width, job.intrinsics.height).map_err(Box::new)?;
+
+    let threads = job
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, usize::from))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("render-writer-{i}"))
+        .build()
+        .map_err(|e| RenderCommandError::Worker(e.to_string()))?;
+    let progress = progress_bar(job.frames.len());
+    let started = Instant::now();
+    let (sender, receiver) = sync_channel::<Finished<'_>>(threads * 2);
+    let (loop_result, write_result) = std::thread::scope(|s| {
+        let progress_ref = &progress;
+        let writer = s.spawn(move || {
+            pool.install(|| {
+                receiver.into_iter().par_bridge().try_for_each(|finished| {
+                    encode::write_frame(
+                        job.dir,
+                        finished.frame,
+                        &finished.rendered,
+                        finished.pose_text,
+                    )?;
+                    progress_ref.inc(1);
+                    Ok::<(), RenderCommandError>(())
+                })
+            })
+        });
+        let loop_result = render_loop(job, &ctx, &scene, &mut renderer, sender, &progress);
+        let write_result = writer
+            .join()
+            .unwrap_or_else(|_| Err(RenderCommandError::Worker("a writer panicked".to_owned())));
+        (loop_result, write_result)
+    });
+    progress.finish_and_clear();
+    // A writer error is the cause when the render loop stopped because the writers went away.
+    write_result?;
+    let (gpu_wait, writer_wait) = loop_result?;
+    Ok(Timing {
+        seconds: started.elapsed().as_secs_f64(),
+        gpu_wait_seconds: gpu_wait.as_secs_f64(),
+        writer_wait_seconds: writer_wait.as_secs_f64(),
+    })
+}
+
+/// Submits every frame, finishing the oldest when the readback ring is full, and sends the
+/// finished frames to the writers. Returns the time spent waiting for the GPU and for the writers.
+fn render_loop<'a>(
+    job: &Job<'a>,
+    ctx: &GpuContext,
+    scene: &SceneGpu,
+    renderer: &mut FrameRenderer,
+    sender: SyncSender<Finished<'a>>,
+    progress: &ProgressBar,
+) -> Result<(Duration, Duration), RenderCommandError> {
+    let mut gpu_wait = Duration::ZERO;
+    let mut writer_wait = Duration::ZERO;
+    let mut in_flight = std::collections::VecDeque::with_capacity(renderer.num_slots());
+    let mut next = job.frames.iter();
+    loop {
+        // Keep the ring full.
+        while in_flight.len() < renderer.num_slots() {
+            let Some(&(frame, pose_text)) = next.next() else {
+                break;
+            };
+            let view = CameraView::with_habitat_clip(job.intrinsics, job.poses[frame]);
+            let ticket = renderer
+                .submit(ctx, scene, &view, Outputs::ALL)
+                .map_err(Box::new)?;
+            in_flight.push_back((frame, pose_text, ticket));
+        }
+        let Some((frame, pose_text, ticket)) = in_flight.pop_front() else {
+            break;
+        };
+        let waited = Instant::now();
+        let rendered = renderer.finish(ctx, ticket).map_err(Box::new)?;
+        gpu_wait += waited.elapsed();
+        if job.discard {
+            progress.inc(1);
+            continue;
+        }
+        let waited = Instant::now();
+        let sent = sender.send(Finished {
+            frame,
+            pose_text,
+            rendered,
+        });
+        writer_wait += waited.elapsed();
+        if sent.is_err() {
+            // The writers stopped on an error; it is reported by the caller.
+            break;
+        }
+    }
+    // Frames still in flight (after a writer error) are dropped with the renderer.
+    Ok((gpu_wait, writer_wait))
+}
