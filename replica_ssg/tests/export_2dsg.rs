@@ -50,6 +50,13 @@ fn fixture_export_is_byte_identical_to_published() {
             "2DSG/{name} differs from the published file"
         );
     }
+    // The schema readers accept the files, and their writers give the same bytes back.
+    let coco_path = dataset.path().join("2DSG/test.json");
+    let coco = schema::coco::CocoFile::read(&coco_path).expect("schema reads test.json");
+    assert!(coco.to_json_string().as_bytes() == std::fs::read(&coco_path).expect("read"));
+    let rel_path = dataset.path().join("2DSG/rel.json");
+    let rel = schema::coco::RelFile::read(&rel_path).expect("schema reads rel.json");
+    assert!(rel.to_json_string().as_bytes() == std::fs::read(&rel_path).expect("read"));
     // Counts from tests/fixtures/README.md: 1346 boxes, 1639 per-image relationships; 2 x 80 frames.
     let test = summary.split(Split::Test);
     assert_eq!(test.images, 160);

@@ -4,9 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use renderer::mesh::ReplicaQuadMesh;
-use replica_ssg::commands::instance_cloud::{
-    instance_color, write_cloud_ply, write_instance_cloud,
-};
+use replica_ssg::commands::instance_cloud::{cloud_of_mesh, instance_color, write_instance_cloud};
+use schema::instance_cloud::{InstanceCloud, InstancePoint};
 
 fn fixture_cloud() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -70,6 +69,9 @@ fn cloud_of_a_semantic_mesh() {
         "0.5 0.5 0 {r5} {g5} {b5} 5\n0.324999988079071045 0.5 1.20000004768371582 {r300} {g300} {b300} 300\n"
     );
     assert_eq!(body, expected);
+    // The schema reader reads it back, and the in-memory cloud is the same.
+    let read = InstanceCloud::read(&summary.path).expect("read back");
+    assert_eq!(read, cloud_of_mesh(&two_quad_mesh()));
 }
 
 #[test]
@@ -78,21 +80,23 @@ fn number_format_matches_the_fixture_cloud() {
     // token with the fixture's text: the float printing must be numpy's '%.18g'.
     let fixture = std::fs::read_to_string(fixture_cloud()).expect("fixture");
     let body = fixture.split_once("end_header\n").expect("header").1;
-    let points: Vec<([f32; 3], u16)> = body
+    let points: Vec<InstancePoint> = body
         .lines()
         .map(|line| {
             let fields: Vec<&str> = line.split(' ').collect();
             let coordinate = |i: usize| fields[i].parse::<f32>().expect("float");
-            (
-                [coordinate(0), coordinate(1), coordinate(2)],
-                fields[6].parse().expect("id"),
-            )
+            let object_id = fields[6].parse().expect("id");
+            InstancePoint {
+                position: glam::Vec3::new(coordinate(0), coordinate(1), coordinate(2)),
+                color: instance_color(object_id),
+                object_id,
+            }
         })
         .collect();
     assert_eq!(points.len(), 16664);
     let temp = tempfile::tempdir().expect("temp dir");
     let path = temp.path().join("cloud.ply");
-    write_cloud_ply(&path, &points).expect("write");
+    InstanceCloud { points }.write(&path).expect("write");
     let ours = std::fs::read_to_string(&path).expect("read");
     let ours_body = ours.split_once("end_header\n").expect("header").1;
     for (index, (ours_line, fixture_line)) in ours_body.lines().zip(body.lines()).enumerate() {

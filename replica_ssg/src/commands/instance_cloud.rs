@@ -3,17 +3,14 @@
 //! published `extract_instance_ply.py`: one point per mesh face at the face's centroid (the mean
 //! of its corners), a colour per instance id and the face's `objectId`, in an ascii PLY with
 //! properties `x y z` (float), `red green blue` (uchar), `objectId` (ushort), numbers as numpy /
-//! plyfile print them (`%.18g` of the float widened to double).
+//! plyfile print them (`%.18g` of the float widened to double; `schema::instance_cloud` writes it).
 
-use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
 use renderer::mesh::ReplicaQuadMesh;
-
-/// File name of the evaluation cloud inside `data/<scene>/`.
-pub const INSTANCE_CLOUD_FILE_NAME: &str = "labels.instances.annotated.v2.ply";
+use schema::instance_cloud::{InstanceCloud, InstancePoint};
 
 /// Arguments of `replica-ssg instance-cloud`.
 #[derive(Debug, clap::Args)]
@@ -49,43 +46,22 @@ pub fn instance_color(id: u16) -> [u8; 3] {
     [r, g, b]
 }
 
-/// The ascii PLY header of a cloud of `points` points.
+/// The evaluation cloud of a semantic mesh: one point per quad at its centroid (the mean of its
+/// four corners, summed in f64 and rounded to f32), coloured by [`instance_color`], in quad
+/// order.
 #[must_use]
-pub fn instance_cloud_header(points: usize) -> String {
-    format!(
-        "ply\nformat ascii 1.0\nelement vertex {points}\nproperty float x\nproperty float y\n\
-         property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
-         property ushort objectId\nend_header\n"
-    )
-}
-
-/// Writes `points` (position, instance id) as the ascii evaluation cloud at `path`, through a
-/// temporary file in the same folder.
-///
-/// # Errors
-/// The file cannot be written.
-pub fn write_cloud_ply(path: &Path, points: &[([f32; 3], u16)]) -> anyhow::Result<()> {
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let write_error = || format!("cannot write {}", path.display());
-    let temp = tempfile::NamedTempFile::new_in(dir).with_context(write_error)?;
-    let mut writer = BufWriter::new(temp);
-    writer
-        .write_all(instance_cloud_header(points.len()).as_bytes())
-        .with_context(write_error)?;
-    for (position, id) in points {
-        let [r, g, b] = instance_color(*id);
-        let [x, y, z] = position.map(|value| schema::io::c_format_g(f64::from(value), 18));
-        writeln!(writer, "{x} {y} {z} {r} {g} {b} {id}").with_context(write_error)?;
-    }
-    writer.flush().with_context(write_error)?;
-    let temp = writer
-        .into_inner()
-        .map_err(|error| error.into_error())
-        .with_context(write_error)?;
-    temp.persist(path)
-        .map_err(|error| error.error)
-        .with_context(write_error)?;
-    Ok(())
+pub fn cloud_of_mesh(mesh: &ReplicaQuadMesh) -> InstanceCloud {
+    let points = mesh
+        .quad_centroids()
+        .into_iter()
+        .zip(&mesh.quad_object_ids)
+        .map(|(position, &object_id)| InstancePoint {
+            position,
+            color: instance_color(object_id),
+            object_id,
+        })
+        .collect();
+    InstanceCloud { points }
 }
 
 /// Writes `data/<scene>/labels.instances.annotated.v2.ply` from `data/<scene>/habitat/mesh_semantic.ply`.
@@ -101,24 +77,19 @@ pub fn write_instance_cloud(
     let mesh_path = scene_dir.join("habitat").join("mesh_semantic.ply");
     let mesh = ReplicaQuadMesh::read_ply(&mesh_path)
         .with_context(|| format!("instance cloud of scene {scene}"))?;
-    let centroids = mesh.quad_centroids();
-    let points: Vec<([f32; 3], u16)> = centroids
-        .iter()
-        .zip(&mesh.quad_object_ids)
-        .map(|(centroid, &id)| (centroid.to_array(), id))
-        .collect();
+    let cloud = cloud_of_mesh(&mesh);
     let mut seen = vec![false; usize::from(u16::MAX) + 1];
     let mut instances = 0;
-    for &(_, id) in &points {
-        let slot = &mut seen[usize::from(id)];
+    for point in &cloud.points {
+        let slot = &mut seen[usize::from(point.object_id)];
         instances += usize::from(!*slot);
         *slot = true;
     }
-    let path = scene_dir.join(INSTANCE_CLOUD_FILE_NAME);
-    write_cloud_ply(&path, &points)?;
+    let path = scene_dir.join(InstanceCloud::FILE_NAME);
+    cloud.write(&path)?;
     Ok(InstanceCloudSummary {
         path,
-        points: points.len(),
+        points: cloud.points.len(),
         instances,
     })
 }
