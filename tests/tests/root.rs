@@ -1,1 +1,5 @@
-//! Workspace integration tests.
+//! Workspace integration tests: the `replica-ssg` command line end to end, on the golden fixture
+//! dataset (`tests/fixtures/fross`, copied into temporary roots) and on generated scenes.
+
+mod cli_errors;
+mod fixture_chain;
