@@ -1,5 +1,6 @@
 //! `replica-ssg synth`: the same seed gives the same bytes; another seed another room.
 
+#[expect(dead_code, reason = "this test uses part of the shared helpers")]
 mod synth_common;
 
 use std::collections::BTreeMap;
@@ -9,13 +10,17 @@ fn all_files(root: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut files = BTreeMap::new();
     let mut stack = vec![root.to_path_buf()];
     while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
+        for entry in std::fs::read_dir(&dir).expect("list the output folder") {
+            let path = entry.expect("read a folder entry").path();
             if path.is_dir() {
                 stack.push(path);
             } else {
-                let name = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
-                files.insert(name, std::fs::read(&path).unwrap());
+                let name = path
+                    .strip_prefix(root)
+                    .expect("a path under the root")
+                    .to_string_lossy()
+                    .into_owned();
+                files.insert(name, std::fs::read(&path).expect("read an output file"));
             }
         }
     }
@@ -50,11 +55,17 @@ fn same_seed_same_bytes_other_seed_other_room() {
         "ReplicaSSG/validation_scans.txt",
         "ReplicaSSG/train_scans.txt",
     ] {
-        assert!(a.contains_key(expected), "{expected} missing from {names:?}");
+        assert!(
+            a.contains_key(expected),
+            "{expected} missing from {names:?}"
+        );
     }
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     for (name, bytes) in &a {
-        assert!(bytes == &b[name], "{name} differs between two runs with the same seed");
+        assert!(
+            bytes == &b[name],
+            "{name} differs between two runs with the same seed"
+        );
     }
     // Another seed: another room (different geometry, boxes and path).
     for name in [

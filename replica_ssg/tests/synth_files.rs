@@ -29,7 +29,11 @@ fn ply_headers_are_exactly_replicas() {
     );
     assert_eq!(semantic.header, expected_semantic);
     // Small scale: a few thousand quads at most tens of thousands (CI renders it on a CPU).
-    assert!(mesh.quads.len() > 2_000 && mesh.quads.len() < 40_000, "{} quads", mesh.quads.len());
+    assert!(
+        mesh.quads.len() > 2_000 && mesh.quads.len() < 40_000,
+        "{} quads",
+        mesh.quads.len()
+    );
     // Same geometry in both files.
     assert_eq!(mesh.positions, semantic.positions);
     assert_eq!(mesh.quads, semantic.quads);
@@ -42,11 +46,18 @@ fn ply_headers_are_exactly_replicas() {
         assert!(q.iter().all(|&v| (v as usize) < mesh.positions.len()));
         let mut sorted = *q;
         sorted.sort_unstable();
-        assert!(sorted.windows(2).all(|w| w[0] != w[1]), "degenerate quad {q:?}");
+        assert!(
+            sorted.windows(2).all(|w| w[0] != w[1]),
+            "degenerate quad {q:?}"
+        );
     }
     // The vertex colours vary (shading), and differ between the two files (class colours).
     let distinct: std::collections::BTreeSet<[u8; 3]> = mesh.colors.iter().copied().collect();
-    assert!(distinct.len() > 100, "{} distinct vertex colours", distinct.len());
+    assert!(
+        distinct.len() > 100,
+        "{} distinct vertex colours",
+        distinct.len()
+    );
     assert_ne!(mesh.colors, semantic.colors);
 }
 
@@ -107,12 +118,34 @@ fn info_semantic_ids_and_classes() {
         names.insert(name.to_owned());
         let bbox = &object["oriented_bbox"];
         assert_eq!(bbox["abb"]["center"].as_array().unwrap().len(), 3);
-        assert!(bbox["abb"]["sizes"].as_array().unwrap().iter().all(|s| s.as_f64().unwrap() > 0.0));
+        assert!(
+            bbox["abb"]["sizes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|s| s.as_f64().unwrap() > 0.0)
+        );
         assert_eq!(bbox["orientation"]["rotation"].as_array().unwrap().len(), 4);
     }
     for required in [
-        "floor", "wall", "ceiling", "window", "door", "table", "chair", "sofa", "shelf", "book",
-        "cup", "bowl", "vase", "lamp", "indoor-plant", "cushion", "picture", "bin",
+        "floor",
+        "wall",
+        "ceiling",
+        "window",
+        "door",
+        "table",
+        "chair",
+        "sofa",
+        "shelf",
+        "book",
+        "cup",
+        "bowl",
+        "vase",
+        "lamp",
+        "indoor-plant",
+        "cushion",
+        "picture",
+        "bin",
     ] {
         assert!(names.contains(required), "no {required}");
     }
@@ -132,28 +165,47 @@ fn info_semantic_ids_and_classes() {
         let id = object["id"].as_u64().unwrap() as u16;
         let bbox = &object["oriented_bbox"];
         let v = |x: &serde_json::Value| -> Vec<f64> {
-            x.as_array().unwrap().iter().map(|c| c.as_f64().unwrap()).collect()
+            x.as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_f64().unwrap())
+                .collect()
         };
         let (center, sizes) = (v(&bbox["abb"]["center"]), v(&bbox["abb"]["sizes"]));
-        let (q, t) = (v(&bbox["orientation"]["rotation"]), v(&bbox["orientation"]["translation"]));
+        let (q, t) = (
+            v(&bbox["orientation"]["rotation"]),
+            v(&bbox["orientation"]["translation"]),
+        );
         let (qx, qy, qz, qw) = (q[0], q[1], q[2], q[3]);
         let local = [center[0] + t[0], center[1] + t[1], center[2] + t[2]];
         // Rotate by the unit quaternion (x, y, z, w): p' = p + 2w (u x p) + 2 u x (u x p).
         let u = [qx, qy, qz];
         let cr = |a: [f64; 3], b: [f64; 3]| {
-            [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
         };
         let uxp = cr(u, local);
         let uxuxp = cr(u, uxp);
-        let world: Vec<f64> = (0..3).map(|i| local[i] + 2.0 * qw * uxp[i] + 2.0 * uxuxp[i]).collect();
+        let world: Vec<f64> = (0..3)
+            .map(|i| local[i] + 2.0 * qw * uxp[i] + 2.0 * uxuxp[i])
+            .collect();
         let (lo, hi) = bounds[&id];
         for axis in 0..3 {
             let mesh_centre = (lo[axis] + hi[axis]) / 2.0;
             // Yawed boxes have wider axis-aligned bounds but the same centre.
-            assert!((world[axis] - mesh_centre).abs() < 1e-3, "object {id} centre axis {axis}");
+            assert!(
+                (world[axis] - mesh_centre).abs() < 1e-3,
+                "object {id} centre axis {axis}"
+            );
         }
         // z extent is not affected by yaw.
-        assert!((sizes[2] - (hi[2] - lo[2])).abs() < 1e-3, "object {id} height");
+        assert!(
+            (sizes[2] - (hi[2] - lo[2])).abs() < 1e-3,
+            "object {id} height"
+        );
     }
 }
 
@@ -179,7 +231,13 @@ fn ptex_files() {
         let m = u64_at(offset);
         offset += 8;
         let faces: Vec<u32> = (0..m)
-            .map(|k| u32::from_le_bytes(bytes[offset + 4 * k..offset + 4 * k + 4].try_into().unwrap()))
+            .map(|k| {
+                u32::from_le_bytes(
+                    bytes[offset + 4 * k..offset + 4 * k + 4]
+                        .try_into()
+                        .unwrap(),
+                )
+            })
             .collect();
         offset += 4 * m;
         blocks.push(faces);
@@ -187,20 +245,37 @@ fn ptex_files() {
     assert_eq!(offset, bytes.len());
     let mut all: Vec<u32> = blocks.iter().flatten().copied().collect();
     all.sort_unstable();
-    assert_eq!(all, (0..mesh.quads.len() as u32).collect::<Vec<_>>(), "a permutation of the faces");
+    assert_eq!(
+        all,
+        (0..mesh.quads.len() as u32).collect::<Vec<_>>(),
+        "a permutation of the faces"
+    );
 
     // Each block is the SDK's Morton chunk of splitSize cells (replica-format.md 4.2): faces of
     // one block share the smallest cell code of their corners; here the cells differ along the
     // longest axis only, so the chunk with the lower cell comes first.
     let min = (0..3)
-        .map(|a| mesh.positions.iter().map(|p| p[a]).fold(f32::INFINITY, f32::min))
+        .map(|a| {
+            mesh.positions
+                .iter()
+                .map(|p| p[a])
+                .fold(f32::INFINITY, f32::min)
+        })
         .collect::<Vec<_>>();
-    let cell = |v: u32, axis: usize| ((mesh.positions[v as usize][axis] - min[axis]) as f64 / split).trunc() as u64;
+    let cell = |v: u32, axis: usize| {
+        ((mesh.positions[v as usize][axis] - min[axis]) as f64 / split).trunc() as u64
+    };
     for (b, block) in blocks.iter().enumerate() {
         for &f in block {
             let q = mesh.quads[f as usize];
-            let lowest: Vec<u64> = (0..3).map(|a| q.iter().map(|&v| cell(v, a)).min().unwrap()).collect();
-            assert_eq!(lowest.iter().sum::<u64>(), b as u64, "face {f} in block {b}");
+            let lowest: Vec<u64> = (0..3)
+                .map(|a| q.iter().map(|&v| cell(v, a)).min().unwrap())
+                .collect();
+            assert_eq!(
+                lowest.iter().sum::<u64>(),
+                b as u64,
+                "face {f} in block {b}"
+            );
         }
         // Faces in file order within a block.
         assert!(block.windows(2).all(|w| w[0] < w[1]));
@@ -225,7 +300,8 @@ fn ptex_files() {
                 for x in 0..tile {
                     let o = 6 * ((ty + y) * dim + tx + x);
                     for c in 0..3 {
-                        let h = half::f16::from_le_bytes([atlas[o + 2 * c], atlas[o + 2 * c + 1]]).to_f64();
+                        let h = half::f16::from_le_bytes([atlas[o + 2 * c], atlas[o + 2 * c + 1]])
+                            .to_f64();
                         assert!(h.is_finite() && (0.0..200.0).contains(&h), "texel {h}");
                         sum += (h * 0.0125).clamp(0.0, 1.0).powf(1.0 / 1.6969);
                         count += 1.0;
@@ -263,15 +339,26 @@ fn annotation_files_merge_with_existing_ones() {
     synth(dir.path(), "synth_a", 1);
 
     let objects = read_json(&folder.join("objects.json"));
-    let scans: Vec<&str> = objects["scans"].as_array().unwrap().iter().map(|s| s["scan"].as_str().unwrap()).collect();
+    let scans: Vec<&str> = objects["scans"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["scan"].as_str().unwrap())
+        .collect();
     assert_eq!(scans.len(), 20);
     assert_eq!(&scans[18..], ["synth_a", "synth_b"]);
     let published = read_json(&data.join("objects.json"));
     assert_eq!(objects["scans"][0], published["scans"][0]);
     let synth_a = &objects["scans"][18]["objects"];
-    assert_eq!(synth_a[0], serde_json::json!({"label": "unknown", "id": "0"}));
+    assert_eq!(
+        synth_a[0],
+        serde_json::json!({"label": "unknown", "id": "0"})
+    );
     let info = read_json(&dir.path().join("data/synth_a/habitat/info_semantic.json"));
-    assert_eq!(synth_a.as_array().unwrap().len(), info["id_to_label"].as_array().unwrap().len());
+    assert_eq!(
+        synth_a.as_array().unwrap().len(),
+        info["id_to_label"].as_array().unwrap().len()
+    );
 
     let relationships = read_json(&folder.join("relationships.json"));
     assert_eq!(relationships["scans"].as_array().unwrap().len(), 18 + 2);
@@ -311,16 +398,30 @@ fn fresh_root_gets_the_published_mapping_and_all_split_files() {
     replica_ssg::commands::synth::run(&args).unwrap();
     let folder = dir.path().join("ReplicaSSG");
     let mapping = std::fs::read(folder.join("replica_to_visual_genome.json")).unwrap();
-    let published =
-        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/replica_to_visual_genome.json")).unwrap();
+    let published = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/replica_to_visual_genome.json"),
+    )
+    .unwrap();
     assert_eq!(mapping, published);
-    assert_eq!(std::fs::read_to_string(folder.join("validation_scans.txt")).unwrap(), "val_scene");
-    assert_eq!(std::fs::read_to_string(folder.join("test_scans.txt")).unwrap(), "");
-    assert_eq!(std::fs::read_to_string(folder.join("train_scans.txt")).unwrap(), "");
+    assert_eq!(
+        std::fs::read_to_string(folder.join("validation_scans.txt")).unwrap(),
+        "val_scene"
+    );
+    assert_eq!(
+        std::fs::read_to_string(folder.join("test_scans.txt")).unwrap(),
+        ""
+    );
+    assert_eq!(
+        std::fs::read_to_string(folder.join("train_scans.txt")).unwrap(),
+        ""
+    );
     // Relationship predicate indices point into the mapping's VisualGenome_rel.
     let rel_names = synth_common::published_mapping()["VisualGenome_rel"].clone();
     let relationships = read_json(&folder.join("relationships.json"));
-    for r in relationships["scans"][0]["relationships"].as_array().unwrap() {
+    for r in relationships["scans"][0]["relationships"]
+        .as_array()
+        .unwrap()
+    {
         let index = r[2].as_u64().unwrap() as usize;
         assert_eq!(rel_names[index], r[3]);
     }

@@ -2,6 +2,7 @@
 //! semantic mesh's vertices, independently of the generator), follow the published
 //! annotator's rules, and cover the predicates the issue asks for.
 
+#[expect(dead_code, reason = "this test uses part of the shared helpers")]
 mod synth_common;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -38,7 +39,10 @@ fn relationships_are_true_of_the_geometry() {
         let mut heights: BTreeMap<u16, Vec<f64>> = BTreeMap::new();
         for (quad, &id) in semantic.quads.iter().zip(&semantic.object_ids) {
             for &v in quad {
-                heights.entry(id).or_default().push(f64::from(semantic.positions[v as usize][2]));
+                heights
+                    .entry(id)
+                    .or_default()
+                    .push(f64::from(semantic.positions[v as usize][2]));
             }
         }
         let info = read_json(&scene.join("habitat/info_semantic.json"));
@@ -46,12 +50,19 @@ fn relationships_are_true_of_the_geometry() {
             .as_array()
             .unwrap()
             .iter()
-            .map(|o| (o["id"].as_u64().unwrap() as u16, o["class_name"].as_str().unwrap().to_owned()))
+            .map(|o| {
+                (
+                    o["id"].as_u64().unwrap() as u16,
+                    o["class_name"].as_str().unwrap().to_owned(),
+                )
+            })
             .collect();
         let mapping = published_mapping();
         let predicates = mapping["VisualGenome_rel"].as_array().unwrap();
         let relationships = read_json(&dir.path().join("ReplicaSSG/relationships.json"));
-        let list = relationships["scans"][0]["relationships"].as_array().unwrap();
+        let list = relationships["scans"][0]["relationships"]
+            .as_array()
+            .unwrap();
         let mut triplets = BTreeSet::new();
         let mut used = BTreeSet::new();
         for r in list {
@@ -60,7 +71,10 @@ fn relationships_are_true_of_the_geometry() {
             let index = r[2].as_u64().unwrap() as usize;
             let predicate = r[3].as_str().unwrap();
             assert_eq!(predicates[index], predicate);
-            assert!(triplets.insert((s, o, predicate.to_owned())), "duplicate {r}");
+            assert!(
+                triplets.insert((s, o, predicate.to_owned())),
+                "duplicate {r}"
+            );
             used.insert(predicate.to_owned());
             // The annotator refused void ids and classes mapped to "unknown".
             for id in [s, o] {
@@ -84,7 +98,10 @@ fn relationships_are_true_of_the_geometry() {
                 }
                 "in" => {
                     let base = [ca[0], ca[1], a.0[2]];
-                    assert!(inside_xy(base, b, 0.0) && base[2] > b.0[2] && base[2] < b.1[2], "{context}");
+                    assert!(
+                        inside_xy(base, b, 0.0) && base[2] > b.0[2] && base[2] < b.1[2],
+                        "{context}"
+                    );
                 }
                 "near" => assert!(gap(a, b) < 0.6, "{context}: gap {}", gap(a, b)),
                 "above" => assert!(a.0[2] > b.1[2] && inside_xy(ca, b, 0.0), "{context}"),
@@ -96,8 +113,14 @@ fn relationships_are_true_of_the_geometry() {
         // Inverses as the published annotator added them.
         for (s, o, p) in &triplets {
             match p.as_str() {
-                "near" => assert!(triplets.contains(&(*o, *s, "near".to_owned())), "near {s} {o} one way"),
-                "above" => assert!(triplets.contains(&(*o, *s, "under".to_owned())), "above {s} {o} without under"),
+                "near" => assert!(
+                    triplets.contains(&(*o, *s, "near".to_owned())),
+                    "near {s} {o} one way"
+                ),
+                "above" => assert!(
+                    triplets.contains(&(*o, *s, "under".to_owned())),
+                    "above {s} {o} without under"
+                ),
                 _ => {}
             }
         }
@@ -112,7 +135,9 @@ fn relationships_are_true_of_the_geometry() {
         assert!(same_class_near >= 2, "seed {seed}");
         // Specific facts of the furnished room.
         let has = |sc: &str, p: &str, oc: &str| {
-            triplets.iter().any(|(s, o, q)| q == p && class_of[s] == sc && class_of[o] == oc)
+            triplets
+                .iter()
+                .any(|(s, o, q)| q == p && class_of[s] == sc && class_of[o] == oc)
         };
         for (s, p, o) in [
             ("cup", "on", "table"),

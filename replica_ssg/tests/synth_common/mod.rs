@@ -1,7 +1,10 @@
 //! Helpers shared by the `synth_*` tests: plain byte readers of the generated files, written
 //! from replica-format.md (not from the code under test).
 
-#![allow(dead_code, reason = "each test binary uses a different subset")]
+#![expect(
+    clippy::unwrap_used,
+    reason = "test helpers: a failure is a test failure"
+)]
 
 use std::path::Path;
 
@@ -70,9 +73,18 @@ pub fn read_ply(path: &Path, semantic: bool) -> Ply {
     };
     for v in 0..num_vertices {
         let o = header_len + 27 * v;
-        ply.positions.push([f32_at(&bytes, o), f32_at(&bytes, o + 4), f32_at(&bytes, o + 8)]);
-        ply.normals.push([f32_at(&bytes, o + 12), f32_at(&bytes, o + 16), f32_at(&bytes, o + 20)]);
-        ply.colors.push([bytes[o + 24], bytes[o + 25], bytes[o + 26]]);
+        ply.positions.push([
+            f32_at(&bytes, o),
+            f32_at(&bytes, o + 4),
+            f32_at(&bytes, o + 8),
+        ]);
+        ply.normals.push([
+            f32_at(&bytes, o + 12),
+            f32_at(&bytes, o + 16),
+            f32_at(&bytes, o + 20),
+        ]);
+        ply.colors
+            .push([bytes[o + 24], bytes[o + 25], bytes[o + 26]]);
     }
     let faces = header_len + 27 * num_vertices;
     for f in 0..num_faces {
@@ -129,9 +141,9 @@ pub fn instance_bounds(ply: &Ply) -> std::collections::BTreeMap<u16, ([f64; 3], 
             .or_insert(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]));
         for &v in quad {
             let p = ply.positions[v as usize];
-            for axis in 0..3 {
-                entry.0[axis] = entry.0[axis].min(f64::from(p[axis]));
-                entry.1[axis] = entry.1[axis].max(f64::from(p[axis]));
+            for (axis, &value) in p.iter().enumerate() {
+                entry.0[axis] = entry.0[axis].min(f64::from(value));
+                entry.1[axis] = entry.1[axis].max(f64::from(value));
             }
         }
     }

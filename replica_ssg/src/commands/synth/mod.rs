@@ -26,7 +26,9 @@ pub use geometry::QuadMesh;
 pub use layout::{Layout, SynthObject};
 pub use path::SynthKeyframe;
 pub use relations::SynthRelationship;
-pub use write::{Mapping, WrittenFiles};
+pub use write::{WrittenFiles, published_mapping};
+
+use schema::mapping::ClassMapping;
 
 /// How finely the scene is tessellated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -46,13 +48,11 @@ pub enum Split {
     Val,
 }
 
-impl Split {
-    /// The split file's name in `ReplicaSSG/`.
-    #[must_use]
-    pub fn file_name(self) -> &'static str {
-        match self {
-            Self::Test => "test_scans.txt",
-            Self::Val => "validation_scans.txt",
+impl From<Split> for schema::splits::Split {
+    fn from(split: Split) -> Self {
+        match split {
+            Split::Test => Self::Test,
+            Split::Val => Self::Validation,
         }
     }
 }
@@ -166,24 +166,30 @@ fn cell_size(layout: &Layout, scale: Scale) -> f64 {
 /// Generates a scene in memory with the published mapping (see [`generate_with_mapping`]).
 #[must_use]
 pub fn generate(name: &str, seed: u64, scale: Scale) -> SynthScene {
-    generate_with_mapping(name, seed, scale, &Mapping::published())
+    generate_with_mapping(name, seed, scale, &published_mapping())
 }
 
 /// Generates a scene in memory: layout from `seed`, tessellation at `scale`, relationships
 /// between objects whose class `mapping` maps to Visual Genome, keyframes, PTex blocks.
 #[must_use]
-pub fn generate_with_mapping(name: &str, seed: u64, scale: Scale, mapping: &Mapping) -> SynthScene {
+pub fn generate_with_mapping(
+    name: &str,
+    seed: u64,
+    scale: Scale,
+    mapping: &ClassMapping,
+) -> SynthScene {
+    let annotatable = |class: &str| mapping.vg_class_of(class).is_some();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let layout = layout::generate_layout(&mut rng);
     let cell_m = cell_size(&layout, scale);
     let mesh = geometry::tessellate(&layout, cell_m);
-    let relationships = relations::derive_relationships(&layout, |c| mapping.is_annotatable(c));
+    let relationships = relations::derive_relationships(&layout, annotatable);
     let targets: Vec<path::Target> = layout
         .objects
         .iter()
         .map(|o| path::Target {
             center: path::habitat_from_replica(o.oriented_box().center),
-            required: mapping.is_annotatable(o.class_name),
+            required: annotatable(o.class_name),
         })
         .collect();
     let keyframes = path::plan_keyframes(&layout, &targets, &mut rng);
@@ -224,7 +230,7 @@ pub fn write(root: &Path, scene: &SynthScene, split: Split) -> Result<WrittenFil
     check_scene_name(&scene.name)?;
     let mut files = WrittenFiles::default();
     write::write_scene_folder(root, scene, &mut files)?;
-    write::write_annotations(root, scene, split.file_name(), &mut files)?;
+    write::write_annotations(root, scene, split.into(), &mut files)?;
     Ok(files)
 }
 
@@ -239,9 +245,9 @@ pub fn synthesize(args: &SynthArgs) -> Result<(SynthScene, WrittenFiles), SynthE
         .join("ReplicaSSG")
         .join("replica_to_visual_genome.json");
     let mapping = if mapping_path.exists() {
-        Mapping::from_value(&schema::io::read_json(&mapping_path)?, &mapping_path)?
+        ClassMapping::read(&mapping_path)?
     } else {
-        Mapping::published()
+        published_mapping()
     };
     let scene = generate_with_mapping(&args.scene, args.seed, args.scale, &mapping);
     let files = write(&args.out, &scene, args.split)?;

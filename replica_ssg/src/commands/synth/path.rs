@@ -54,6 +54,8 @@ const TAN_HALF_HFOV: f64 = 1.0;
 const TAN_HALF_VFOV: f64 = 270.0 / 480.0;
 /// Part of the image that counts as "seen" (keeps targets away from the borders).
 const FRUSTUM_MARGIN: f64 = 0.85;
+/// Candidate pitches (degrees; negative looks down).
+const PITCHES_DEG: [f64; 7] = [-35.0, -25.0, -15.0, -5.0, 5.0, 15.0, 25.0];
 /// Closest distance at which a target counts as seen, metres.
 const MIN_DEPTH_M: f64 = 0.3;
 
@@ -112,10 +114,14 @@ impl Coverage {
         d.z.atan2(d.x)
     }
 
-    fn new_side(&self, index: usize, azimuth_rad: f64) -> bool {
-        self.azimuths_rad[index]
+    /// How much a view from `azimuth_rad` widens the target's viewing directions towards
+    /// [`MIN_SPREAD_RAD`], in `[0, 1]`.
+    fn spread_gain(&self, index: usize, azimuth_rad: f64) -> f64 {
+        let widened = self.azimuths_rad[index]
             .iter()
-            .all(|&seen| angle_between(seen, azimuth_rad) > MIN_SPREAD_RAD)
+            .map(|&seen| angle_between(seen, azimuth_rad))
+            .fold(self.spread(index), f64::max);
+        (widened.min(MIN_SPREAD_RAD) - self.spread(index).min(MIN_SPREAD_RAD)) / MIN_SPREAD_RAD
     }
 
     /// Largest angle between two viewing directions of a target.
@@ -145,6 +151,23 @@ fn angle_between(a: f64, b: f64) -> f64 {
     }
 }
 
+/// How much a view helps the required targets that are not yet satisfied: one point for a
+/// view short of [`MIN_VIEWS`], up to two for widening its viewing directions.
+fn improvement(targets: &[Target], coverage: &Coverage, position: DVec3, rotation: DQuat) -> f64 {
+    let mut total = 0.0;
+    for (index, target) in targets.iter().enumerate() {
+        if !target.required || coverage.satisfied(index) || !sees(position, rotation, target.center)
+        {
+            continue;
+        }
+        if coverage.azimuths_rad[index].len() < MIN_VIEWS {
+            total += 1.0;
+        }
+        total += 2.0 * coverage.spread_gain(index, Coverage::azimuth(target.center, position));
+    }
+    total
+}
+
 fn score(targets: &[Target], coverage: &Coverage, position: DVec3, rotation: DQuat) -> f64 {
     let mut total = 0.0;
     for (index, target) in targets.iter().enumerate() {
@@ -162,9 +185,7 @@ fn score(targets: &[Target], coverage: &Coverage, position: DVec3, rotation: DQu
             2 => 1.5,
             _ => 0.1,
         };
-        if coverage.new_side(index, Coverage::azimuth(target.center, position)) {
-            total += if coverage.satisfied(index) { 0.3 } else { 1.5 };
-        }
+        total += 2.0 * coverage.spread_gain(index, Coverage::azimuth(target.center, position));
     }
     total
 }
@@ -180,7 +201,7 @@ fn best_view(
     let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
     for yaw_step in 0..36 {
         let yaw = f64::from(yaw_step) * 10_f64.to_radians();
-        for pitch_deg in [-35.0_f64, -25.0, -15.0, -5.0, 5.0, 15.0, 25.0] {
+        for pitch_deg in PITCHES_DEG {
             let pitch = pitch_deg.to_radians();
             let mut value = score(targets, coverage, position, camera_rotation(yaw, pitch));
             value -= 0.002 * pitch_deg.abs();
@@ -207,7 +228,7 @@ fn record(targets: &[Target], coverage: &mut Coverage, keyframe: &SynthKeyframe)
 
 /// Plans the keyframes for a layout. `targets` are the objects' centres (habitat frame).
 ///
-/// Twenty keyframes go once around an ellipse 1 m (0.85 m) inside the long (short) walls at
+/// Twenty keyframes go once around a squircle 0.9 m (0.85 m) inside the short (long) walls at
 /// 1.25-1.55 m height, each turned to the view that sees the least-seen targets; then, while a
 /// required target is seen by fewer than [`MIN_VIEWS`] keyframes or from directions less than
 /// 40 degrees apart, the best of 40 further loop positions is added (at most 30 keyframes in
@@ -220,12 +241,15 @@ pub fn plan_keyframes(
 ) -> Vec<SynthKeyframe> {
     let centre_x = layout.length_m / 2.0;
     let centre_y = layout.width_m / 2.0;
-    let radius_x = layout.length_m / 2.0 - 1.0;
+    let radius_x = layout.length_m / 2.0 - 0.9;
     let radius_y = layout.width_m / 2.0 - 0.85;
+    // A squircle (|x|^4 + |y|^4 = 1): closer to the corners than an ellipse, so that objects by
+    // the walls are seen from wider angles.
+    let squircle = |c: f64| c.signum() * c.abs().sqrt();
     let on_loop = |angle: f64, height_m: f64| {
         habitat_from_replica(DVec3::new(
-            centre_x + radius_x * angle.cos(),
-            centre_y + radius_y * angle.sin(),
+            centre_x + radius_x * squircle(angle.cos()),
+            centre_y + radius_y * squircle(angle.sin()),
             height_m,
         ))
     };
@@ -256,15 +280,24 @@ pub fn plan_keyframes(
         for k in 0..2 * LOOP_KEYFRAMES {
             let parameter = loop_step * (k as f64 + 0.25) / 2.0;
             let position = on_loop(start + parameter, 1.4);
-            let (value, yaw, pitch) = best_view(targets, &coverage, position, None);
-            if best
-                .as_ref()
-                .is_none_or(|(best_value, _, _)| value > *best_value)
-            {
-                best = Some((value, parameter, make_keyframe(position, yaw, pitch)));
+            for yaw_step in 0..36 {
+                let yaw = f64::from(yaw_step) * 10_f64.to_radians();
+                for pitch_deg in PITCHES_DEG {
+                    let candidate = make_keyframe(position, yaw, pitch_deg.to_radians());
+                    let (at, rotation) = (candidate.position(), candidate.quaternion());
+                    let value = improvement(targets, &coverage, at, rotation)
+                        + 0.01 * score(targets, &coverage, at, rotation);
+                    if best
+                        .as_ref()
+                        .is_none_or(|(best_value, _, _)| value > *best_value)
+                    {
+                        best = Some((value, parameter, candidate));
+                    }
+                }
             }
         }
-        let Some((_, parameter, keyframe)) = best else {
+        // Stop when no position helps any more.
+        let Some((_, parameter, keyframe)) = best.filter(|(value, _, _)| *value >= 0.2) else {
             break;
         };
         record(targets, &mut coverage, &keyframe);

@@ -3,9 +3,17 @@
 
 use std::path::{Path, PathBuf};
 
+use glam::DVec3;
 use renderer::mesh::ReplicaQuadMesh;
-use schema::io::{JsonStyle, float_value, read_json, to_python_json, write_atomic};
-use serde_json::{Map, Value, json};
+use schema::info_semantic::{InfoSemantic, OrientedBbox, SemanticClass, SemanticObject};
+use schema::io::{JsonStyle, float_value, to_python_json, write_atomic};
+use schema::layout::DatasetLayout;
+use schema::mapping::ClassMapping;
+use schema::objects::{InstanceId, ObjectsFile, ScanObjects};
+use schema::relationships::{Relationship, RelationshipsFile, ScanRelationships};
+use schema::splits::{SceneList, Split};
+use schema::trajectories::{Keyframe, Trajectories};
+use serde_json::json;
 
 use super::SynthError;
 use super::SynthScene;
@@ -14,72 +22,14 @@ use super::layout::REPLICA_CLASSES;
 /// The published `replica_to_visual_genome.json`, byte for byte.
 pub const PUBLISHED_MAPPING: &str = include_str!("../../../data/replica_to_visual_genome.json");
 
-/// The Replica class to Visual Genome mapping and predicate list in use.
-#[derive(Clone, Debug)]
-pub struct Mapping {
-    replica_to_vg: Map<String, Value>,
-    predicates: Vec<String>,
-}
-
-impl Mapping {
-    /// Parses a mapping document.
-    ///
-    /// # Errors
-    /// [`SynthError::Mapping`] when `Replica2VisualGenome` or `VisualGenome_rel` is missing.
-    pub fn from_value(value: &Value, path: &Path) -> Result<Self, SynthError> {
-        let bad = |what: &str| SynthError::Mapping {
-            message: what.to_owned(),
-            path: path.to_path_buf(),
-        };
-        let replica_to_vg = value
-            .get("Replica2VisualGenome")
-            .and_then(Value::as_object)
-            .ok_or_else(|| bad("expected an object at $.Replica2VisualGenome"))?
-            .clone();
-        let predicates = value
-            .get("VisualGenome_rel")
-            .and_then(Value::as_array)
-            .ok_or_else(|| bad("expected an array at $.VisualGenome_rel"))?
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                p.as_str()
-                    .map(str::to_owned)
-                    .ok_or_else(|| bad(&format!("expected a string at $.VisualGenome_rel[{i}]")))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self {
-            replica_to_vg,
-            predicates,
-        })
-    }
-
-    /// The published mapping.
-    ///
-    /// # Panics
-    /// Never: the embedded file is valid (checked by the tests).
-    #[must_use]
-    pub fn published() -> Self {
-        let value: Value =
-            serde_json::from_str(PUBLISHED_MAPPING).expect("the embedded mapping is valid JSON");
-        Self::from_value(&value, Path::new("replica_to_visual_genome.json"))
-            .expect("the embedded mapping has both lists")
-    }
-
-    /// Whether the class maps to a Visual Genome class (not `"unknown"`, not missing).
-    #[must_use]
-    pub fn is_annotatable(&self, class_name: &str) -> bool {
-        self.replica_to_vg
-            .get(class_name)
-            .and_then(Value::as_str)
-            .is_some_and(|vg| vg != "unknown")
-    }
-
-    /// Index of a predicate in `VisualGenome_rel`.
-    #[must_use]
-    pub fn predicate_index(&self, predicate: &str) -> Option<usize> {
-        self.predicates.iter().position(|p| p == predicate)
-    }
+/// The published mapping, parsed.
+///
+/// # Panics
+/// Never: the embedded file is the published one (parsed by the tests).
+#[must_use]
+pub fn published_mapping() -> ClassMapping {
+    ClassMapping::from_json_str(PUBLISHED_MAPPING, Path::new(ClassMapping::FILE_NAME))
+        .expect("the embedded published mapping parses")
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {
@@ -93,21 +43,20 @@ fn create_dir(path: &Path) -> Result<(), SynthError> {
     std::fs::create_dir_all(path).map_err(io_error(path))
 }
 
-fn floats<const N: usize>(values: [f64; N]) -> Value {
-    Value::Array(values.into_iter().map(float_value).collect())
-}
-
 /// `habitat/info_semantic.json` of a scene: all 101 Replica classes, one object per instance
 /// with its oriented box (`rotation` x, y, z, w; world centre = R (center + translation)), and
 /// `id_to_label` with one class id per instance id 0..=K (0 for the void id 0).
 #[must_use]
-pub fn info_semantic_value(scene: &SynthScene) -> Value {
-    let classes: Vec<Value> = REPLICA_CLASSES
+pub fn info_semantic(scene: &SynthScene) -> InfoSemantic {
+    let classes = REPLICA_CLASSES
         .iter()
         .zip(1..)
-        .map(|(name, id)| json!({"id": id, "name": name}))
+        .map(|(name, id)| SemanticClass {
+            id,
+            name: (*name).to_owned(),
+        })
         .collect();
-    let objects: Vec<Value> = scene
+    let objects = scene
         .layout
         .objects
         .iter()
@@ -116,29 +65,27 @@ pub fn info_semantic_value(scene: &SynthScene) -> Value {
             let local_center = obb.rotation.inverse() * obb.center;
             // Split the local centre between `translation` (rounded to centimetres) and
             // `center`, so that readers must apply both.
-            let translation = (local_center * 100.0).round() / 100.0;
-            let center = local_center - translation;
-            let q = obb.rotation;
-            json!({
-                "id": object.id,
-                "class_id": object.class_id,
-                "class_name": object.class_name,
-                "oriented_bbox": {
-                    "abb": {
-                        "center": floats(center.to_array()),
-                        "sizes": floats(obb.sizes.to_array()),
-                    },
-                    "orientation": {
-                        "rotation": floats([q.x, q.y, q.z, q.w]),
-                        "translation": floats(translation.to_array()),
-                    },
+            let translation: DVec3 = (local_center * 100.0).round() / 100.0;
+            SemanticObject {
+                id: u32::from(object.id),
+                class_id: object.class_id,
+                class_name: object.class_name.to_owned(),
+                oriented_bbox: OrientedBbox {
+                    abb_center: local_center - translation,
+                    abb_sizes: obb.sizes,
+                    rotation: obb.rotation,
+                    translation,
                 },
-            })
+            }
         })
         .collect();
-    let mut id_to_label = vec![Value::from(0)];
-    id_to_label.extend(scene.layout.objects.iter().map(|o| Value::from(o.class_id)));
-    json!({"classes": classes, "objects": objects, "id_to_label": id_to_label})
+    let mut id_to_label = vec![0];
+    id_to_label.extend(scene.layout.objects.iter().map(|o| o.class_id));
+    InfoSemantic {
+        classes,
+        objects,
+        id_to_label,
+    }
 }
 
 /// Paths of the files written for one scene.
@@ -167,9 +114,9 @@ pub fn write_scene_folder(
     scene: &SynthScene,
     files: &mut WrittenFiles,
 ) -> Result<(), SynthError> {
-    let folder = root.join("data").join(&scene.name);
-    let habitat = folder.join("habitat");
-    let textures = folder.join("textures");
+    let layout = DatasetLayout::new(root);
+    let habitat = layout.habitat_dir(&scene.name);
+    let textures = layout.textures_dir(&scene.name);
     create_dir(&habitat)?;
     create_dir(&textures)?;
 
@@ -181,7 +128,7 @@ pub fn write_scene_folder(
         quads: mesh.quads.clone(),
         quad_object_ids: mesh.quad_object_ids.clone(),
     };
-    let mesh_path = folder.join("mesh.ply");
+    let mesh_path = layout.mesh_ply(&scene.name);
     ply.write_mesh_ply(&mesh_path)?;
     files.paths.push(mesh_path);
     // The semantic mesh: same geometry, vertex colours = the class colour of the vertex's object.
@@ -202,14 +149,15 @@ pub fn write_scene_folder(
             class_color(class_id)
         })
         .collect();
-    let semantic_path = habitat.join("mesh_semantic.ply");
+    let semantic_path = layout.mesh_semantic_ply(&scene.name);
     ply.write_semantic_ply(&semantic_path)?;
     files.paths.push(semantic_path);
 
-    let info = to_python_json(&info_semantic_value(scene), JsonStyle::Indent(4));
-    files.put(habitat.join("info_semantic.json"), info.as_bytes())?;
+    let info_path = layout.info_semantic_json(&scene.name);
+    info_semantic(scene).write(&info_path)?;
+    files.paths.push(info_path);
     files.put(
-        habitat.join("sorted_faces.bin"),
+        layout.sorted_faces_bin(&scene.name),
         &super::ptex::sorted_faces_bytes(&scene.ptex_blocks),
     )?;
 
@@ -253,167 +201,133 @@ pub fn class_color(class_id: i32) -> [u8; 3] {
     [r, g, b].map(|c| ((c + m) * 255.0).round().clamp(0.0, 255.0) as u8)
 }
 
-/// Reads a JSON file if it exists.
-fn read_existing(path: &Path) -> Result<Option<Value>, SynthError> {
-    if path.exists() {
-        Ok(Some(read_json(path)?))
-    } else {
-        Ok(None)
-    }
-}
-
-/// Replaces the entry of `scene` in a `{"scans": [{"scan": name, <key>: [...]}]}` document (or
-/// appends it), keeping every other scan as it was.
-fn merge_scans(
-    existing: Option<Value>,
-    scene: &str,
-    key: &str,
-    entries: Value,
-    path: &Path,
-) -> Result<Value, SynthError> {
-    let mut document = existing.unwrap_or_else(|| json!({"scans": []}));
-    let Some(scans) = document.get_mut("scans").and_then(Value::as_array_mut) else {
-        return Err(SynthError::Existing {
-            place: "$.scans".to_owned(),
-            message: "expected an array".to_owned(),
-            path: path.to_path_buf(),
-        });
-    };
-    let entry = json!({"scan": scene, key: entries});
-    match scans
-        .iter()
-        .position(|s| s.get("scan").and_then(Value::as_str) == Some(scene))
-    {
-        Some(index) => scans[index] = entry,
-        None => scans.push(entry),
-    }
-    Ok(document)
-}
-
 /// Writes the scene's entries into `ROOT/ReplicaSSG/`: `objects.json`, `relationships.json`,
 /// `trajectories.json` (replacing an existing entry of the same scene, keeping the others), the
-/// published mapping when none is there, and the split files (the scene goes into
-/// `split_file` unless some split already lists it). Returns the mapping in use.
+/// published mapping when none is there, and the split files (the scene goes into `split`
+/// unless some split already lists it; missing split files are created empty).
 ///
 /// # Errors
-/// [`SynthError`] on IO failures or malformed existing files.
+/// [`SynthError`] on IO failures, malformed existing files, or a mapping without one of the
+/// scene's predicates.
 pub fn write_annotations(
     root: &Path,
     scene: &SynthScene,
-    split_file: &str,
+    split: Split,
     files: &mut WrittenFiles,
 ) -> Result<(), SynthError> {
-    let folder = root.join("ReplicaSSG");
-    create_dir(&folder)?;
-    let mapping_path = folder.join("replica_to_visual_genome.json");
-    let mapping = match read_existing(&mapping_path)? {
-        Some(value) => Mapping::from_value(&value, &mapping_path)?,
-        None => {
-            files.put(mapping_path.clone(), PUBLISHED_MAPPING.as_bytes())?;
-            Mapping::published()
-        }
+    let layout = DatasetLayout::new(root);
+    create_dir(layout.annotations_dir())?;
+    let mapping_path = layout.mapping_json();
+    let mapping = if mapping_path.exists() {
+        ClassMapping::read(&mapping_path)?
+    } else {
+        files.put(mapping_path.clone(), PUBLISHED_MAPPING.as_bytes())?;
+        published_mapping()
     };
 
-    let objects_path = folder.join("objects.json");
-    let mut objects = vec![json!({"label": "unknown", "id": "0"})];
-    objects.extend(
-        scene
-            .layout
-            .objects
-            .iter()
-            .map(|o| json!({"label": o.class_name, "id": o.id.to_string()})),
-    );
-    let document = merge_scans(
-        read_existing(&objects_path)?,
-        &scene.name,
-        "objects",
-        Value::Array(objects),
-        &objects_path,
-    )?;
-    files.put(
-        objects_path,
-        to_python_json(&document, JsonStyle::Indent(4)).as_bytes(),
-    )?;
-
-    let relationships_path = folder.join("relationships.json");
-    let mut relationships = Vec::with_capacity(scene.relationships.len());
-    for r in &scene.relationships {
-        let index = mapping
-            .predicate_index(r.predicate)
-            .ok_or_else(|| SynthError::Mapping {
-                message: format!("predicate {:?} is not in $.VisualGenome_rel", r.predicate),
-                path: mapping_path.clone(),
-            })?;
-        relationships.push(json!([r.subject, r.object, index, r.predicate]));
+    // objects.json: as the published extract_objects.py builds it from info_semantic.json.
+    let objects_path = layout.objects_json();
+    let mut objects = read_or_default(&objects_path, ObjectsFile::read)?;
+    let entry = ScanObjects::from_info_semantic(&scene.name, &info_semantic(scene));
+    match objects.scans.iter_mut().find(|s| s.scan == scene.name) {
+        Some(existing) => *existing = entry,
+        None => objects.scans.push(entry),
     }
-    let document = merge_scans(
-        read_existing(&relationships_path)?,
-        &scene.name,
-        "relationships",
-        Value::Array(relationships),
-        &relationships_path,
-    )?;
-    files.put(
-        relationships_path,
-        to_python_json(&document, JsonStyle::Indent(4)).as_bytes(),
-    )?;
+    objects.write(&objects_path)?;
+    files.paths.push(objects_path);
 
-    let trajectories_path = folder.join("trajectories.json");
-    let mut document = read_existing(&trajectories_path)?.unwrap_or_else(|| json!({}));
-    let Some(map) = document.as_object_mut() else {
-        return Err(SynthError::Existing {
-            place: "$".to_owned(),
-            message: "expected an object of scenes".to_owned(),
-            path: trajectories_path,
+    let relationships_path = layout.relationships_json();
+    let mut relationships = read_or_default(&relationships_path, RelationshipsFile::read)?;
+    let mut list = Vec::with_capacity(scene.relationships.len());
+    for r in &scene.relationships {
+        let predicate_index =
+            mapping
+                .predicate_index(r.predicate)
+                .ok_or_else(|| SynthError::Mapping {
+                    message: format!("predicate {:?} is not in $.VisualGenome_rel", r.predicate),
+                    path: mapping_path.clone(),
+                })?;
+        list.push(Relationship {
+            subject: InstanceId(u32::from(r.subject)),
+            object: InstanceId(u32::from(r.object)),
+            predicate_index,
+            predicate: r.predicate.to_owned(),
         });
+    }
+    let entry = ScanRelationships {
+        scan: scene.name.clone(),
+        relationships: list,
     };
-    let keyframes: Vec<Value> = scene
+    match relationships
+        .scans
+        .iter_mut()
+        .find(|s| s.scan == scene.name)
+    {
+        Some(existing) => *existing = entry,
+        None => relationships.scans.push(entry),
+    }
+    relationships.write(&relationships_path)?;
+    files.paths.push(relationships_path);
+
+    let trajectories_path = layout.trajectories_json();
+    let mut trajectories = read_or_default(&trajectories_path, Trajectories::read)?;
+    let keyframes = scene
         .keyframes
         .iter()
-        .map(|k| json!({"translation": floats(k.translation), "rotation": floats(k.rotation)}))
+        .map(|k| Keyframe {
+            translation: k.position(),
+            rotation: k.quaternion(),
+        })
         .collect();
-    map.insert(scene.name.clone(), Value::Array(keyframes));
-    files.put(
-        trajectories_path,
-        to_python_json(&document, JsonStyle::Indent(4)).as_bytes(),
-    )?;
+    trajectories.set_scene(&scene.name, keyframes);
+    trajectories.write(&trajectories_path)?;
+    files.paths.push(trajectories_path);
 
-    write_splits(&folder, &scene.name, split_file, files)
+    write_splits(&layout, &scene.name, split, files)
 }
 
-/// Names of the three split files.
-pub const SPLIT_FILES: [&str; 3] = ["train_scans.txt", "validation_scans.txt", "test_scans.txt"];
+/// Reads a file with `read` if it exists, else the empty default.
+fn read_or_default<T: Default>(
+    path: &Path,
+    read: impl FnOnce(&Path) -> schema::error::Result<T>,
+) -> Result<T, SynthError> {
+    if path.exists() {
+        Ok(read(path)?)
+    } else {
+        Ok(T::default())
+    }
+}
 
 fn write_splits(
-    folder: &Path,
+    layout: &DatasetLayout,
     scene: &str,
-    split_file: &str,
+    split: Split,
     files: &mut WrittenFiles,
 ) -> Result<(), SynthError> {
-    let mut listed = false;
-    let mut contents = Vec::with_capacity(SPLIT_FILES.len());
-    for name in SPLIT_FILES {
-        let path = folder.join(name);
-        let text = if path.exists() {
-            std::fs::read_to_string(&path).map_err(io_error(&path))?
+    let mut lists = Vec::with_capacity(Split::ALL.len());
+    for candidate in Split::ALL {
+        let path = layout.split_file(candidate);
+        let exists = path.exists();
+        // The published split files have no newline after the last name.
+        let list = if exists {
+            SceneList::read(&path)?
         } else {
-            String::new()
-        };
-        listed |= text.lines().any(|line| line.trim() == scene);
-        contents.push((path, text));
-    }
-    for (path, text) in contents {
-        let is_target = path.file_name().is_some_and(|n| n == split_file);
-        if is_target && !listed {
-            // The published files separate names by "\n" with no newline after the last.
-            let mut text = text.trim_end_matches('\n').to_owned();
-            if !text.is_empty() {
-                text.push('\n');
+            SceneList {
+                scenes: Vec::new(),
+                trailing_newline: false,
             }
-            text.push_str(scene);
-            files.put(path, text.as_bytes())?;
-        } else if !path.exists() {
-            files.put(path, text.as_bytes())?;
+        };
+        lists.push((candidate, path, exists, list));
+    }
+    let listed = lists.iter().any(|(_, _, _, list)| list.contains(scene));
+    for (candidate, path, exists, mut list) in lists {
+        if candidate == split && !listed {
+            list.scenes.push(scene.to_owned());
+            list.write(&path)?;
+            files.paths.push(path);
+        } else if !exists {
+            list.write(&path)?;
+            files.paths.push(path);
         }
     }
     Ok(())
