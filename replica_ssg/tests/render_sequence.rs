@@ -1,0 +1,256 @@
+//! `replica-ssg render` end to end on a generated scene (lavapipe in CI): the files of every
+//! frame, their consistency, and that a render interrupted and resumed equals an uninterrupted one.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use clap::Parser as _;
+use replica_ssg::commands::synth::{Scale, Split, SynthArgs};
+
+const SCENE: &str = "render_synth";
+
+fn synth_root() -> tempfile::TempDir {
+    let root = tempfile::tempdir().expect("temp dir");
+    replica_ssg::commands::synth::run(&SynthArgs {
+        out: root.path().to_path_buf(),
+        scene: SCENE.to_owned(),
+        seed: 7,
+        scale: Scale::Small,
+        split: Split::Test,
+    })
+    .expect("synth");
+    root
+}
+
+fn render(root: &Path, extra: &[&str]) {
+    let root = root.to_str().expect("utf-8 path");
+    let mut argv = vec![
+        "replica-ssg",
+        "render",
+        "--dataset",
+        root,
+        "--scene",
+        SCENE,
+        "--width",
+        "128",
+        "--height",
+        "96",
+    ];
+    argv.extend_from_slice(extra);
+    let cli = replica_ssg::cli::Cli::try_parse_from(argv).expect("arguments parse");
+    replica_ssg::run(cli).expect("render runs");
+}
+
+fn sequence_dir(root: &Path) -> PathBuf {
+    root.join("data").join(SCENE).join("sequence")
+}
+
+/// Every file of a folder with its bytes.
+fn folder_bytes(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .expect("folder")
+        .map(|e| {
+            let e = e.expect("entry");
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).expect("read"),
+            )
+        })
+        .collect()
+}
+
+fn assert_same_folders(a: &Path, b: &Path) {
+    let (a, b) = (folder_bytes(a), folder_bytes(b));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "same file names"
+    );
+    for (name, bytes) in &a {
+        assert!(bytes == &b[name], "{name} differs");
+    }
+}
+
+#[test]
+fn frames_have_every_file_and_they_agree() {
+    let root = synth_root();
+    render(root.path(), &["--frames", "0..4"]);
+    let dir = sequence_dir(root.path());
+    let info = std::fs::read_to_string(dir.join("_info.txt")).expect("_info.txt");
+    // 128 px at 90 degrees: f = 64 / tan(45) = 64, principal point at the centre.
+    assert!(info.starts_with("m_colorWidth = 128\nm_colorHeight = 96\nm_depthWidth = 128\nm_depthHeight = 96\nm_depthShift = 1000\n"));
+    assert!(
+        info.contains(
+            "m_calibrationColorIntrinsic = 64.0 0 64.0 0 0 64.0 48.0 0 0 0 1 0 0 0 0 1\n"
+        ),
+        "{info}"
+    );
+
+    // Poses: the same bytes as --poses-only writes.
+    let poses_root = synth_root();
+    render(poses_root.path(), &["--poses-only"]);
+    let poses_dir = sequence_dir(poses_root.path());
+    assert_eq!(
+        std::fs::read(poses_dir.join("_info.txt")).expect("info"),
+        info.as_bytes()
+    );
+
+    for frame in 0..4 {
+        let name = |suffix: &str| dir.join(format!("frame-{frame:06}.{suffix}"));
+        assert_eq!(
+            std::fs::read(name("pose.txt")).expect("pose"),
+            std::fs::read(poses_dir.join(format!("frame-{frame:06}.pose.txt"))).expect("pose")
+        );
+        let color = image::open(name("color.jpg"))
+            .expect("color.jpg decodes")
+            .to_rgb8();
+        assert_eq!(color.dimensions(), (128, 96));
+        let depth_jpg = image::open(name("depth.jpg"))
+            .expect("depth.jpg decodes")
+            .to_rgb8();
+        assert_eq!(depth_jpg.dimensions(), (128, 96));
+        let depth =
+            schema::sequence::DepthImage::read_pgm(&name("depth.pgm")).expect("depth.pgm parses");
+        assert_eq!((depth.width, depth.height), (128, 96));
+        let pgm = std::fs::read(name("depth.pgm")).expect("pgm");
+        assert!(pgm.starts_with(b"P5\n128 96\n65535\n"));
+        assert_eq!(pgm.len(), 16 + 128 * 96 * 2);
+        // The camera is inside a closed room: geometry everywhere, at room distances.
+        assert!(
+            depth.depth_mm.iter().all(|&d| d > 0 && d < 20_000),
+            "frame {frame}"
+        );
+        let ids = image::open(name("instance.png")).expect("instance.png decodes");
+        let image::DynamicImage::ImageLuma16(ids) = ids else {
+            panic!("instance.png is not 16-bit greyscale");
+        };
+        // bb.txt from the instance image, computed here independently: per id the extremes.
+        let mut expected: BTreeMap<u16, (u32, u32, u32, u32)> = BTreeMap::new();
+        for (x, y, p) in ids.enumerate_pixels() {
+            let e = expected.entry(p.0[0]).or_insert((x, y, x, y));
+            *e = (e.0.min(x), e.1.min(y), e.2.max(x), e.3.max(y));
+        }
+        let text: String = expected
+            .iter()
+            .map(|(id, (x1, y1, x2, y2))| format!("{id} {x1} {y1} {x2} {y2}\n"))
+            .collect();
+        assert_eq!(std::fs::read_to_string(name("bb.txt")).expect("bb"), text);
+        assert!(expected.len() >= 3, "walls, floor and furniture are seen");
+    }
+    assert!(!dir.join("frame-000004.pose.txt").exists());
+}
+
+#[test]
+fn interrupted_and_resumed_equals_uninterrupted() {
+    let whole = synth_root();
+    render(whole.path(), &["--frames", "0..6"]);
+
+    let resumed = synth_root();
+    render(resumed.path(), &["--frames", "0..3"]);
+    let dir = sequence_dir(resumed.path());
+    // Simulate a kill while frame 2 was being written: its instance image and pose are missing and
+    // a temporary file is left behind.
+    std::fs::remove_file(dir.join("frame-000002.pose.txt")).expect("remove");
+    std::fs::remove_file(dir.join("frame-000002.instance.png")).expect("remove");
+    std::fs::write(
+        dir.join(".frame-000002.instance.png.x1Y2z3.partial"),
+        b"half a PNG",
+    )
+    .expect("write");
+    // And frame 1 holds a pose of other settings: it is not complete for this run.
+    std::fs::write(
+        dir.join("frame-000001.pose.txt"),
+        b"1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n",
+    )
+    .expect("write");
+    let args = replica_ssg::cli::Cli::try_parse_from([
+        "replica-ssg",
+        "render",
+        "--dataset",
+        resumed.path().to_str().expect("utf-8"),
+        "--scene",
+        SCENE,
+        "--width",
+        "128",
+        "--height",
+        "96",
+        "--frames",
+        "0..6",
+    ])
+    .expect("parse");
+    let replica_ssg::cli::Command::Render(args) = args.command else {
+        panic!("render command");
+    };
+    let summary = replica_ssg::commands::render::render(&args).expect("resume");
+    assert_eq!(summary.skipped, 1, "only frame 0 was complete");
+    assert_eq!(summary.rendered, 5);
+    assert_same_folders(&sequence_dir(whole.path()), &dir);
+
+    // Nothing to do the third time.
+    let summary = replica_ssg::commands::render::render(&args).expect("again");
+    assert_eq!((summary.rendered, summary.skipped), (0, 6));
+}
+
+#[test]
+fn killed_process_resumes_to_the_same_files() {
+    let whole = synth_root();
+    render(whole.path(), &["--frames", "0..24"]);
+
+    let killed = synth_root();
+    let dir = sequence_dir(killed.path());
+    let root = killed.path().to_str().expect("utf-8");
+    let args = [
+        "render",
+        "--dataset",
+        root,
+        "--scene",
+        SCENE,
+        "--width",
+        "128",
+        "--height",
+        "96",
+        "--frames",
+        "0..24",
+    ];
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn replica-ssg");
+    // Kill it as soon as the first frame is complete (or give up waiting after a minute).
+    let started = Instant::now();
+    while !dir.join("frame-000000.pose.txt").exists() && started.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().expect("kill");
+    child.wait().expect("wait");
+    let complete_at_kill = (0..24)
+        .filter(|f| dir.join(format!("frame-{f:06}.pose.txt")).exists())
+        .count();
+    eprintln!("{complete_at_kill} of 24 frames complete when killed");
+    assert!(complete_at_kill < 24, "the process was killed midway");
+    // No file in the folder is truncated: every visible file decodes or parses.
+    for entry in std::fs::read_dir(&dir).expect("folder") {
+        let path = entry.expect("entry").path();
+        let name = path
+            .file_name()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
+        if name.ends_with(".jpg") || name.ends_with(".png") {
+            image::open(&path).unwrap_or_else(|e| panic!("{name} is truncated: {e}"));
+        } else if name.ends_with(".pgm") {
+            schema::sequence::DepthImage::read_pgm(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("run replica-ssg");
+    assert!(status.success());
+    assert_same_folders(&sequence_dir(whole.path()), &dir);
+}
