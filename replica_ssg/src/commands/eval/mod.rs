@@ -1,0 +1,432 @@
+//! `replica-ssg eval`: evaluates FROSS predictions against a split's ground truth
+//! (fross-spec.md section 4): one-to-one matching of predicted nodes to ground-truth objects
+//! through their sample points, then relationship, object and predicate recall, their per-class
+//! means, and the per-class tables laid out as in the paper.
+//!
+//! Ground truth per scene: the objects of `ReplicaSSG/objects.json` whose label maps through
+//! `Replica2VisualGenome` to a class of `VisualGenome_list` (unmapped and `unknown` labels are
+//! left out), the relationships of `ReplicaSSG/relationships.json` (predicate by name in
+//! `VisualGenome_rel`) and the points of `data/<scene>/labels.instances.annotated.v2.ply` whose
+//! `objectId` is one of those objects.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use fross::eval::{
+    EvalReport, GtObject, GtScene, GtTriplet, MatchOptions, PredictedEdge, PredictedNode,
+    PredictedScene, UNMATCHED_RANK, evaluate,
+};
+use schema::predictions::Predictions;
+use serde_json::{Value, json};
+
+use super::fross::SplitArg;
+use super::fross::inputs::{self, Mapping};
+
+/// Arguments of `replica-ssg eval`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EvalArgs {
+    /// Dataset root (holds `data/`, `ReplicaSSG/`).
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// The split to evaluate.
+    #[arg(long, value_enum)]
+    pub split: SplitArg,
+    /// The predictions file written by `replica-ssg fross`.
+    #[arg(long)]
+    pub predictions: PathBuf,
+    /// Print the results as JSON (the published `evaluate.py` fields) instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// An evaluation with the names to print it.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// The scenes, in split order.
+    pub scenes: Vec<String>,
+    /// The results.
+    pub report: EvalReport,
+    /// Object class names.
+    pub classes: Vec<String>,
+    /// Predicate names.
+    pub predicates: Vec<String>,
+    /// The matching parameters.
+    pub options: MatchOptions,
+}
+
+/// The ground truth of one scene.
+fn gt_scene(
+    root: &Path,
+    scene: &str,
+    mapping: &Mapping,
+    objects: &HashMap<String, Vec<(u32, String)>>,
+    relationships: &HashMap<String, Vec<(u32, u32, u32, String)>>,
+) -> Result<GtScene> {
+    let class_index: HashMap<&str, u32> = mapping
+        .classes
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.as_str(), i as u32))
+        .collect();
+    let predicate_index: HashMap<&str, u32> = mapping
+        .predicates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.as_str(), i as u32))
+        .collect();
+    let mut gt = GtScene {
+        name: scene.to_owned(),
+        ..GtScene::default()
+    };
+    let Some(scene_objects) = objects.get(scene) else {
+        bail!("ReplicaSSG/objects.json: expected a scan {scene:?} (it is in the split)");
+    };
+    let mut index_of_id: HashMap<u32, u32> = HashMap::new();
+    for (id, label) in scene_objects {
+        let Some(vg) = mapping.replica_to_vg.get(label) else {
+            continue;
+        };
+        if vg == "unknown" {
+            continue;
+        }
+        let Some(&class) = class_index.get(vg.as_str()) else {
+            continue;
+        };
+        index_of_id.insert(*id, gt.objects.len() as u32);
+        gt.objects.push(GtObject { id: *id, class });
+    }
+    for (subject_id, object_id, index, name) in relationships.get(scene).into_iter().flatten() {
+        let predicate = predicate_index
+            .get(name.as_str())
+            .copied()
+            .unwrap_or(*index);
+        gt.triplets.push(GtTriplet {
+            subject_id: *subject_id,
+            object_id: *object_id,
+            predicate,
+        });
+    }
+    let cloud = root
+        .join("data")
+        .join(scene)
+        .join("labels.instances.annotated.v2.ply");
+    let (points, ids) = inputs::read_instance_cloud(&cloud)?;
+    for (point, id) in points.into_iter().zip(ids) {
+        if let Some(&object) = index_of_id.get(&id) {
+            gt.points.push(point);
+            gt.point_objects.push(object);
+        }
+    }
+    Ok(gt)
+}
+
+/// The predictions of one scene, as the evaluation takes them.
+fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedScene {
+    let index_of_id: HashMap<u64, usize> = scene
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.id, i))
+        .collect();
+    PredictedScene {
+        nodes: scene
+            .nodes
+            .iter()
+            .map(|n| PredictedNode {
+                class: n.class,
+                points: n.points.clone(),
+            })
+            .collect(),
+        edges: scene
+            .edges
+            .iter()
+            .filter_map(|e| {
+                Some(PredictedEdge {
+                    subject: *index_of_id.get(&e.subject)?,
+                    object: *index_of_id.get(&e.object)?,
+                    counts: e.counts.clone(),
+                })
+            })
+            .collect(),
+    }
+}
+
+/// Evaluates the predictions (without printing).
+///
+/// # Errors
+/// Unreadable or inconsistent files, named with their place.
+pub fn compute(args: &EvalArgs) -> Result<Evaluation> {
+    let root = &args.dataset;
+    let split = args.split.name();
+    let scenes = inputs::read_split(root, split)?;
+    let mapping = inputs::read_mapping(root)?;
+    let objects = inputs::read_objects(root)?;
+    let relationships = inputs::read_relationships(root)?;
+    let predictions = Predictions::read(&args.predictions)?;
+    if predictions.object_classes != mapping.classes {
+        tracing::warn!(
+            "{}: object classes differ from ReplicaSSG/replica_to_visual_genome.json",
+            args.predictions.display()
+        );
+    }
+    let by_name: HashMap<&str, &schema::predictions::ScenePredictions> = predictions
+        .scenes
+        .iter()
+        .map(|s| (s.scene.as_str(), s))
+        .collect();
+    let mut pairs = Vec::with_capacity(scenes.len());
+    for scene in &scenes {
+        let gt = gt_scene(root, scene, &mapping, &objects, &relationships)
+            .with_context(|| format!("ground truth of scene {scene}"))?;
+        let predicted = match by_name.get(scene.as_str()) {
+            Some(s) => predicted_scene(s),
+            None => {
+                tracing::warn!(
+                    "{}: no scene {scene}: all its objects count as unmatched",
+                    args.predictions.display()
+                );
+                PredictedScene::default()
+            }
+        };
+        pairs.push((gt, predicted));
+    }
+    let options = MatchOptions::default();
+    let report = evaluate(&pairs, &options, mapping.classes.len() as u32);
+    Ok(Evaluation {
+        scenes,
+        report,
+        classes: mapping.classes,
+        predicates: mapping.predicates,
+        options,
+    })
+}
+
+/// The paper's short names of ReplicaSSG classes (supplement table), the name itself otherwise.
+#[must_use]
+pub fn short_name(name: &str) -> &str {
+    match name {
+        "basket" => "bskt.",
+        "bottle" => "botl.",
+        "cabinet" => "cab.",
+        "counter" => "cntr.",
+        "curtain" => "curt.",
+        "pillow" => "pil.",
+        "railing" => "rail.",
+        "screen" => "scrn.",
+        "shelf" => "shlf.",
+        "toilet" => "toil.",
+        "umbrella" => "umb.",
+        "window" => "wind.",
+        other => other,
+    }
+}
+
+fn name<'a>(names: &'a [String], index: u32) -> &'a str {
+    names.get(index as usize).map_or("?", String::as_str)
+}
+
+/// A per-class table in rows of at most 17 columns (as the paper's supplement lays them out),
+/// values in percent with one decimal, the mean last.
+fn class_table(out: &mut String, title: &str, cells: &[(String, f64)], mean: f64) {
+    const PER_ROW: usize = 17;
+    let _ = writeln!(out, "{title}");
+    let width = cells
+        .iter()
+        .map(|(n, _)| n.len())
+        .chain(std::iter::once(4))
+        .max()
+        .unwrap_or(4)
+        .max(5)
+        + 1;
+    let mut rows: Vec<Vec<(String, String)>> = cells
+        .chunks(PER_ROW)
+        .map(|chunk| {
+            chunk
+                .iter()
+                .map(|(n, v)| (n.clone(), format!("{:.1}", v * 100.0)))
+                .collect()
+        })
+        .collect();
+    if rows.is_empty() {
+        rows.push(Vec::new());
+    }
+    if let Some(last) = rows.last_mut() {
+        last.push(("mean".to_owned(), format!("{:.1}", mean * 100.0)));
+    }
+    for row in rows {
+        let header: String = row.iter().map(|(n, _)| format!("{n:<width$}")).collect();
+        let values: String = row.iter().map(|(_, v)| format!("{v:<width$}")).collect();
+        let _ = writeln!(out, "{}", header.trim_end());
+        let _ = writeln!(out, "{}", values.trim_end());
+    }
+}
+
+/// The tables: the paper's main table layout (Rel., Obj., Pred. recall and mObj., mPred.), the
+/// exact fractions, and the per-class tables (classes sorted by name).
+#[must_use]
+pub fn text_report(e: &Evaluation) -> String {
+    let r = &e.report;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Evaluation threshold: {} m ({} scenes, {} objects, {} relationships)",
+        e.options.radius_meters,
+        e.scenes.len(),
+        r.objects.len(),
+        r.triplets.len()
+    );
+    let _ = writeln!(out, "{:<24}{}", "Recall (%)", "mRecall (%)");
+    let _ = writeln!(
+        out,
+        "{:<8}{:<8}{:<8}{:<8}{}",
+        "Rel.", "Obj.", "Pred.", "Obj.", "Pred."
+    );
+    let _ = writeln!(
+        out,
+        "{:<8.1}{:<8.1}{:<8.1}{:<8.1}{:.1}",
+        r.relationship_recall() * 100.0,
+        r.object_recall() * 100.0,
+        r.predicate_recall() * 100.0,
+        r.mean_object_recall() * 100.0,
+        r.mean_predicate_recall() * 100.0
+    );
+    let hits = |f: &dyn Fn(&fross::eval::TripletResult) -> bool| {
+        r.triplets.iter().filter(|t| f(t)).count()
+    };
+    let _ = writeln!(
+        out,
+        "relationship recall {} / {} = {}",
+        hits(&|t| t.relationship_hit()),
+        r.triplets.len(),
+        r.relationship_recall()
+    );
+    let _ = writeln!(
+        out,
+        "object recall       {} / {} = {}",
+        r.objects.iter().filter(|o| o.hit()).count(),
+        r.objects.len(),
+        r.object_recall()
+    );
+    let _ = writeln!(
+        out,
+        "predicate recall    {} / {} = {}",
+        hits(&|t| t.predicate_hit()),
+        r.triplets.len(),
+        r.predicate_recall()
+    );
+    let _ = writeln!(
+        out,
+        "mean object recall {}, mean predicate recall {}",
+        r.mean_object_recall(),
+        r.mean_predicate_recall()
+    );
+    let mut objects: Vec<(String, f64)> = r
+        .object_per_class
+        .iter()
+        .map(|c| (name(&e.classes, c.class).to_owned(), c.recall()))
+        .collect();
+    objects.sort_by(|a, b| a.0.cmp(&b.0));
+    let objects: Vec<(String, f64)> = objects
+        .into_iter()
+        .map(|(n, v)| (short_name(&n).to_owned(), v))
+        .collect();
+    let mut predicates: Vec<(String, f64)> = r
+        .predicate_per_class
+        .iter()
+        .map(|c| (name(&e.predicates, c.class).to_owned(), c.recall()))
+        .collect();
+    predicates.sort_by(|a, b| a.0.cmp(&b.0));
+    let _ = writeln!(out);
+    class_table(
+        &mut out,
+        "Object recall per class (%)",
+        &objects,
+        r.mean_object_recall(),
+    );
+    let _ = writeln!(out);
+    class_table(
+        &mut out,
+        "Predicate recall per class (%)",
+        &predicates,
+        r.mean_predicate_recall(),
+    );
+    out
+}
+
+/// The JSON report, with the published `evaluate.py` field names (per-class values unrounded).
+#[must_use]
+pub fn json_report(e: &Evaluation) -> Value {
+    let r = &e.report;
+    let per_class = |values: &[fross::eval::ClassRecall], names: &[String]| {
+        let mut entries: Vec<(String, f64, usize)> = values
+            .iter()
+            .map(|c| (name(names, c.class).to_owned(), c.recall(), c.total))
+            .collect();
+        entries.sort_by(|a, b| a.0.cmp(&b.0));
+        let recalls: serde_json::Map<String, Value> = entries
+            .iter()
+            .map(|(n, v, _)| (n.clone(), json!(v)))
+            .collect();
+        let counts: serde_json::Map<String, Value> = entries
+            .iter()
+            .map(|(n, _, t)| (n.clone(), json!(t)))
+            .collect();
+        (Value::Object(recalls), Value::Object(counts))
+    };
+    let (object_per_class, object_counts) = per_class(&r.object_per_class, &e.classes);
+    let (predicate_per_class, predicate_counts) = per_class(&r.predicate_per_class, &e.predicates);
+    let scene = |i: usize| e.scenes.get(i).cloned().unwrap_or_default();
+    let objects: Vec<Value> = r
+        .objects
+        .iter()
+        .map(|o| {
+            json!({"scan": scene(o.scene), "id": o.id, "class": name(&e.classes, o.class),
+                   "node": o.node, "rank": o.rank})
+        })
+        .collect();
+    let triplets: Vec<Value> = r
+        .triplets
+        .iter()
+        .map(|t| {
+            json!({"scan": scene(t.scene), "subject_id": t.subject_id, "object_id": t.object_id,
+                   "predicate": name(&e.predicates, t.predicate),
+                   "predicate_rank": t.predicate_rank,
+                   "relationship_hit": t.relationship_hit()})
+        })
+        .collect();
+    json!({
+        "eval_overlap_threshold": e.options.radius_meters,
+        "object_recall_at_1": r.object_recall(),
+        "predicate_recall_at_1": r.predicate_recall(),
+        "relationship_recall_at_1": r.relationship_recall(),
+        "object_per_class": object_per_class,
+        "object_mean_per_class": r.mean_object_recall(),
+        "predicate_per_class": predicate_per_class,
+        "predicate_mean_per_class": r.mean_predicate_recall(),
+        "gt_counts": {"objects": object_counts, "predicates": predicate_counts},
+        "ranks": {
+            "note": format!("0-based rank of the ground-truth label in the sorted scores (ties: higher index first); {UNMATCHED_RANK} = unmatched object or no predicted edge"),
+            "objects": objects,
+            "relationships": triplets,
+        },
+    })
+}
+
+/// Runs the command: evaluates and prints the tables (or JSON with `--json`).
+///
+/// # Errors
+/// Unreadable or inconsistent files.
+pub fn run(args: &EvalArgs) -> Result<()> {
+    let evaluation = compute(args)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json_report(&evaluation))?
+        );
+    } else {
+        print!("{}", text_report(&evaluation));
+    }
+    Ok(())
+}

@@ -1,0 +1,247 @@
+//! The golden fixture: `replica-ssg fross --gt-2dsg --sample-count published` and
+//! `replica-ssg eval` on `tests/fixtures/fross` must reproduce the published FROSS predictions
+//! (classes, points, edges and counts exactly; means, covariances and points to 1e-9 relative)
+//! and the published `evaluate.py` recalls exactly, at Hellinger thresholds 0.85 and 0.7.
+
+use std::path::PathBuf;
+
+use replica_ssg::commands::eval::{self, EvalArgs};
+use replica_ssg::commands::fross::{
+    self, FrossArgs, JacobianArg, LoneSlotZeroArg, SampleCountArg, SplitArg, WeightsArg,
+};
+use serde_json::Value;
+
+fn fixture() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+}
+
+fn reference(name: &str) -> Value {
+    let text = std::fs::read_to_string(fixture().join("reference").join(name))
+        .expect("reference file of the fixture");
+    serde_json::from_str(&text).expect("reference JSON")
+}
+
+fn fross_args(hellinger: f64, out: PathBuf) -> FrossArgs {
+    FrossArgs {
+        dataset: fixture(),
+        split: SplitArg::Test,
+        gt_2dsg: true,
+        predictions: None,
+        slam_poses: false,
+        hellinger,
+        jacobian: JacobianArg::Published,
+        weights: WeightsArg::Points,
+        sample_count: SampleCountArg::Published,
+        lone_slot_zero: LoneSlotZeroArg::Published,
+        object_threshold: 0.7,
+        top_k_relationships: 10,
+        out,
+    }
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+fn assert_close(actual: f64, expected: f64, what: &str) {
+    let error = (actual - expected).abs() / expected.abs().max(f64::MIN_POSITIVE);
+    assert!(
+        error <= 1e-9 || actual == expected,
+        "{what}: {actual} vs published {expected} (relative error {error:e})"
+    );
+}
+
+fn check_predictions(hellinger: f64, reference_name: &str) -> PathBuf {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.keep().join("predictions.json");
+    let args = fross_args(hellinger, out.clone());
+    fross::run(&args).expect("fross runs on the fixture");
+    let predictions = schema::predictions::Predictions::read(&out).expect("predictions read back");
+    let reference = reference(reference_name);
+    assert_eq!(predictions.scenes.len(), 2);
+    for scene in &predictions.scenes {
+        let expected = &reference["scenes"][&scene.scene];
+        let objects = expected["objects"].as_array().expect("objects");
+        assert_eq!(
+            scene.nodes.len(),
+            objects.len(),
+            "{}: node count",
+            scene.scene
+        );
+        let mut index_of_id = std::collections::HashMap::new();
+        for (i, (node, object)) in scene.nodes.iter().zip(objects).enumerate() {
+            index_of_id.insert(node.id, i);
+            let place = format!("{} node {i}", scene.scene);
+            assert_eq!(
+                u64::from(node.class),
+                object["class"].as_u64().expect("class"),
+                "{place}"
+            );
+            let points = object["points"].as_array().expect("points");
+            assert_eq!(node.points.len(), points.len(), "{place}: points");
+            assert_eq!(
+                node.points.len() as u64,
+                object["num_points"].as_u64().expect("n")
+            );
+            for axis in 0..3 {
+                assert_close(
+                    node.mean[axis],
+                    f(&object["mean"][axis]),
+                    &format!("{place} mean"),
+                );
+                for col in 0..3 {
+                    assert_close(
+                        node.covariance[axis][col],
+                        f(&object["cov"][axis][col]),
+                        &format!("{place} cov[{axis}][{col}]"),
+                    );
+                }
+            }
+            for (p, q) in node.points.iter().zip(points) {
+                for axis in 0..3 {
+                    assert_close(p[axis], f(&q[axis]), &format!("{place} point"));
+                }
+            }
+        }
+        let mut ours: Vec<(usize, usize, Vec<u64>)> = scene
+            .edges
+            .iter()
+            .map(|e| {
+                (
+                    index_of_id[&e.subject],
+                    index_of_id[&e.object],
+                    e.counts.iter().map(|&c| u64::from(c)).collect(),
+                )
+            })
+            .collect();
+        let mut theirs: Vec<(usize, usize, Vec<u64>)> = expected["edges"]
+            .as_array()
+            .expect("edges")
+            .iter()
+            .map(|e| {
+                (
+                    e["subject"].as_u64().expect("s") as usize,
+                    e["object"].as_u64().expect("o") as usize,
+                    e["counts"]
+                        .as_array()
+                        .expect("counts")
+                        .iter()
+                        .map(|c| c.as_u64().expect("count"))
+                        .collect(),
+                )
+            })
+            .collect();
+        ours.sort();
+        theirs.sort();
+        assert_eq!(ours, theirs, "{}: edges and counts", scene.scene);
+    }
+    out
+}
+
+fn check_eval(predictions: PathBuf, reference_name: &str) {
+    let evaluation = eval::compute(&EvalArgs {
+        dataset: fixture(),
+        split: SplitArg::Test,
+        predictions,
+        json: true,
+    })
+    .expect("eval runs on the fixture");
+    let ours = eval::json_report(&evaluation);
+    let theirs = reference(reference_name);
+    for key in [
+        "object_recall_at_1",
+        "predicate_recall_at_1",
+        "relationship_recall_at_1",
+    ] {
+        assert_eq!(f(&ours[key]), f(&theirs[key]), "{key}");
+    }
+    // evaluate.py rounds the per-class values and their means to 3 decimals with Python's
+    // round() (ties to even on the exact binary value, as Rust's formatting does: 0.5625 -> 0.562).
+    let round = |v: f64| format!("{v:.3}").parse::<f64>().expect("formatted float");
+    for key in ["object_mean_per_class", "predicate_mean_per_class"] {
+        assert_eq!(round(f(&ours[key])), f(&theirs[key]), "{key}");
+    }
+    for key in ["object_per_class", "predicate_per_class"] {
+        let o = ours[key].as_object().expect("per class");
+        let t = theirs[key].as_object().expect("per class");
+        assert_eq!(
+            o.keys().collect::<Vec<_>>(),
+            t.keys().collect::<Vec<_>>(),
+            "{key}"
+        );
+        for (name, value) in t {
+            assert_eq!(round(f(&o[name])), f(value), "{key}.{name}");
+        }
+    }
+    assert_eq!(ours["gt_counts"], theirs["gt_counts"]);
+    let our_objects = ours["ranks"]["objects"].as_array().expect("ranks");
+    let their_objects = theirs["ranks"]["objects"].as_array().expect("ranks");
+    assert_eq!(our_objects.len(), their_objects.len());
+    for (o, t) in our_objects.iter().zip(their_objects) {
+        for field in ["scan", "id", "class", "rank"] {
+            assert_eq!(o[field], t[field], "object {t}: {field}");
+        }
+    }
+    let our_triplets = ours["ranks"]["relationships"].as_array().expect("ranks");
+    let their_triplets = theirs["ranks"]["relationships"].as_array().expect("ranks");
+    assert_eq!(our_triplets.len(), their_triplets.len());
+    for (o, t) in our_triplets.iter().zip(their_triplets) {
+        for field in [
+            "scan",
+            "subject_id",
+            "object_id",
+            "predicate",
+            "predicate_rank",
+        ] {
+            assert_eq!(o[field], t[field], "triplet {t}: {field}");
+        }
+        assert_eq!(
+            o["relationship_hit"].as_bool(),
+            Some(t["relationship_rank"].as_u64() == Some(0)),
+            "triplet {t}: relationship hit"
+        );
+    }
+    // The published figures quoted in the fixture README, at 0.85.
+    if reference_name == "eval_hell0.85.json" {
+        assert_eq!(f(&ours["object_recall_at_1"]), 29.0 / 34.0);
+        assert_eq!(f(&ours["predicate_recall_at_1"]), 27.0 / 38.0);
+        assert_eq!(f(&ours["relationship_recall_at_1"]), 27.0 / 38.0);
+    }
+    let text = eval::text_report(&evaluation);
+    assert!(
+        text.contains("Rel.    Obj.    Pred.   Obj.    Pred."),
+        "{text}"
+    );
+}
+
+#[test]
+fn golden_fixture_at_hellinger_085() {
+    let predictions = check_predictions(0.85, "fross_hell0.85.json");
+    check_eval(predictions, "eval_hell0.85.json");
+}
+
+#[test]
+fn golden_fixture_at_hellinger_07() {
+    let predictions = check_predictions(0.7, "fross_hell0.7.json");
+    check_eval(predictions, "eval_hell0.7.json");
+}
+
+#[test]
+fn the_fixed_slot_zero_rule_changes_the_fixture_result() {
+    // Without the published quirk the first scene's table merges at frame 1 (Hellinger 0.59):
+    // the reference cannot be reproduced, which is why `published` is the default.
+    let mut args = fross_args(0.85, PathBuf::from("unused.json"));
+    args.lone_slot_zero = LoneSlotZeroArg::Fixed;
+    let (predictions, _) = fross::compute(&args).expect("fross runs");
+    let room = &predictions.scenes[0];
+    let reference = reference("fross_hell0.85.json");
+    let expected = reference["scenes"]["synth_room"]["objects"]
+        .as_array()
+        .expect("objects");
+    let classes: Vec<u64> = room.nodes.iter().map(|n| u64::from(n.class)).collect();
+    let expected: Vec<u64> = expected
+        .iter()
+        .map(|o| o["class"].as_u64().expect("c"))
+        .collect();
+    assert_ne!(classes, expected);
+}
