@@ -1,0 +1,74 @@
+//! `replica-ssg validate` end to end: the binary on the vendored annotations.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data")
+}
+
+#[test]
+fn validate_published_annotations_json() {
+    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(["validate", "--json", "--dataset"])
+        .arg(data_dir())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    // Independent python3 check of the published files: 9 missing `near` inverses and 5 Replica
+    // classes missing from the mapping; no errors.
+    assert_eq!(report["num_errors"], 0);
+    assert_eq!(report["num_warnings"], 14);
+    assert_eq!(report["counts"]["missing_inverse"], 9);
+    assert_eq!(report["counts"]["replica_class_not_in_mapping"], 5);
+    assert_eq!(report["num_relationships"], 581);
+    assert_eq!(report["scenes"].as_array().unwrap().len(), 18);
+    let first = &report["findings"][0];
+    assert_eq!(first["severity"], "warning");
+    assert!(
+        first["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("replica_to_visual_genome.json")
+    );
+}
+
+#[test]
+fn validate_text_report_and_error_exit() {
+    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(["validate", "--dataset"])
+        .arg(data_dir())
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let text = String::from_utf8(output.stdout).unwrap();
+    assert!(
+        text.contains("apartment_1: test, 134 objects, 47 relationships, 23 keyframes"),
+        "{text}"
+    );
+    assert!(text.contains("0 errors, 14 warnings"), "{text}");
+
+    // A dataset with an unknown predicate: exit code 1.
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["objects.json", "replica_to_visual_genome.json"] {
+        std::fs::copy(data_dir().join(name), dir.path().join(name)).unwrap();
+    }
+    std::fs::write(
+        dir.path().join("relationships.json"),
+        r#"{"scans": [{"scan": "room_0", "relationships": [[1, 2, 5, "beside"]]}]}"#,
+    )
+    .unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(["validate", "--dataset"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let text = String::from_utf8(output.stdout).unwrap();
+    assert!(text.contains("unknown_predicate"), "{text}");
+}
