@@ -67,7 +67,7 @@ impl CocoFile {
     /// # Errors
     /// Syntax or shape errors naming the file and the JSON path.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        Self::from_json(&io::parse_json(text, path)?, path)
+        io::decode_json_str(text, path, Self::from_json)
     }
 
     /// Decodes a parsed document.
@@ -272,7 +272,7 @@ impl RelFile {
     /// Syntax or shape errors naming the file and the JSON path (an image key that is not a
     /// decimal id is a shape error).
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        Self::from_json(&io::parse_json(text, path)?, path)
+        io::decode_json_str(text, path, Self::from_json)
     }
 
     /// Decodes a parsed document.

@@ -37,10 +37,13 @@ pub enum SchemaError {
         path: PathBuf,
     },
     /// A JSON value has the wrong type or is missing.
-    #[error("at {json_path}: expected {expected}, found {found} in {path:?}")]
+    #[error("at {json_path}{}: expected {expected}, found {found} in {path:?}", format_location(*.line_column))]
     JsonShape {
         /// Where in the document, e.g. `$.scans[3].objects[7].id`.
         json_path: String,
+        /// Line and column (1-based) of the value, or of its parent when it is missing; `None`
+        /// when the error was raised on a parsed value without its text.
+        line_column: Option<(usize, usize)>,
         /// What was expected there.
         expected: String,
         /// What was found there.
@@ -73,15 +76,24 @@ pub enum SchemaError {
         path: PathBuf,
     },
     /// The content parses but breaks a rule of the format (e.g. an unknown predicate).
-    #[error("at {place}: {message} in {path:?}")]
+    #[error("at {place}{}: {message} in {path:?}", format_location(*.line_column))]
     Invalid {
         /// Where (a JSON path, a line number, an element index).
         place: String,
+        /// Line and column (1-based) in the file when `place` is a JSON path located in the
+        /// text.
+        line_column: Option<(usize, usize)>,
         /// What is wrong and what was expected.
         message: String,
         /// The file.
         path: PathBuf,
     },
+}
+
+fn format_location(location: Option<(usize, usize)>) -> String {
+    location.map_or_else(String::new, |(line, column)| {
+        format!(" (line {line} column {column})")
+    })
 }
 
 /// Result type of this crate.

@@ -92,8 +92,7 @@ impl ClassMapping {
     /// # Errors
     /// Syntax, shape or duplicate-name errors naming the file and JSON path.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        let value = io::parse_json(text, path)?;
-        Self::from_json(&value, path)
+        io::decode_json_str(text, path, Self::from_json)
     }
 
     /// Decodes a parsed document.
@@ -251,6 +250,7 @@ fn unique_index<'a>(
     for (position, name) in names.enumerate() {
         if let Some(first) = index.insert(name.to_owned(), position) {
             return Err(SchemaError::Invalid {
+                line_column: None,
                 place: format!("{json_path} entry {position}"),
                 message: format!("{what} {name:?} appears twice (first at entry {first})"),
                 path: path.to_path_buf(),

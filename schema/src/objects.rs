@@ -102,7 +102,7 @@ impl ObjectsFile {
     /// # Errors
     /// Syntax or shape errors naming the file and the JSON path.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        Self::from_json(&io::parse_json(text, path)?, path)
+        io::decode_json_str(text, path, Self::from_json)
     }
 
     /// Decodes a parsed document.

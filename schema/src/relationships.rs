@@ -60,7 +60,7 @@ impl RelationshipsFile {
     /// # Errors
     /// Syntax or shape errors naming the file and the JSON path.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        Self::from_json(&io::parse_json(text, path)?, path)
+        io::decode_json_str(text, path, Self::from_json)
     }
 
     /// Decodes a parsed document (structure only).
@@ -110,8 +110,10 @@ impl RelationshipsFile {
     /// # Errors
     /// As [`Self::read`] and [`Self::check_predicates`].
     pub fn read_checked(path: &Path, mapping: &ClassMapping) -> Result<Self> {
-        let file = Self::read(path)?;
-        file.check_predicates(mapping, path)?;
+        let text = io::read_text(path)?;
+        let file = Self::from_json_str(&text, path)?;
+        file.check_predicates(mapping, path)
+            .map_err(|error| io::locate_error(error, &text))?;
         Ok(file)
     }
 
@@ -124,6 +126,7 @@ impl RelationshipsFile {
             for (index, relationship) in scan.relationships.iter().enumerate() {
                 let place = format!("$.scans[{scan_index}].relationships[{index}]");
                 let invalid = |message: String| SchemaError::Invalid {
+                    line_column: None,
                     place: place.clone(),
                     message,
                     path: path.to_path_buf(),

@@ -99,6 +99,7 @@ impl SequenceInfo {
         }
         let get = |slot: usize| -> Result<(usize, &str)> {
             values[slot].ok_or_else(|| SchemaError::Invalid {
+                line_column: None,
                 place: "end of file".to_owned(),
                 message: format!("missing key {}", INFO_KEYS[slot]),
                 path: path.to_path_buf(),

@@ -63,7 +63,7 @@ fn wrong_type_at_json_path() {
         &message,
         &path,
         &[
-            "$.scans[0].objects[1].id",
+            "$.scans[0].objects[1].id (line 2 column 34)",
             "expected a decimal instance id string",
             "found number 1",
         ],
@@ -80,7 +80,7 @@ fn short_rotation_in_trajectories() {
         &message,
         &path,
         &[
-            r#"$["room_0"][1].rotation"#,
+            r#"$["room_0"][1].rotation (line 2 column 48)"#,
             "an array of 4 elements",
             "found an array of 3",
         ],
@@ -112,7 +112,7 @@ fn unknown_predicate_in_relationships() {
         &message,
         &path,
         &[
-            "$.scans[0].relationships[1]",
+            "$.scans[0].relationships[1] (line 2 column 9)",
             "unknown predicate \"beside\"",
             "VisualGenome_rel",
         ],
