@@ -266,3 +266,55 @@ pub fn count_quads(layout: &Layout, cell_m: f64) -> u64 {
     }
     total
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng as _;
+
+    use super::*;
+    use crate::commands::synth::layout::generate_layout;
+
+    #[test]
+    fn count_matches_tessellation() {
+        let layout = generate_layout(&mut rand_chacha::ChaCha8Rng::seed_from_u64(3));
+        for cell in [0.5, 0.2, 0.07] {
+            let mesh = tessellate(&layout, cell);
+            assert_eq!(
+                count_quads(&layout, cell),
+                mesh.quads.len() as u64,
+                "cell {cell}"
+            );
+            assert_eq!(mesh.quads.len(), mesh.quad_object_ids.len());
+            assert_eq!(mesh.quads.len(), mesh.quad_shades.len());
+            assert_eq!(mesh.positions.len(), mesh.normals.len());
+            assert_eq!(mesh.positions.len(), mesh.colors.len());
+        }
+    }
+
+    #[test]
+    fn unit_box_has_six_faces_of_quads() {
+        // A 1 x 2 x 3 box at cells of 1 m: faces 2x3, 1x3, 1x2 (twice each) = 22 quads.
+        let layout = Layout {
+            length_m: 4.0,
+            width_m: 4.0,
+            height_m: 4.0,
+            objects: vec![SynthObject {
+                id: 1,
+                class_name: "box",
+                class_id: 15,
+                position: DVec3::ZERO,
+                yaw_rad: 0.0,
+                parts: vec![Part {
+                    shape: Shape::Box,
+                    center_in_object: DVec3::ZERO,
+                    half_extents: DVec3::new(0.5, 1.0, 1.5),
+                }],
+                color: [10, 20, 30],
+            }],
+        };
+        let mesh = tessellate(&layout, 1.0);
+        assert_eq!(mesh.quads.len(), 22);
+        // Each face a (n+1) x (m+1) grid: 2 * (3*4 + 2*4 + 2*3) = 52 vertices.
+        assert_eq!(mesh.positions.len(), 52);
+    }
+}

@@ -872,3 +872,34 @@ fn chair_parts(width: f64, seat_height: f64, back_top: f64) -> Vec<Part> {
 pub fn yaw_matrix(yaw_rad: f64) -> DMat3 {
     DMat3::from_rotation_z(yaw_rad)
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng as _;
+
+    use super::*;
+
+    #[test]
+    fn class_ids_follow_the_replica_list() {
+        // replica-format.md 3: backpack is 1 and book is 13 (habitat's room_0 test).
+        assert_eq!(class_id("backpack"), Some(1));
+        assert_eq!(class_id("book"), Some(13));
+        assert_eq!(class_id("set-of-clothing"), Some(101));
+        assert_eq!(class_id("no-such-class"), None);
+    }
+
+    #[test]
+    fn ids_are_dense_and_boxes_stay_in_the_room() {
+        for seed in 0..20 {
+            let layout = generate_layout(&mut ChaCha8Rng::seed_from_u64(seed));
+            for (index, object) in layout.objects.iter().enumerate() {
+                assert_eq!(usize::from(object.id), index + 1);
+                let bounds = object.world_bounds();
+                let slack = SLAB_M + 1e-9;
+                assert!(bounds.min.x >= -slack && bounds.max.x <= layout.length_m + slack);
+                assert!(bounds.min.y >= -slack && bounds.max.y <= layout.width_m + slack);
+                assert!(bounds.min.z >= -slack && bounds.max.z <= layout.height_m + slack);
+            }
+        }
+    }
+}

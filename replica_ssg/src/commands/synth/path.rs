@@ -105,7 +105,10 @@ pub struct Target {
 
 /// Bookkeeping of which keyframes saw which target, and from which direction.
 struct Coverage {
+    /// Viewing directions (azimuth of camera seen from the target) per target.
     azimuths_rad: Vec<Vec<f64>>,
+    /// Largest angle between two viewing directions, per target (kept up to date by `add`).
+    spreads_rad: Vec<f64>,
 }
 
 impl Coverage {
@@ -117,24 +120,30 @@ impl Coverage {
     /// How much a view from `azimuth_rad` widens the target's viewing directions towards
     /// [`MIN_SPREAD_RAD`], in `[0, 1]`.
     fn spread_gain(&self, index: usize, azimuth_rad: f64) -> f64 {
+        let spread = self.spreads_rad[index];
+        if spread >= MIN_SPREAD_RAD {
+            return 0.0;
+        }
         let widened = self.azimuths_rad[index]
             .iter()
             .map(|&seen| angle_between(seen, azimuth_rad))
-            .fold(self.spread(index), f64::max);
-        (widened.min(MIN_SPREAD_RAD) - self.spread(index).min(MIN_SPREAD_RAD)) / MIN_SPREAD_RAD
+            .fold(spread, f64::max);
+        (widened.min(MIN_SPREAD_RAD) - spread) / MIN_SPREAD_RAD
     }
 
-    /// Largest angle between two viewing directions of a target.
-    fn spread(&self, index: usize) -> f64 {
-        let seen = &self.azimuths_rad[index];
-        seen.iter()
-            .flat_map(|&a| seen.iter().map(move |&b| angle_between(a, b)))
-            .fold(0.0, f64::max)
+    /// Records a view of target `index` from `azimuth_rad`.
+    fn add(&mut self, index: usize, azimuth_rad: f64) {
+        let widened = self.azimuths_rad[index]
+            .iter()
+            .map(|&seen| angle_between(seen, azimuth_rad))
+            .fold(self.spreads_rad[index], f64::max);
+        self.spreads_rad[index] = widened;
+        self.azimuths_rad[index].push(azimuth_rad);
     }
 
     /// Whether a target has been seen often enough and from different enough sides.
     fn satisfied(&self, index: usize) -> bool {
-        self.azimuths_rad[index].len() >= MIN_VIEWS && self.spread(index) >= MIN_SPREAD_RAD
+        self.azimuths_rad[index].len() >= MIN_VIEWS && self.spreads_rad[index] >= MIN_SPREAD_RAD
     }
 }
 
@@ -221,7 +230,7 @@ fn record(targets: &[Target], coverage: &mut Coverage, keyframe: &SynthKeyframe)
     for (index, target) in targets.iter().enumerate() {
         if sees(keyframe.position(), keyframe.quaternion(), target.center) {
             let azimuth = Coverage::azimuth(target.center, keyframe.position());
-            coverage.azimuths_rad[index].push(azimuth);
+            coverage.add(index, azimuth);
         }
     }
 }
@@ -256,6 +265,7 @@ pub fn plan_keyframes(
     let start = rng.random_range(0.0..std::f64::consts::TAU);
     let mut coverage = Coverage {
         azimuths_rad: vec![Vec::new(); targets.len()],
+        spreads_rad: vec![0.0; targets.len()],
     };
     // (loop parameter, keyframe), in loop order.
     let mut planned: Vec<(f64, SynthKeyframe)> = Vec::new();

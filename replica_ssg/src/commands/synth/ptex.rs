@@ -108,7 +108,8 @@ pub fn hdr_from_display(display: [u8; 3]) -> [f64; 3] {
 
 /// The atlas of one sub-mesh: raw little-endian half-float RGB, `dim x dim` texels, tile of face
 /// `j` (its position in the block) at `((j % W) * S, (j / W) * S)` with `W = dim / S`. Each tile
-/// is the object's colour times the quad's shade times a gentle gradient along the quad.
+/// is the object's colour times the quad's shade times a gentle bump (brightest at the tile's
+/// centre, the same value all along its border, so neighbouring tiles join without a seam).
 #[must_use]
 pub fn build_atlas(
     mesh: &QuadMesh,
@@ -120,7 +121,7 @@ pub fn build_atlas(
     let tile = tile_size as usize;
     let tiles_per_row = dim / tile;
     let mut bytes = vec![0_u8; dim * dim * 6];
-    let denominator = (2 * tile.saturating_sub(1)).max(1) as f64;
+    let half_width = (tile.saturating_sub(1)).max(1) as f64 / 2.0;
     for (j, &face) in block.iter().enumerate() {
         let face = face as usize;
         let id = usize::from(mesh.quad_object_ids[face]);
@@ -130,7 +131,12 @@ pub fn build_atlas(
         let origin_y = (j / tiles_per_row) * tile;
         for y in 0..tile {
             for x in 0..tile {
-                let gradient = 0.92 + 0.16 * (x + y) as f64 / denominator;
+                // Chebyshev distance from the centre: 0 at the centre, 1 on the border.
+                let edge = ((x as f64 - half_width)
+                    .abs()
+                    .max((y as f64 - half_width).abs()))
+                    / half_width;
+                let gradient = 1.06 - 0.12 * edge;
                 let offset = 6 * ((origin_y + y) * dim + origin_x + x);
                 for (channel, value) in base.iter().enumerate() {
                     // Texel values stay far inside the half-float range (< 100).
@@ -158,4 +164,70 @@ pub fn sorted_faces_bytes(blocks: &[Vec<u32>]) -> Vec<u8> {
         }
     }
     bytes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morton_interleaves_x_y_z() {
+        assert_eq!(morton([0, 0, 0]), 0);
+        assert_eq!(morton([1, 0, 0]), 1);
+        assert_eq!(morton([0, 1, 0]), 2);
+        assert_eq!(morton([0, 0, 1]), 4);
+        // x = 0b11 -> bits 0 and 3.
+        assert_eq!(morton([3, 0, 0]), 0b1001);
+        assert_eq!(morton([1, 1, 1]), 0b111);
+    }
+
+    #[test]
+    fn hdr_texels_invert_habitats_tone_mapping() {
+        // Expected values from python3: (c / 255) ** 1.6969 / 0.0125, greys are unchanged by the
+        // saturation step; the colour is desaturated by 1/1.5 around
+        // P = sqrt(0.299 r^2 + 0.587 g^2 + 0.114 b^2) first.
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.max(1.0);
+        let grey = hdr_from_display([128, 128, 128]);
+        assert!(
+            grey.iter().all(|&v| close(v, 24.840_283_740_854_336)),
+            "{grey:?}"
+        );
+        let white = hdr_from_display([255, 255, 255]);
+        assert!(white.iter().all(|&v| close(v, 80.0)), "{white:?}");
+        let colour = hdr_from_display([200, 100, 50]);
+        let expected = [
+            45.848_614_593_143_36,
+            21.426_501_994_922_09,
+            13.893_546_014_717_828,
+        ];
+        for (v, e) in colour.iter().zip(expected) {
+            assert!((v - e).abs() < 1e-9, "{colour:?}");
+        }
+    }
+
+    #[test]
+    fn atlas_dimension_fits_every_tile() {
+        for (faces, tile, dim) in [
+            (1, 8, 8),
+            (4, 8, 16),
+            (5, 8, 24),
+            (100, 4, 40),
+            (101, 4, 44),
+        ] {
+            assert_eq!(atlas_dimension(faces, tile), dim, "{faces} faces");
+        }
+    }
+
+    #[test]
+    fn sorted_faces_layout() {
+        let bytes = sorted_faces_bytes(&[vec![2, 0], vec![1]]);
+        let mut expected = Vec::new();
+        expected.extend_from_slice(&2_u64.to_le_bytes());
+        expected.extend_from_slice(&2_u64.to_le_bytes());
+        expected.extend_from_slice(&2_u32.to_le_bytes());
+        expected.extend_from_slice(&0_u32.to_le_bytes());
+        expected.extend_from_slice(&1_u64.to_le_bytes());
+        expected.extend_from_slice(&1_u32.to_le_bytes());
+        assert_eq!(bytes, expected);
+    }
 }
