@@ -220,9 +220,17 @@ fn room_1_poses_equal_the_published_cameras() {
     assert_eq!(identical_frames, identical_text_frames);
     // The pose.txt layout (Python repr of the widened float32 values, `0 0 0 1`) printed from the
     // published numbers gives the published bytes: the fixture's hash of all 3599 files in order.
-    let digest = sha2::Sha256::digest(published_text.as_bytes());
-    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
-    assert_eq!(hex, fixture["pose_txt_sha256"].as_str().expect("hash"));
+    let hex = |text: &str| -> String {
+        sha2::Sha256::digest(text.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    };
+    let published_hash = fixture["pose_txt_sha256"].as_str().expect("hash");
+    assert_eq!(hex(&published_text), published_hash);
+    // Ours: the float32 chain reproduced bit for bit, so every pose.txt is byte-identical.
+    assert_eq!(identical_frames, 3599);
+    assert_eq!(hex(&text), published_hash);
 }
 
 #[test]

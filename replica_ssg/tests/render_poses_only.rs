@@ -109,11 +109,26 @@ fn room_1_files_equal_the_published_ones() {
     // _info.txt: byte-identical to the published one.
     let info = std::fs::read_to_string(dir.join("_info.txt")).expect("_info.txt");
     assert_eq!(info, fixture["info_txt"].as_str().expect("text"));
-    // Every pose.txt to 1e-6 of the published matrix.
+    // Every pose.txt to 1e-6 of the published matrix, and byte-identical to the published text
+    // (Python's repr of each float32 value, then `0 0 0 1`).
     let poses = fixture["poses"].as_array().expect("poses");
     let mut worst: f64 = 0.0;
+    let mut identical = 0;
     for (frame, matrix) in poses.iter().enumerate() {
         let path = dir.join(format!("frame-{frame:06}.pose.txt"));
+        let mut published = String::new();
+        for row in &matrix.as_array().expect("rows")[..3] {
+            let numbers: Vec<String> = row
+                .as_array()
+                .expect("cols")
+                .iter()
+                .map(|v| schema::io::python_float_repr(v.as_f64().expect("number")))
+                .collect();
+            published.push_str(&numbers.join(" "));
+            published.push('\n');
+        }
+        published.push_str("0 0 0 1\n");
+        identical += usize::from(std::fs::read_to_string(&path).expect("pose.txt") == published);
         let pose = schema::sequence::read_pose_txt(&path).expect("pose.txt parses");
         let m = pose.world_from_camera();
         for (row, values) in matrix.as_array().expect("rows").iter().enumerate() {
@@ -123,6 +138,7 @@ fn room_1_files_equal_the_published_ones() {
         }
     }
     assert!(worst < 1e-6, "worst difference {worst}");
+    assert_eq!(identical, 3599, "byte-identical pose.txt files");
 }
 
 #[test]

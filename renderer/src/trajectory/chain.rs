@@ -3,7 +3,7 @@
 //! z forward). replica-format.md section 5.3: `R_pose = H^T R_q F`, `t_pose = H^T p`, with
 //! `H = [[1,0,0],[0,0,1],[0,-1,0]]` (Replica to habitat) and `F = diag(1, -1, -1)`.
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DMat4, DQuat, DVec3};
 use schema::Pose;
 
 /// A camera pose in habitat-sim's world (y up): the camera centre and the camera-to-world
@@ -81,26 +81,71 @@ pub fn habitat_from_pose(pose: &Pose) -> HabitatPose {
     }
 }
 
-/// The pose as the published script writes it: the chain computed in float32 and each value
-/// widened back to `f64`, so that printing the shortest `f64` representation gives the published
-/// text (`0.786191463470459`).
+/// `T_hsim_replica`'s off-diagonal terms as the published script computes them: the float32
+/// rotation of `quat_from_two_vectors(-Z, -Y)` carries `1.7114270889351246e-08` where `H` has 0.
+pub const PUBLISHED_H_EPSILON: f32 = 1.711_427_1e-8;
+
+/// `numpy.linalg.inv` of a float32 4 x 4: numpy inverts in float64 and casts the result back to
+/// float32. Returns `None` for a singular matrix.
+fn numpy_inv_f32(m: [[f32; 4]; 4]) -> Option<[[f32; 4]; 4]> {
+    let rows = m.map(|row| row.map(f64::from));
+    let inverse = DMat4::from_cols_array_2d(&rows).transpose().inverse();
+    if !inverse.is_finite() {
+        return None;
+    }
+    let t = inverse.transpose().to_cols_array_2d();
+    Some(t.map(|row| row.map(|v| v as f32)))
+}
+
+/// The pose as the published `extract_path.py` writes it, bit for bit: the float32 chain
+/// `inv(F . inv(M) . T_hsim_replica)` with `M = [R_q | p]` in float32, numpy's float64 inverses
+/// cast to float32, and the float32 products with the fixed rotations (whose 1.7e-8 terms
+/// [`PUBLISHED_H_EPSILON`] change some last bits). The values are float32 widened to `f64`:
+/// printing each with the shortest `f64` representation gives the published `pose.txt` text.
+/// Returns `None` for a zero rotation quaternion.
 #[must_use]
 pub fn published_pose(habitat: &HabitatPose) -> Option<Pose> {
-    let pose = pose_from_habitat(habitat)?;
-    let round = |v: DVec3| {
+    let r = rotation_matrix(habitat.rotation)?;
+    let p = habitat.position;
+    let mut m = [[0.0_f32; 4]; 4];
+    for (row, out) in m.iter_mut().take(3).enumerate() {
+        *out = [
+            r.x_axis[row] as f32,
+            r.y_axis[row] as f32,
+            r.z_axis[row] as f32,
+            p[row] as f32,
+        ];
+    }
+    m[3] = [0.0, 0.0, 0.0, 1.0];
+    let c1 = numpy_inv_f32(m)?;
+    // F . C1 . H in float32: F = diag(1, -1, -1, 1) negates rows 1 and 2; H's columns are
+    // (1, 0, 0, 0), (0, e, -1, 0), (0, 1, e, 0), (0, 0, 0, 1) with e = PUBLISHED_H_EPSILON.
+    let e = PUBLISHED_H_EPSILON;
+    let mut c2 = [[0.0_f32; 4]; 4];
+    for (i, (out, row)) in c2.iter_mut().zip(c1.iter()).enumerate() {
+        let x = if i == 1 || i == 2 {
+            row.map(|v| -v)
+        } else {
+            *row
+        };
+        *out = [x[0], x[1] * e - x[2], x[1] + x[2] * e, x[3]];
+    }
+    let w = numpy_inv_f32(c2)?;
+    let widen = |row: usize| {
         DVec3::new(
-            f64::from(v.x as f32),
-            f64::from(v.y as f32),
-            f64::from(v.z as f32),
+            f64::from(w[row][0]),
+            f64::from(w[row][1]),
+            f64::from(w[row][2]),
         )
     };
+    let rows = [widen(0), widen(1), widen(2)];
     Some(Pose {
         rotation: DMat3::from_cols(
-            round(pose.rotation.x_axis),
-            round(pose.rotation.y_axis),
-            round(pose.rotation.z_axis),
+            DVec3::new(rows[0].x, rows[1].x, rows[2].x),
+            DVec3::new(rows[0].y, rows[1].y, rows[2].y),
+            DVec3::new(rows[0].z, rows[1].z, rows[2].z),
         ),
-        translation: round(pose.translation),
+        translation: DVec3::new(f64::from(w[0][3]), f64::from(w[1][3]), f64::from(w[2][3])),
     })
 }
 

@@ -7,7 +7,8 @@
 //! 3. Rotations: a [`RotationSpline`] (scipy's `RotationSpline`).
 //! 4. Jitter: [`pnoise1`] Perlin noise, 0.01 m on the habitat position axes and 0.003 rad as a
 //!    world-frame rotation vector (left-multiplied), frequency 0.025 per frame.
-//! 5. The habitat-to-Replica/OpenCV chain ([`pose_from_habitat`]) gives `pose.txt`.
+//! 5. The habitat-to-Replica/OpenCV chain gives `pose.txt`: [`pose_from_habitat`] in float64,
+//!    [`published_pose`] bit for bit as the published float32 chain.
 
 mod budget;
 mod chain;
@@ -285,9 +286,9 @@ pub struct SequencePoses {
     pub frame_times: Vec<usize>,
     /// The habitat agent state of every frame (spline plus jitter), y-up habitat world.
     pub habitat: Vec<HabitatPose>,
-    /// The `pose.txt` of every frame: camera-to-world, Replica world, OpenCV camera, with the
-    /// values rounded to float32 as the published chain computes them (print with the shortest
-    /// `f64` representation to get the published text).
+    /// The `pose.txt` of every frame: camera-to-world, Replica world, OpenCV camera, computed by
+    /// the published float32 chain bit for bit ([`published_pose`]; print each value with the
+    /// shortest `f64` representation to get the published text).
     pub poses: Vec<Pose>,
 }
 
