@@ -187,10 +187,7 @@ pub fn generate_with_mapping(
     let targets: Vec<path::Target> = layout
         .objects
         .iter()
-        .map(|o| path::Target {
-            center: path::habitat_from_replica(o.oriented_box().center),
-            required: annotatable(o.class_name),
-        })
+        .map(|o| path::Target::from_box(o.id, &o.oriented_box(), annotatable(o.class_name)))
         .collect();
     let keyframes = path::plan_keyframes(&layout, &targets, &mut rng);
     let split_size_m = ptex::choose_split_size(&mesh);

@@ -9,7 +9,7 @@ use glam::{DQuat, DVec3};
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use super::layout::Layout;
+use super::layout::{Layout, OrientedBox};
 
 /// One camera keyframe in habitat-sim's world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,13 +94,121 @@ fn make_keyframe(position: DVec3, yaw_rad: f64, pitch_rad: f64) -> SynthKeyframe
     }
 }
 
-/// A target to look at: habitat-world centre and whether it must be seen [`MIN_VIEWS`] times.
-#[derive(Clone, Copy, Debug)]
+/// Replica coordinates of a habitat-world point (inverse of [`habitat_from_replica`]).
+#[must_use]
+pub fn replica_from_habitat(point: DVec3) -> DVec3 {
+    DVec3::new(point.x, -point.z, point.y)
+}
+
+/// A target to look at: an object's centre (which must be inside the view frustum) and the
+/// points of its surface, at least one of which must be unoccluded.
+#[derive(Clone, Debug)]
 pub struct Target {
     /// Centre in the habitat world.
     pub center: DVec3,
     /// Whether the target is an annotated object (its class maps to Visual Genome).
     pub required: bool,
+    /// Instance id of the object (its own parts never occlude it).
+    pub owner: u16,
+    /// Points to test for occlusion, Replica world: the box centre and its six face centres.
+    pub samples_replica: Vec<DVec3>,
+}
+
+impl Target {
+    /// The target of an object with oriented box `obb` (Replica world).
+    #[must_use]
+    pub fn from_box(owner: u16, obb: &OrientedBox, required: bool) -> Self {
+        let half = obb.sizes * 0.5;
+        let mut samples_replica = vec![obb.center];
+        for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
+            for sign in [-1.0, 1.0] {
+                samples_replica.push(obb.center + obb.rotation * (axis * half * sign));
+            }
+        }
+        Self {
+            center: habitat_from_replica(obb.center),
+            required,
+            owner,
+            samples_replica,
+        }
+    }
+}
+
+/// Every part box of the scene with its owner's instance id.
+pub struct Occluders {
+    boxes: Vec<(u16, OrientedBox)>,
+}
+
+impl Occluders {
+    /// The part boxes of every object of `layout` (cylinders as their boxes).
+    #[must_use]
+    pub fn new(layout: &Layout) -> Self {
+        let boxes = layout
+            .objects
+            .iter()
+            .flat_map(|object| {
+                object
+                    .parts
+                    .iter()
+                    .map(move |part| (object.id, object.part_box(part)))
+            })
+            .collect();
+        Self { boxes }
+    }
+
+    /// Whether the segment from `from` to `to` (Replica world) crosses a part of an object other
+    /// than `owner`.
+    fn blocked(&self, owner: u16, from: DVec3, to: DVec3) -> bool {
+        self.boxes
+            .iter()
+            .any(|(id, part)| *id != owner && segment_hits_box(from, to, part))
+    }
+
+    /// For each target, whether one of its sample points is in the clear from `camera_habitat`.
+    /// The sight line stops 2 cm short of the sample (points lie on surfaces).
+    fn visibility(&self, targets: &[Target], camera_habitat: DVec3) -> Vec<bool> {
+        let camera = replica_from_habitat(camera_habitat);
+        targets
+            .iter()
+            .map(|target| {
+                target.samples_replica.iter().any(|&sample| {
+                    let to_sample = sample - camera;
+                    let length = to_sample.length();
+                    length > 0.05
+                        && !self.blocked(
+                            target.owner,
+                            camera,
+                            camera + to_sample * ((length - 0.02) / length),
+                        )
+                })
+            })
+            .collect()
+    }
+}
+
+/// Slab test of the segment `from -> to` against an oriented box.
+fn segment_hits_box(from: DVec3, to: DVec3, part: &OrientedBox) -> bool {
+    let inverse = part.rotation.inverse();
+    let start = inverse * (from - part.center);
+    let direction = inverse * (to - from);
+    let half = part.sizes * 0.5;
+    let (mut t_min, mut t_max) = (0.0_f64, 1.0_f64);
+    for axis in 0..3 {
+        let (s, d, h) = (start[axis], direction[axis], half[axis]);
+        if d.abs() < 1e-12 {
+            if s.abs() > h {
+                return false;
+            }
+        } else {
+            let (t0, t1) = ((-h - s) / d, (h - s) / d);
+            t_min = t_min.max(t0.min(t1));
+            t_max = t_max.min(t0.max(t1));
+            if t_min > t_max {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// Bookkeeping of which keyframes saw which target, and from which direction.
@@ -162,10 +270,19 @@ fn angle_between(a: f64, b: f64) -> f64 {
 
 /// How much a view helps the required targets that are not yet satisfied: one point for a
 /// view short of [`MIN_VIEWS`], up to two for widening its viewing directions.
-fn improvement(targets: &[Target], coverage: &Coverage, position: DVec3, rotation: DQuat) -> f64 {
+fn improvement(
+    targets: &[Target],
+    visible: &[bool],
+    coverage: &Coverage,
+    position: DVec3,
+    rotation: DQuat,
+) -> f64 {
     let mut total = 0.0;
     for (index, target) in targets.iter().enumerate() {
-        if !target.required || coverage.satisfied(index) || !sees(position, rotation, target.center)
+        if !target.required
+            || coverage.satisfied(index)
+            || !visible[index]
+            || !sees(position, rotation, target.center)
         {
             continue;
         }
@@ -177,10 +294,16 @@ fn improvement(targets: &[Target], coverage: &Coverage, position: DVec3, rotatio
     total
 }
 
-fn score(targets: &[Target], coverage: &Coverage, position: DVec3, rotation: DQuat) -> f64 {
+fn score(
+    targets: &[Target],
+    visible: &[bool],
+    coverage: &Coverage,
+    position: DVec3,
+    rotation: DQuat,
+) -> f64 {
     let mut total = 0.0;
     for (index, target) in targets.iter().enumerate() {
-        if !sees(position, rotation, target.center) {
+        if !visible[index] || !sees(position, rotation, target.center) {
             continue;
         }
         if !target.required {
@@ -200,42 +323,55 @@ fn score(targets: &[Target], coverage: &Coverage, position: DVec3, rotation: DQu
 }
 
 /// The best view from `position`: yaw in 10 degree steps, pitch -35..25 degrees; a mild penalty
-/// on pitch and on turns of more than 75 degrees from `previous_yaw`.
+/// on pitch and on turns of more than 75 degrees from `previous_yaw`. Candidates are judged as
+/// stored (float32), so that what is scored is what the file holds.
 fn best_view(
     targets: &[Target],
+    visible: &[bool],
     coverage: &Coverage,
     position: DVec3,
     previous_yaw: Option<f64>,
-) -> (f64, f64, f64) {
-    let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
+) -> (f64, SynthKeyframe) {
+    let mut best: Option<(f64, SynthKeyframe)> = None;
     for yaw_step in 0..36 {
         let yaw = f64::from(yaw_step) * 10_f64.to_radians();
         for pitch_deg in PITCHES_DEG {
-            let pitch = pitch_deg.to_radians();
-            let mut value = score(targets, coverage, position, camera_rotation(yaw, pitch));
+            let candidate = make_keyframe(position, yaw, pitch_deg.to_radians());
+            let (at, rotation) = (candidate.position(), candidate.quaternion());
+            let mut value = score(targets, visible, coverage, at, rotation);
             value -= 0.002 * pitch_deg.abs();
             if let Some(previous) = previous_yaw {
                 value -= 0.01 * (angle_between(yaw, previous).to_degrees() - 75.0).max(0.0);
             }
-            if value > best.0 {
-                best = (value, yaw, pitch);
+            if best
+                .as_ref()
+                .is_none_or(|(best_value, _)| value > *best_value)
+            {
+                best = Some((value, candidate));
             }
         }
     }
-    best
+    best.expect("the candidate grid is not empty")
+}
+
+/// The yaw of a keyframe (rotation about habitat +y), radians.
+fn yaw_of(keyframe: &SynthKeyframe) -> f64 {
+    let forward = keyframe.quaternion() * DVec3::NEG_Z;
+    (-forward.x).atan2(-forward.z)
 }
 
 /// Records what a keyframe sees.
-fn record(targets: &[Target], coverage: &mut Coverage, keyframe: &SynthKeyframe) {
+fn record(targets: &[Target], visible: &[bool], coverage: &mut Coverage, keyframe: &SynthKeyframe) {
     for (index, target) in targets.iter().enumerate() {
-        if sees(keyframe.position(), keyframe.quaternion(), target.center) {
+        if visible[index] && sees(keyframe.position(), keyframe.quaternion(), target.center) {
             let azimuth = Coverage::azimuth(target.center, keyframe.position());
             coverage.add(index, azimuth);
         }
     }
 }
 
-/// Plans the keyframes for a layout. `targets` are the objects' centres (habitat frame).
+/// Plans the keyframes for a layout (see [`Target`] for what "seen" means: centre inside the
+/// view frustum, one of the object's surface points not hidden by another object's parts).
 ///
 /// Twenty keyframes go once around a squircle 0.9 m (0.85 m) inside the short (long) walls at
 /// 1.25-1.55 m height, each turned to the view that sees the least-seen targets; then, while a
@@ -248,6 +384,7 @@ pub fn plan_keyframes(
     targets: &[Target],
     rng: &mut ChaCha8Rng,
 ) -> Vec<SynthKeyframe> {
+    let occluders = Occluders::new(layout);
     let centre_x = layout.length_m / 2.0;
     let centre_y = layout.width_m / 2.0;
     let radius_x = layout.length_m / 2.0 - 0.9;
@@ -255,12 +392,14 @@ pub fn plan_keyframes(
     // A squircle (|x|^4 + |y|^4 = 1): closer to the corners than an ellipse, so that objects by
     // the walls are seen from wider angles.
     let squircle = |c: f64| c.signum() * c.abs().sqrt();
+    // Camera centres as stored (float32).
     let on_loop = |angle: f64, height_m: f64| {
-        habitat_from_replica(DVec3::new(
+        let position = habitat_from_replica(DVec3::new(
             centre_x + radius_x * squircle(angle.cos()),
             centre_y + radius_y * squircle(angle.sin()),
             height_m,
-        ))
+        ));
+        DVec3::from_array(position.to_array().map(round_f32))
     };
     let start = rng.random_range(0.0..std::f64::consts::TAU);
     let mut coverage = Coverage {
@@ -274,45 +413,52 @@ pub fn plan_keyframes(
     for k in 0..LOOP_KEYFRAMES {
         let parameter = loop_step * k as f64 + rng.random_range(-0.08..0.08);
         let position = on_loop(start + parameter, rng.random_range(1.25..1.55));
-        let (_, yaw, pitch) = best_view(targets, &coverage, position, previous_yaw);
-        let keyframe = make_keyframe(position, yaw, pitch);
-        record(targets, &mut coverage, &keyframe);
-        previous_yaw = Some(yaw);
+        let visible = occluders.visibility(targets, position);
+        let (_, keyframe) = best_view(targets, &visible, &coverage, position, previous_yaw);
+        record(targets, &visible, &mut coverage, &keyframe);
+        previous_yaw = Some(yaw_of(&keyframe));
         planned.push((parameter, keyframe));
     }
+    // Candidate positions for filling gaps, with what is unoccluded from each.
+    let fill_positions: Vec<(f64, DVec3, Vec<bool>)> = (0..2 * LOOP_KEYFRAMES)
+        .map(|k| {
+            let parameter = loop_step * (k as f64 + 0.25) / 2.0;
+            let position = on_loop(start + parameter, 1.4);
+            (parameter, position, occluders.visibility(targets, position))
+        })
+        .collect();
     while planned.len() < MAX_KEYFRAMES
         && targets
             .iter()
             .enumerate()
             .any(|(index, target)| target.required && !coverage.satisfied(index))
     {
-        let mut best: Option<(f64, f64, SynthKeyframe)> = None;
-        for k in 0..2 * LOOP_KEYFRAMES {
-            let parameter = loop_step * (k as f64 + 0.25) / 2.0;
-            let position = on_loop(start + parameter, 1.4);
+        let mut best: Option<(f64, usize, SynthKeyframe)> = None;
+        for (slot, (_, position, visible)) in fill_positions.iter().enumerate() {
             for yaw_step in 0..36 {
                 let yaw = f64::from(yaw_step) * 10_f64.to_radians();
                 for pitch_deg in PITCHES_DEG {
-                    let candidate = make_keyframe(position, yaw, pitch_deg.to_radians());
+                    let candidate = make_keyframe(*position, yaw, pitch_deg.to_radians());
                     let (at, rotation) = (candidate.position(), candidate.quaternion());
-                    let value = improvement(targets, &coverage, at, rotation)
-                        + 0.01 * score(targets, &coverage, at, rotation);
+                    let value = improvement(targets, visible, &coverage, at, rotation)
+                        + 0.01 * score(targets, visible, &coverage, at, rotation);
                     if best
                         .as_ref()
                         .is_none_or(|(best_value, _, _)| value > *best_value)
                     {
-                        best = Some((value, parameter, candidate));
+                        best = Some((value, slot, candidate));
                     }
                 }
             }
         }
         // Stop when no position helps any more.
-        let Some((_, parameter, keyframe)) = best.filter(|(value, _, _)| *value >= 0.2) else {
+        let Some((_, slot, keyframe)) = best.filter(|(value, _, _)| *value >= 0.2) else {
             break;
         };
-        record(targets, &mut coverage, &keyframe);
-        let at = planned.partition_point(|(p, _)| *p < parameter);
-        planned.insert(at, (parameter, keyframe));
+        let (parameter, _, visible) = &fill_positions[slot];
+        record(targets, visible, &mut coverage, &keyframe);
+        let at = planned.partition_point(|(p, _)| p < parameter);
+        planned.insert(at, (*parameter, keyframe));
     }
     planned.into_iter().map(|(_, keyframe)| keyframe).collect()
 }
