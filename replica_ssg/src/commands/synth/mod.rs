@@ -3,7 +3,7 @@
 //! of the geometry, a keyframe path that sees every annotated object from several sides).
 //!
 //! The same seed gives the same bytes. Programmatic use: [`generate`] builds a [`SynthScene`] in
-//! memory, [`write`] writes it into a dataset root; [`synthesize`] does both from [`SynthArgs`].
+//! memory, [`write()`] writes it into a dataset root; [`synthesize`] does both from [`SynthArgs`].
 //!
 //! Class ids are Replica's: the 1-based position of the class name in Replica's 101-name class
 //! list, which is the key order of the published mapping's `Replica2VisualGenome`
