@@ -84,9 +84,10 @@ fn ptex_colours_match_vertex_colours_per_object() {
     for &id in &large {
         let own = distance(mean(&ptex[&id]), mean(&vertex[&id]));
         // Tone mapping (gamma 1/1.6969, saturation 1.5) and the texture pattern make the PTex
-        // render somewhat brighter and more saturated, not another colour.
+        // render somewhat brighter and more saturated, not another colour (measured: at most
+        // about 39 here; reversing one sorted_faces block gives 47 to 196 on most objects).
         assert!(
-            own < 60.0,
+            own < 50.0,
             "instance {id}: PTex {:?} vs vertex {:?}",
             mean(&ptex[&id]),
             mean(&vertex[&id])
