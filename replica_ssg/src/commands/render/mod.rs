@@ -220,6 +220,8 @@ pub struct RenderSummary {
     pub gpu_wait_seconds: f64,
     /// Seconds the render thread waited because every writer was busy (the queue was full).
     pub writer_wait_seconds: f64,
+    /// Seconds the writers spent encoding and writing, summed over the writer threads.
+    pub encode_seconds: f64,
 }
 
 impl RenderSummary {
@@ -382,6 +384,7 @@ pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
             seconds: started.elapsed().as_secs_f64(),
             gpu_wait_seconds: 0.0,
             writer_wait_seconds: 0.0,
+            encode_seconds: 0.0,
         });
     }
     let todo: Vec<(usize, &str)> = range
@@ -401,6 +404,7 @@ pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
             seconds: 0.0,
             gpu_wait_seconds: 0.0,
             writer_wait_seconds: 0.0,
+            encode_seconds: 0.0,
         });
     }
     let job = pipeline::Job {
@@ -423,6 +427,7 @@ pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
         seconds: timing.seconds,
         gpu_wait_seconds: timing.gpu_wait_seconds,
         writer_wait_seconds: timing.writer_wait_seconds,
+        encode_seconds: timing.encode_seconds,
     })
 }
 
@@ -447,7 +452,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     } else {
         println!(
             "{}: frames {}..{} of {}: rendered {}, skipped {} complete; {:.1} s, {:.2} frames/s \
-             (render thread waited {:.1} s for the GPU, {:.1} s for the writers){}",
+             (render thread waited {:.1} s for the GPU, {:.1} s for the writers; encoding took \
+             {:.1} ms per frame on one thread){}",
             args.scene,
             summary.selected.start,
             summary.selected.end,
@@ -458,6 +464,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             summary.frames_per_second(),
             summary.gpu_wait_seconds,
             summary.writer_wait_seconds,
+            if summary.rendered > 0 {
+                summary.encode_seconds * 1000.0 / summary.rendered as f64
+            } else {
+                0.0
+            },
             if args.discard {
                 "; --discard: nothing written"
             } else {

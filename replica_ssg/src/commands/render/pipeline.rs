@@ -3,6 +3,7 @@
 //! to a bounded channel; a rayon pool of `--jobs` threads encodes and writes them.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::{Duration, Instant};
 
@@ -37,6 +38,7 @@ pub(super) struct Timing {
     pub seconds: f64,
     pub gpu_wait_seconds: f64,
     pub writer_wait_seconds: f64,
+    pub encode_seconds: f64,
 }
 
 /// A finished frame on its way to a writer.
@@ -120,17 +122,22 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
     let progress = progress_bar(job.frames.len());
     let started = Instant::now();
     let (sender, receiver) = sync_channel::<Finished<'_>>(threads * 2);
+    let encode_nanos = AtomicU64::new(0);
     let (loop_result, write_result) = std::thread::scope(|s| {
         let progress_ref = &progress;
+        let encode_nanos = &encode_nanos;
         let writer = s.spawn(move || {
             pool.install(|| {
                 receiver.into_iter().par_bridge().try_for_each(|finished| {
+                    let began = Instant::now();
                     encode::write_frame(
                         job.dir,
                         finished.frame,
                         &finished.rendered,
                         finished.pose_text,
                     )?;
+                    let nanos = u64::try_from(began.elapsed().as_nanos()).unwrap_or(u64::MAX);
+                    encode_nanos.fetch_add(nanos, Ordering::Relaxed);
                     progress_ref.inc(1);
                     Ok::<(), RenderCommandError>(())
                 })
@@ -150,6 +157,7 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
         seconds: started.elapsed().as_secs_f64(),
         gpu_wait_seconds: gpu_wait.as_secs_f64(),
         writer_wait_seconds: writer_wait.as_secs_f64(),
+        encode_seconds: Duration::from_nanos(encode_nanos.into_inner()).as_secs_f64(),
     })
 }
 
