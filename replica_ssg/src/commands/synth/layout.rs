@@ -1,7 +1,7 @@
 //! The furnished room: every object as a set of boxes and upright cylinders in the Replica world
 //! frame (metres, z up, floor surface at z = 0), placed from a seeded random generator.
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DQuat, DVec3};
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
@@ -865,12 +865,6 @@ fn chair_parts(width: f64, seat_height: f64, back_top: f64) -> Vec<Part> {
         ));
     }
     parts
-}
-
-/// The 3 x 3 rotation of an object about z (used for box corners and normals).
-#[must_use]
-pub fn yaw_matrix(yaw_rad: f64) -> DMat3 {
-    DMat3::from_rotation_z(yaw_rad)
 }
 
 #[cfg(test)]
