@@ -9,6 +9,16 @@
 //! list, which is the key order of the published mapping's `Replica2VisualGenome`
 //! ([`layout::REPLICA_CLASSES`]; e.g. book = 13, chair = 20, table = 80, wall = 93).
 //! Instance ids are dense, `1..=K` in [`Layout::objects`] order; 0 is void.
+//!
+//! The room (Replica frame, z up, floor surface at z = 0, about 5.4-6.2 x 3.6-4.2 x 2.5-2.8 m):
+//! floor, ceiling, four walls, window, door, sofa with two cushions, table with three chairs
+//! (two side by side), two cups, a bowl and a vase on the table, a pendant lamp above it, a
+//! shelf with four books, a plant in a pot, a picture, a bin and a vent (the last five classes,
+//! with floor, ceiling and wall, map to `unknown`). Written files (`ROOT/data/NAME/`):
+//! `mesh.ply`, `habitat/mesh_semantic.ply` (same geometry, class colours), `habitat/
+//! info_semantic.json`, `habitat/sorted_faces.bin` (two Morton-chunk sub-meshes),
+//! `textures/parameters.json` and `textures/<i>-color-ptex.hdr`; then `ROOT/ReplicaSSG/`
+//! entries merged with what is there.
 
 pub mod geometry;
 pub mod layout;
