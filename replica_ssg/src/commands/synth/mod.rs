@@ -13,8 +13,8 @@
 //! The room (Replica frame, z up, floor surface at z = 0, about 5.4-6.2 x 3.6-4.2 x 2.5-2.8 m):
 //! floor, ceiling, four walls, window, door, sofa with two cushions, table with three chairs
 //! (two side by side), two cups, a bowl and a vase on the table, a pendant lamp above it, a
-//! shelf with four books, a plant in a pot, a picture, a bin and a vent (the last five classes,
-//! with floor, ceiling and wall, map to `unknown`). Written files (`ROOT/data/NAME/`):
+//! shelf with four books, a plant in a pot, a picture, a bin and a vent (picture, bin and vent,
+//! like floor, ceiling and wall, map to `unknown`). Written files (`ROOT/data/NAME/`):
 //! `mesh.ply`, `habitat/mesh_semantic.ply` (same geometry, class colours), `habitat/
 //! info_semantic.json`, `habitat/sorted_faces.bin` (two Morton-chunk sub-meshes),
 //! `textures/parameters.json` and `textures/<i>-color-ptex.hdr`; then `ROOT/ReplicaSSG/`
