@@ -442,3 +442,44 @@ fn bad_scene_names_are_refused() {
         assert!(error.to_string().contains("scene name"), "{error}");
     }
 }
+
+#[test]
+fn command_line_reaches_synth() {
+    use clap::Parser as _;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let cli = replica_ssg::cli::Cli::try_parse_from([
+        "replica-ssg",
+        "synth",
+        "--out",
+        out,
+        "--scene",
+        "cli_scene",
+        "--seed",
+        "12",
+        "--split",
+        "val",
+    ])
+    .unwrap();
+    let code = replica_ssg::run(cli).unwrap();
+    assert_eq!(code, std::process::ExitCode::SUCCESS);
+    assert!(dir.path().join("data/cli_scene/mesh.ply").exists());
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("ReplicaSSG/validation_scans.txt")).unwrap(),
+        "cli_scene"
+    );
+    // `--dataset` is an alias of `--out` (the other commands' name for the root); `--scale`
+    // takes `small` and `replica`.
+    let parsed = replica_ssg::cli::Cli::try_parse_from([
+        "replica-ssg",
+        "synth",
+        "--dataset",
+        out,
+        "--scale",
+        "replica",
+    ]);
+    assert!(parsed.is_ok());
+    assert!(
+        replica_ssg::cli::Cli::try_parse_from(["replica-ssg", "synth", "--scale", "huge"]).is_err()
+    );
+}
