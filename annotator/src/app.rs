@@ -484,6 +484,9 @@ impl AnnotatorApp {
         let have = self
             .viewport
             .ensure_frame(&pose, size, self.viewport.mode, highlight);
+        if self.viewport.reduced {
+            ui.ctx().request_repaint();
+        }
         ui.painter()
             .rect_filled(rect, 0.0, egui::Color32::from_gray(20));
         if have {

@@ -20,6 +20,10 @@ struct Args {
     /// many false ones they add), then exit. Needs --scene.
     #[arg(long)]
     evaluate_suggestions: bool,
+    /// Measure the 3D view's frame rate headless over this many frames (at 640 x 360 and
+    /// 960 x 540), print it, and exit. Needs --scene.
+    #[arg(long, value_name = "FRAMES")]
+    measure_fps: Option<u32>,
     /// Widest 3D render in pixels (the view is scaled beyond it).
     #[arg(long, default_value_t = 640)]
     max_render_width: u32,
@@ -35,6 +39,22 @@ fn run() -> anyhow::Result<()> {
         let report = annotator::state::evaluate_suggestions(&args.dataset, scene)
             .with_context(|| format!("evaluate suggestions on {scene:?}"))?;
         println!("{report}");
+        return Ok(());
+    }
+    if let Some(frames) = args.measure_fps {
+        let scene = args
+            .scene
+            .as_deref()
+            .context("--measure-fps needs --scene")?;
+        for (w, h) in [(640, 360), (960, 540)] {
+            let (adapter, render, total) =
+                annotator::viewport::measure_fps(&args.dataset, scene, w, h, frames)
+                    .map_err(|e| anyhow::anyhow!(e))
+                    .with_context(|| format!("measure the view of {scene:?}"))?;
+            println!(
+                "{scene} {w}x{h} on {adapter}: render+readback {render:.1} fps, with compose {total:.1} fps"
+            );
+        }
         return Ok(());
     }
     let options = eframe::NativeOptions {

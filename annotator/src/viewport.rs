@@ -200,6 +200,75 @@ impl FrameSource for GpuSource {
     }
 }
 
+/// Measures the 3D view's frame rate headless: `num_frames` renders (render + readback) of a
+/// `width` x `height` view orbiting the scene's centre, then composing each into the Boxes-mode
+/// image. Returns (adapter, render fps, render + compose fps).
+///
+/// # Errors
+/// When the scene cannot be loaded or rendered.
+#[cfg(feature = "gpu")]
+pub fn measure_fps(
+    root: &Path,
+    scene: &str,
+    width: u32,
+    height: u32,
+    num_frames: u32,
+) -> Result<(String, f64, f64), String> {
+    let mut source = GpuSource::load(root, scene, None)?;
+    let (mut min, mut max) = (
+        glam::DVec3::splat(f64::INFINITY),
+        glam::DVec3::splat(f64::NEG_INFINITY),
+    );
+    for b in source.boxes.values() {
+        let (a, c) = b.aabb();
+        min = min.min(a);
+        max = max.max(c);
+    }
+    let center = if min.x.is_finite() {
+        (min + max) * 0.5
+    } else {
+        glam::DVec3::ZERO
+    };
+    let radius = if min.x.is_finite() {
+        ((max - min).length() * 0.35).max(1.0)
+    } else {
+        3.0
+    };
+    let intrinsics = Intrinsics::from_hfov(width, height, HFOV_DEG);
+    let mut camera = crate::camera::FlyCamera {
+        position: center + glam::DVec3::new(radius, 0.0, 0.3),
+        ..crate::camera::FlyCamera::default()
+    };
+    // One warm-up frame (pipelines, targets).
+    source.render(&camera.pose(), &intrinsics)?;
+    let mut render_secs = 0.0;
+    let mut compose_secs = 0.0;
+    for _ in 0..num_frames.max(1) {
+        camera.orbit(center, 0.05, 0.0);
+        let t = Instant::now();
+        let frame = source.render(&camera.pose(), &intrinsics)?;
+        render_secs += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let image = compose(
+            &frame,
+            ViewMode::Boxes,
+            Highlight {
+                selected: Some(1),
+                ..Highlight::default()
+            },
+        );
+        let _boxes = instance_boxes(&frame);
+        compose_secs += t.elapsed().as_secs_f64();
+        drop(image);
+    }
+    let n = f64::from(num_frames.max(1));
+    Ok((
+        source.describe(),
+        n / render_secs,
+        n / (render_secs + compose_secs),
+    ))
+}
+
 /// The renderer factory the app uses for each scene (`renderer::gpu`), on egui's device when
 /// `render_state` is given (eframe's wgpu backend), else on a headless device.
 #[cfg(feature = "gpu")]
@@ -364,6 +433,8 @@ pub struct Viewport {
     pub mode: ViewMode,
     /// Widest render, in pixels (the view is scaled up beyond).
     pub max_render_width: u32,
+    /// The last frame was rendered at reduced resolution (camera moving): repaint once more.
+    pub reduced: bool,
     /// Milliseconds of the last renders (render + readback), newest last, at most 60.
     pub render_ms: Vec<f64>,
     texture: Option<TextureHandle>,
@@ -388,6 +459,7 @@ impl Viewport {
             mode: ViewMode::default(),
             max_render_width: 640,
             render_ms: Vec::new(),
+            reduced: false,
             texture: None,
             rendered_key: None,
             composed_key: None,
@@ -422,7 +494,16 @@ impl Viewport {
         let Some(source) = self.source.as_mut() else {
             return false;
         };
-        let scale = (self.max_render_width as f32 / size_px[0].max(1) as f32).min(1.0);
+        // While the camera moves, render at half the width: lavapipe keeps up, and the full
+        // resolution comes back on the first still frame.
+        let moving = self.frame_camera.is_some_and(|(p, _)| p != *pose);
+        let max_width = if moving {
+            self.max_render_width / 2
+        } else {
+            self.max_render_width
+        };
+        self.reduced = moving;
+        let scale = (max_width.max(8) as f32 / size_px[0].max(1) as f32).min(1.0);
         let w = ((size_px[0] as f32 * scale).round() as u32).max(8);
         let h = ((size_px[1] as f32 * scale).round() as u32).max(8);
         let mut key: Vec<u64> = pose

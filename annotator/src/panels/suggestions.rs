@@ -33,6 +33,7 @@ pub fn suggestions_ui(
     let mut accept = None;
     let mut reject = None;
     let mut none = None;
+    let mut show_pair = None;
     egui::ScrollArea::vertical()
         .id_salt("suggestions")
         .show(ui, |ui| {
@@ -47,6 +48,7 @@ pub fn suggestions_ui(
                 let r = ui.selectable_label(current, egui::RichText::new(title).strong());
                 if r.clicked() {
                     ui_state.suggestion_cursor = i;
+                    show_pair = Some((s.subject, s.object));
                 }
                 if r.double_clicked() {
                     action = Action::LookAt(s.subject);
@@ -77,14 +79,11 @@ pub fn suggestions_ui(
     if let Some((a, b)) = none {
         state.mark_considered(a, b, true);
     }
-    if let Some(s) = state.suggestions.get(
-        ui_state
-            .suggestion_cursor
-            .min(state.suggestions.len().saturating_sub(1)),
-    ) {
-        state.selected = Some(s.subject);
-        state.draft.subject = Some(s.subject);
-        state.draft.object = Some(s.object);
+    // Clicking a suggestion shows its pair as subject and object (highlighted in 3D).
+    if let Some((a, b)) = show_pair {
+        state.selected = Some(a);
+        state.draft.subject = Some(a);
+        state.draft.object = Some(b);
     }
     action
 }
