@@ -108,7 +108,7 @@ fn not_a_ply_file() {
 fn missing_file() {
     let path = Path::new("/nonexistent/dir/mesh.ply");
     let m = message(load_ply(path));
-    assert_error(&m, "I/O error (read)", path);
+    assert_error(&m, "I/O error (open)", path);
 }
 
 #[test]

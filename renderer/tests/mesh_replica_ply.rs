@@ -3,7 +3,9 @@
 
 use std::path::Path;
 
-use renderer::mesh::{ReplicaQuadMesh, load_mesh, load_ply, load_replica_ply};
+use renderer::mesh::{
+    PlyOptions, ReplicaQuadMesh, load_mesh, load_ply, load_ply_with, load_replica_ply,
+};
 
 /// Two unit quads sharing an edge, in the z = 0 plane, ids 5 and 65535.
 fn two_quads() -> ReplicaQuadMesh {
@@ -178,4 +180,93 @@ fn writer_rejects_inconsistent_mesh() {
         e.contains("quad_object_ids has 1 entries, expected 2 (one per quad)"),
         "{e}"
     );
+}
+
+/// A `n` x `n` grid of quads with varying heights, normals, colours and ids.
+fn grid(n: u32) -> ReplicaQuadMesh {
+    let mut mesh = ReplicaQuadMesh::default();
+    for y in 0..=n {
+        for x in 0..=n {
+            let (fx, fy) = (x as f32 * 0.1, y as f32 * 0.1);
+            mesh.positions.push([fx, fy, (fx * 3.0).sin() * 0.2]);
+            mesh.normals.push([0.0, (fy).sin(), (fy).cos()]);
+            mesh.colors
+                .push([(x % 256) as u8, (y % 256) as u8, ((x * y) % 256) as u8]);
+        }
+    }
+    for y in 0..n {
+        for x in 0..n {
+            let v = y * (n + 1) + x;
+            mesh.quads.push([v, v + 1, v + n + 2, v + n + 1]);
+            mesh.quad_object_ids.push(((x / 7 + y / 5) % 300) as u16);
+        }
+    }
+    mesh
+}
+
+#[test]
+fn fast_path_equals_ply_rs_bw_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mesh_semantic.ply");
+    let mesh = grid(40);
+    mesh.write_semantic_ply(&path).unwrap();
+    let general = PlyOptions {
+        fast_path: false,
+        ..PlyOptions::REPLICA
+    };
+    let fast_quads = ReplicaQuadMesh::read_ply(&path).unwrap();
+    assert_eq!(fast_quads, mesh);
+    assert_eq!(
+        ReplicaQuadMesh::read_ply_with(&path, general).unwrap(),
+        fast_quads
+    );
+    let fast = load_replica_ply(&path).unwrap();
+    assert_eq!(load_ply_with(&path, general).unwrap(), fast);
+    assert_eq!(fast.num_triangles(), 2 * 40 * 40);
+    assert_eq!(fast, mesh.into_cpu_mesh());
+}
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/mesh")
+        .join(name)
+}
+
+#[test]
+fn reads_files_written_by_python_plyfile() {
+    // See tests/fixtures/mesh/README.md for the generating script and the values.
+    let binary = fixture("plyfile_mixed_binary.ply");
+    let ascii = fixture("plyfile_mixed_ascii.ply");
+    let meshes = [
+        load_ply(&binary).unwrap(),
+        load_replica_ply(&binary).unwrap(),
+        load_ply(&ascii).unwrap(),
+    ];
+    for mesh in &meshes {
+        assert_eq!(
+            mesh.triangles,
+            vec![[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2], [4, 5, 1]]
+        );
+        assert_eq!(mesh.triangle_instance_ids, vec![11, 11, 70000, 70000, 0]);
+        assert_eq!(mesh.triangle_source_faces, vec![0, 0, 1, 1, 2]);
+        assert_eq!(mesh.num_source_faces, 3);
+        assert_eq!(mesh.positions[4].to_array(), [2.0, 0.0, 1.0]);
+        assert_eq!(mesh.colors[2], [0, 0, 255]);
+        assert_eq!(mesh.colors[5], [4, 5, 6]);
+        // No normals in the file: computed. Vertex 0 lies only on quad 0 (plane z = 0): +Z.
+        // Vertex 4 lies on triangles (1,4,5) and (4,5,1), both with cross product (-1, 0, 1)
+        // (worked by hand), so its normal is (-1, 0, 1) / sqrt(2).
+        assert_eq!(mesh.normals[0].to_array(), [0.0, 0.0, 1.0]);
+        let n4 = mesh.normals[4];
+        let expected = glam::Vec3::new(-1.0, 0.0, 1.0) / 2.0_f32.sqrt();
+        assert!((n4 - expected).length() < 1e-6, "{n4}");
+    }
+    assert_eq!(meshes[0], meshes[2]);
+    let e = ReplicaQuadMesh::read_ply(&binary).unwrap_err().to_string();
+    assert!(
+        e.contains("face 2 has 3 vertices, expected 4 (a quad)"),
+        "{e}"
+    );
+    let e = load_replica_ply(&ascii).unwrap_err().to_string();
+    assert!(e.contains("PLY format is ascii"), "{e}");
 }

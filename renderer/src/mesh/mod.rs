@@ -32,6 +32,7 @@ pub use self::gltf::load_gltf;
 pub use cpu_mesh::{CpuMesh, MeshBounds};
 pub use error::{MeshError, SanityError};
 pub use obj::{load_obj, obj_sidecar_path};
+pub use ply::PlyOptions;
 pub use replica::{
     MESH_FACE_RECORD_BYTES, ReplicaQuadMesh, SEMANTIC_FACE_RECORD_BYTES, VERTEX_RECORD_BYTES,
 };
@@ -42,7 +43,7 @@ pub use replica::{
 /// # Errors
 /// See [`MeshError`]; in particular [`MeshError::NotBinaryLittleEndian`] for ASCII files.
 pub fn load_replica_ply(path: &Path) -> Result<CpuMesh, MeshError> {
-    replica::ply_data_into_cpu_mesh(ply::read_ply_data(path, ply::PlyFlavor::Replica)?)
+    load_ply_with(path, PlyOptions::REPLICA)
 }
 
 /// Loads any PLY triangle/polygon mesh (ASCII or binary) into a triangle mesh. Per-face
@@ -52,7 +53,15 @@ pub fn load_replica_ply(path: &Path) -> Result<CpuMesh, MeshError> {
 /// # Errors
 /// See [`MeshError`].
 pub fn load_ply(path: &Path) -> Result<CpuMesh, MeshError> {
-    replica::ply_data_into_cpu_mesh(ply::read_ply_data(path, ply::PlyFlavor::Generic)?)
+    load_ply_with(path, PlyOptions::GENERIC)
+}
+
+/// Loads a PLY file into a triangle mesh with explicit [`PlyOptions`].
+///
+/// # Errors
+/// See [`MeshError`].
+pub fn load_ply_with(path: &Path, options: PlyOptions) -> Result<CpuMesh, MeshError> {
+    replica::ply_data_into_cpu_mesh(ply::read_ply_data(path, options)?)
 }
 
 /// Loads a mesh by extension: `.ply` ([`load_ply`]), `.gltf`/`.glb` and `.obj` (case-insensitive).

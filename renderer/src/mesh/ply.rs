@@ -14,7 +14,8 @@
 //! replica-format.md 2.2/2.3 (27- or 28-byte vertices, `list uchar int|uint vertex_indices`,
 //! optional `ushort|int|uint object_id`) and every face is a quad; it gives the same result.
 
-use std::io::Cursor;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read, Seek as _, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use ply_rs_bw::parser::{Parser, Reader};
@@ -60,55 +61,70 @@ pub(crate) struct PlyData {
     pub(crate) object_ids: Option<Vec<u32>>,
 }
 
-/// Which files are accepted.
+/// How PLY files are read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum PlyFlavor {
-    /// Any encoding.
-    Generic,
-    /// Replica: `binary_little_endian` only.
-    Replica,
+pub struct PlyOptions {
+    /// Reject any encoding but `binary_little_endian` (Replica's loaders do).
+    pub require_binary_little_endian: bool,
+    /// Use the direct reader for the exact Replica layout when the header matches. `false`
+    /// forces the general `ply-rs-bw` path (for cross-checking and benchmarks); the result is
+    /// the same.
+    pub fast_path: bool,
 }
 
-/// Reads and validates a PLY mesh file.
-pub(crate) fn read_ply_data(path: &Path, flavor: PlyFlavor) -> Result<PlyData, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
-        action: "read",
-        source,
-        path: path.to_path_buf(),
-    })?;
-    parse_ply_bytes(path, &bytes, flavor)
+impl PlyOptions {
+    /// Replica files: binary little endian required, fast path on.
+    pub const REPLICA: Self = Self {
+        require_binary_little_endian: true,
+        fast_path: true,
+    };
+    /// Any PLY encoding, fast path on.
+    pub const GENERIC: Self = Self {
+        require_binary_little_endian: false,
+        fast_path: true,
+    };
 }
 
-/// Parses PLY bytes (`path` is only used in error messages).
-pub(crate) fn parse_ply_bytes(
-    path: &Path,
-    bytes: &[u8],
-    flavor: PlyFlavor,
-) -> Result<PlyData, MeshError> {
+/// Reads and validates a PLY mesh file, streaming (the file is never held in memory whole).
+pub(crate) fn read_ply_data(path: &Path, options: PlyOptions) -> Result<PlyData, MeshError> {
     let path_buf = || path.to_path_buf();
-    if bytes.is_empty() {
+    let io = |action| {
+        move |source| MeshError::Io {
+            action,
+            source,
+            path: path.to_path_buf(),
+        }
+    };
+    let file = File::open(path).map_err(io("open"))?;
+    let file_len = file.metadata().map_err(io("read"))?.len();
+    if file_len == 0 {
         return Err(MeshError::EmptyFile { path: path_buf() });
     }
-    let mut reader = Reader::new(Cursor::new(bytes));
+    let mut reader = Reader::new(BufReader::with_capacity(1 << 16, file));
     let header = Parser::<SkipElement>::new()
         .read_header(&mut reader)
         .map_err(|e| MeshError::PlyHeader {
             message: e.to_string(),
             path: path_buf(),
         })?;
-    let data_offset = usize::try_from(reader.get_ref().position()).unwrap_or(usize::MAX);
-    if flavor == PlyFlavor::Replica && header.encoding != Encoding::BinaryLittleEndian {
+    let data_offset = reader.get_mut().stream_position().map_err(io("read"))?;
+    if options.require_binary_little_endian && header.encoding != Encoding::BinaryLittleEndian {
         return Err(MeshError::NotBinaryLittleEndian {
             found: header.encoding.to_string(),
             path: path_buf(),
         });
     }
     let layout = MeshLayout::from_header(path, &header)?;
-    if let Some(fast) = FastLayout::from_header(&header) {
-        let data = bytes.get(data_offset..).unwrap_or_default();
-        if let Some(parsed) = read_fast(path, data, &fast)? {
+    if let Some(fast) = FastLayout::from_header(&header).filter(|_| options.fast_path) {
+        let available = file_len.saturating_sub(data_offset);
+        if let Some(parsed) = read_fast(path, reader.get_mut(), available, &fast)? {
             return Ok(parsed);
         }
+        // Some face is not a quad: start over on the general path.
+        reader
+            .get_mut()
+            .seek(SeekFrom::Start(data_offset))
+            .map_err(io("read"))?;
     }
     read_general(path, &mut reader, &header, &layout)
 }
@@ -344,110 +360,136 @@ fn u32_at(c: &[u8], o: usize) -> u32 {
     u32::from_le_bytes([c[o], c[o + 1], c[o + 2], c[o + 3]])
 }
 
-/// Parses the payload of a file with the exact Replica layout. `Ok(None)` if some face is not a
-/// quad (the general path then reads the file).
-fn read_fast(path: &Path, data: &[u8], layout: &FastLayout) -> Result<Option<PlyData>, MeshError> {
-    let path_buf = || path.to_path_buf();
-    let available = data.len() as u64;
-    let vertex_bytes = (layout.num_vertices as u64).saturating_mul(layout.vertex_stride as u64);
-    let face_bytes = (layout.num_faces as u64).saturating_mul(layout.face_stride as u64);
-    let needed = vertex_bytes.saturating_add(face_bytes);
-    if available < vertex_bytes {
-        return Err(MeshError::Truncated {
-            element: "vertex",
-            index: data.len() / layout.vertex_stride,
-            count: layout.num_vertices,
-            available,
-            needed,
-            path: path_buf(),
-        });
-    }
-    // `vertex_bytes <= data.len()`, so the casts are lossless.
-    let (vertex_data, face_data) = data.split_at(vertex_bytes as usize);
+/// Records per read of the fast path (about 100 kB of vertices).
+const BLOCK_RECORDS: usize = 4096;
 
+/// Parses the payload (`available` bytes after the header) of a file with the exact Replica
+/// layout, reading blocks of records. `Ok(None)` if some face is not a quad (the general path
+/// then reads the file).
+fn read_fast<R: Read>(
+    path: &Path,
+    input: &mut R,
+    available: u64,
+    layout: &FastLayout,
+) -> Result<Option<PlyData>, MeshError> {
+    let path_buf = || path.to_path_buf();
+    let io = |source| MeshError::Io {
+        action: "read",
+        source,
+        path: path.to_path_buf(),
+    };
+    let (vertex_stride, face_stride) = (layout.vertex_stride, layout.face_stride);
+    let vertex_bytes = (layout.num_vertices as u64).saturating_mul(vertex_stride as u64);
+    let face_bytes = (layout.num_faces as u64).saturating_mul(face_stride as u64);
+    let needed = vertex_bytes.saturating_add(face_bytes);
+    let truncated = |element, index, count| MeshError::Truncated {
+        element,
+        index,
+        count,
+        available,
+        needed,
+        path: path_buf(),
+    };
+    if available < vertex_bytes {
+        let index = usize::try_from(available / vertex_stride as u64).unwrap_or(usize::MAX);
+        return Err(truncated("vertex", index, layout.num_vertices));
+    }
+    let mut block = vec![0_u8; BLOCK_RECORDS * vertex_stride.max(face_stride)];
+
+    // Vertices. `vertex_bytes <= available` bounds the allocations by the file size.
     let num_vertices = layout.num_vertices;
     let mut positions = Vec::with_capacity(num_vertices);
     let mut normals = Vec::with_capacity(num_vertices);
     let mut colors = Vec::with_capacity(num_vertices);
-    for (vertex, c) in vertex_data.chunks_exact(layout.vertex_stride).enumerate() {
-        let position = [f32_at(c, 0), f32_at(c, 4), f32_at(c, 8)];
-        if !position.iter().all(|v| v.is_finite()) {
-            return Err(MeshError::NonFinitePosition {
-                vertex,
-                position,
-                path: path_buf(),
-            });
+    while positions.len() < num_vertices {
+        let n = (num_vertices - positions.len()).min(BLOCK_RECORDS);
+        let bytes = &mut block[..n * vertex_stride];
+        input.read_exact(bytes).map_err(io)?;
+        for c in bytes.chunks_exact(vertex_stride) {
+            let position = [f32_at(c, 0), f32_at(c, 4), f32_at(c, 8)];
+            if !position.iter().all(|v| v.is_finite()) {
+                return Err(MeshError::NonFinitePosition {
+                    vertex: positions.len(),
+                    position,
+                    path: path_buf(),
+                });
+            }
+            positions.push(position);
+            normals.push([f32_at(c, 12), f32_at(c, 16), f32_at(c, 20)]);
+            colors.push([c[24], c[25], c[26]]);
         }
-        positions.push(position);
-        normals.push([f32_at(c, 12), f32_at(c, 16), f32_at(c, 20)]);
-        colors.push([c[24], c[25], c[26]]);
     }
 
-    let face_data = face_data.get(..face_bytes as usize).unwrap_or(face_data);
-    let capacity = layout.num_faces.min(face_data.len() / layout.face_stride);
-    let mut quads = Vec::with_capacity(capacity);
+    // Faces: as many complete records as the file holds.
+    let face_available = available - vertex_bytes;
+    let complete_faces = layout
+        .num_faces
+        .min(usize::try_from(face_available / face_stride as u64).unwrap_or(usize::MAX));
+    let mut quads = Vec::with_capacity(complete_faces);
     let mut object_ids = layout
         .object_id
         .as_ref()
-        .map(|_| Vec::with_capacity(capacity));
+        .map(|_| Vec::with_capacity(complete_faces));
     let max_index = if layout.signed_indices {
         num_vertices.min(i32::MAX as usize)
     } else {
         num_vertices
     };
-    for (face, c) in face_data.chunks_exact(layout.face_stride).enumerate() {
-        if c[0] != 4 {
-            return Ok(None);
-        }
-        let quad = [u32_at(c, 1), u32_at(c, 5), u32_at(c, 9), u32_at(c, 13)];
-        if let Some(corner) = quad.iter().position(|&v| v as usize >= max_index) {
-            let raw = quad[corner];
-            let vertex = if layout.signed_indices {
-                // Reinterpret the two's-complement bits of an `int` index.
-                i64::from(i32::from_le_bytes(raw.to_le_bytes()))
-            } else {
-                i64::from(raw)
-            };
-            return Err(MeshError::FaceIndexOutOfRange {
-                face,
-                corner,
-                vertex,
-                num_vertices,
-                path: path_buf(),
-            });
-        }
-        quads.push(quad);
-        if let (Some(ids), Some(id_type)) = (object_ids.as_mut(), &layout.object_id) {
-            let id = match id_type {
-                ScalarType::UShort => u32::from(u16::from_le_bytes([c[17], c[18]])),
-                ScalarType::Int => {
-                    let v = i32::from_le_bytes([c[17], c[18], c[19], c[20]]);
-                    u32::try_from(v).map_err(|_| MeshError::ObjectIdRange {
-                        face,
-                        value: i64::from(v),
-                        max: u64::from(u32::MAX),
-                        path: path_buf(),
-                    })?
-                }
-                _ => u32_at(c, 17),
-            };
-            ids.push(id);
+    while quads.len() < complete_faces {
+        let n = (complete_faces - quads.len()).min(BLOCK_RECORDS);
+        let bytes = &mut block[..n * face_stride];
+        input.read_exact(bytes).map_err(io)?;
+        for c in bytes.chunks_exact(face_stride) {
+            let face = quads.len();
+            if c[0] != 4 {
+                return Ok(None);
+            }
+            let quad = [u32_at(c, 1), u32_at(c, 5), u32_at(c, 9), u32_at(c, 13)];
+            if let Some(corner) = quad.iter().position(|&v| v as usize >= max_index) {
+                let raw = quad[corner];
+                let vertex = if layout.signed_indices {
+                    // Reinterpret the two's-complement bits of an `int` index.
+                    i64::from(i32::from_le_bytes(raw.to_le_bytes()))
+                } else {
+                    i64::from(raw)
+                };
+                return Err(MeshError::FaceIndexOutOfRange {
+                    face,
+                    corner,
+                    vertex,
+                    num_vertices,
+                    path: path_buf(),
+                });
+            }
+            quads.push(quad);
+            if let (Some(ids), Some(id_type)) = (object_ids.as_mut(), &layout.object_id) {
+                let id = match id_type {
+                    ScalarType::UShort => u32::from(u16::from_le_bytes([c[17], c[18]])),
+                    ScalarType::Int => {
+                        let v = i32::from_le_bytes([c[17], c[18], c[19], c[20]]);
+                        u32::try_from(v).map_err(|_| MeshError::ObjectIdRange {
+                            face,
+                            value: i64::from(v),
+                            max: u64::from(u32::MAX),
+                            path: path_buf(),
+                        })?
+                    }
+                    _ => u32_at(c, 17),
+                };
+                ids.push(id);
+            }
         }
     }
     if quads.len() < layout.num_faces {
         // A shorter, non-quad face at the end looks like truncation to the fixed stride.
-        let next_count = face_data.get(quads.len() * layout.face_stride);
-        if next_count.is_some_and(|&c| c != 4) {
-            return Ok(None);
+        let mut count = [0_u8; 1];
+        if face_available > (quads.len() * face_stride) as u64 {
+            input.read_exact(&mut count).map_err(io)?;
+            if count[0] != 4 {
+                return Ok(None);
+            }
         }
-        return Err(MeshError::Truncated {
-            element: "face",
-            index: quads.len(),
-            count: layout.num_faces,
-            available,
-            needed,
-            path: path_buf(),
-        });
+        return Err(truncated("face", quads.len(), layout.num_faces));
     }
     Ok(Some(PlyData {
         path: path_buf(),
@@ -643,9 +685,9 @@ fn payload_error(
     }
 }
 
-fn read_general(
+fn read_general<R: BufRead>(
     path: &Path,
-    reader: &mut Reader<Cursor<&[u8]>>,
+    reader: &mut Reader<R>,
     header: &Header,
     layout: &MeshLayout,
 ) -> Result<PlyData, MeshError> {

@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::{DVec3, Vec3};
 
 use super::cpu_mesh::{MeshBounds, check_finite, check_indices, check_len, vertex_normals};
-use super::ply::{PlyData, PlyFaces, PlyFlavor, read_ply_data};
+use super::ply::{PlyData, PlyFaces, PlyOptions, read_ply_data};
 use super::{CpuMesh, MeshError, SanityError};
 
 /// Header of `mesh.ply` (replica-format.md 2.2), without the counts.
@@ -142,7 +142,16 @@ impl ReplicaQuadMesh {
     /// missing or mistyped properties, truncated data, a face that is not a quad, out-of-range
     /// indices, non-finite positions, object ids above 65535.
     pub fn read_ply(path: &Path) -> Result<Self, MeshError> {
-        let data = read_ply_data(path, PlyFlavor::Replica)?;
+        Self::read_ply_with(path, PlyOptions::REPLICA)
+    }
+
+    /// [`Self::read_ply`] with explicit options (e.g. `fast_path: false` to force `ply-rs-bw`,
+    /// `require_binary_little_endian: false` to accept ASCII quad meshes).
+    ///
+    /// # Errors
+    /// As [`Self::read_ply`].
+    pub fn read_ply_with(path: &Path, options: PlyOptions) -> Result<Self, MeshError> {
+        let data = read_ply_data(path, options)?;
         let mesh = Self::from_ply_data(data)?;
         mesh.sanity_check().map_err(|source| MeshError::Sanity {
             source,
