@@ -172,7 +172,7 @@ impl AnnotatorApp {
             None => Err("no renderer in this build".into()),
         };
         if let Ok(s) = &source {
-            state.add_mesh_boxes(s.instance_boxes());
+            state.add_mesh_geometry(s.instance_boxes(), s.instance_surfaces());
         }
         self.viewport = Viewport::new(source);
         self.viewport.max_render_width = self.max_render_width;

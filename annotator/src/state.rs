@@ -129,6 +129,8 @@ pub struct SceneData {
     pub boxes: BTreeMap<u32, Obb>,
     /// Whether `boxes` came from the mesh.
     pub boxes_from_mesh: bool,
+    /// Horizontal mesh surfaces per instance (empty without a mesh).
+    pub surfaces: suggestions::MeshSurfaces,
     /// A problem reading `info_semantic.json` (the scene still opens).
     pub info_warning: Option<String>,
 }
@@ -462,6 +464,7 @@ impl AnnotatorState {
             num_ids,
             boxes,
             boxes_from_mesh: false,
+            surfaces: suggestions::MeshSurfaces::new(),
             info_warning,
         });
         self.draft = Draft::default();
@@ -470,12 +473,18 @@ impl AnnotatorState {
         Ok(())
     }
 
-    /// Uses per-instance mesh extents for the objects `info_semantic.json` gave no box.
-    pub fn add_mesh_boxes(&mut self, mesh_boxes: BTreeMap<u32, Obb>) {
+    /// Uses the scene mesh: its horizontal surfaces (for `on`/`in` suggestions) and its
+    /// per-instance extents for the objects `info_semantic.json` gave no box.
+    pub fn add_mesh_geometry(
+        &mut self,
+        mesh_boxes: BTreeMap<u32, Obb>,
+        surfaces: suggestions::MeshSurfaces,
+    ) {
         let Some(scene) = self.scene.as_mut() else {
             return;
         };
-        let mut added = false;
+        let mut added = !surfaces.is_empty();
+        scene.surfaces = surfaces;
         for (id, b) in mesh_boxes {
             if id != 0 && !scene.boxes.contains_key(&id) {
                 scene.boxes.insert(id, b);
@@ -483,7 +492,7 @@ impl AnnotatorState {
             }
         }
         if added {
-            scene.boxes_from_mesh = true;
+            scene.boxes_from_mesh = scene.boxes_from_mesh || !scene.surfaces.is_empty();
             self.refresh_suggestions();
         }
     }
@@ -628,12 +637,11 @@ impl AnnotatorState {
                 considered,
             } => {
                 let review = self.reviews.entry(scan.clone()).or_default();
-                let list_changed = if pair[0] == pair[1] {
+                if pair[0] == pair[1] {
                     set_member(&mut review.done_objects, pair[0], *considered)
                 } else {
                     set_member(&mut review.considered_pairs, *pair, *considered)
-                };
-                list_changed
+                }
             }
             Edit::RejectSuggestion {
                 scan,
@@ -1059,7 +1067,13 @@ impl AnnotatorState {
             self.vg_class(id)
                 .map_or_else(|| self.replica_class(id).to_owned(), str::to_owned)
         };
-        suggestions::suggest(&scene.boxes, &eligible, &name, &self.thresholds)
+        suggestions::suggest(
+            &scene.boxes,
+            &scene.surfaces,
+            &eligible,
+            &name,
+            &self.thresholds,
+        )
     }
 
     /// Recomputes the suggestion queue: geometric proposals not yet present and not rejected.
@@ -1494,7 +1508,10 @@ pub fn evaluate_suggestions(root: &Path, scene: &str) -> Result<SuggestionEvalua
     if mesh_path.exists()
         && let Ok(mesh) = renderer::mesh::load_replica_ply(&mesh_path)
     {
-        state.add_mesh_boxes(crate::viewport::mesh_instance_boxes(&mesh));
+        state.add_mesh_geometry(
+            crate::viewport::mesh_instance_boxes(&mesh),
+            crate::viewport::mesh_surfaces(&mesh),
+        );
     }
     Ok(evaluate_state(&state))
 }

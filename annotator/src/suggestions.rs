@@ -45,6 +45,54 @@ impl Default for Thresholds {
     }
 }
 
+/// The nearly horizontal triangles of one instance's mesh (world frame): tops that can carry
+/// things (`up`) and undersides (`down`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Surfaces {
+    /// Upward-facing triangles.
+    pub up: Vec<[DVec3; 3]>,
+    /// Downward-facing triangles.
+    pub down: Vec<[DVec3; 3]>,
+}
+
+/// Surfaces per instance id.
+pub type MeshSurfaces = BTreeMap<u32, Surfaces>;
+
+/// Whether `p` lies in the floor-plane projection of triangle `t` (either winding).
+fn in_triangle_xy(t: &[DVec3; 3], p: DVec2) -> bool {
+    let (a, b, c) = (t[0].truncate(), t[1].truncate(), t[2].truncate());
+    let d1 = cross(a, b, p);
+    let d2 = cross(b, c, p);
+    let d3 = cross(c, a, p);
+    let neg = d1 < 0.0 || d2 < 0.0 || d3 < 0.0;
+    let pos = d1 > 0.0 || d2 > 0.0 || d3 > 0.0;
+    !(neg && pos)
+}
+
+fn mean_z(t: &[DVec3; 3]) -> f64 {
+    (t[0].z + t[1].z + t[2].z) / 3.0
+}
+
+impl Surfaces {
+    /// The height of the highest upward surface under `p` at or below `max_z`.
+    fn support_under(&self, p: DVec2, max_z: f64) -> Option<f64> {
+        self.up
+            .iter()
+            .filter(|t| in_triangle_xy(t, p))
+            .map(mean_z)
+            .filter(|z| *z <= max_z)
+            .max_by(f64::total_cmp)
+    }
+
+    /// Whether some of the mesh lies over `p`, higher than `z`.
+    fn covers(&self, p: DVec2, z: f64) -> bool {
+        self.up
+            .iter()
+            .chain(&self.down)
+            .any(|t| mean_z(t) > z && in_triangle_xy(t, p))
+    }
+}
+
 /// One proposed relationship.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Suggestion {
@@ -166,6 +214,14 @@ fn cm(meters: f64) -> String {
     format!("{:.0} cm", meters.abs() * 100.0)
 }
 
+fn height_words(gap_m: f64) -> String {
+    if gap_m >= 0.0 {
+        format!("{} above", cm(gap_m))
+    } else {
+        format!("{} below", cm(gap_m))
+    }
+}
+
 /// Pairs of objects whose boxes are closer than `max_gap_m`, smaller id first, sorted.
 #[must_use]
 pub fn nearby_pairs(
@@ -194,6 +250,7 @@ pub fn nearby_pairs(
 #[must_use]
 pub fn suggest(
     boxes: &BTreeMap<u32, Obb>,
+    surfaces: &MeshSurfaces,
     eligible: &BTreeSet<u32>,
     name: &dyn Fn(u32) -> String,
     th: &Thresholds,
@@ -214,41 +271,73 @@ pub fn suggest(
             }
             let key = [a.id.min(b.id), a.id.max(b.id)];
             let (na, nb) = (name(a.id), name(b.id));
-            // in
+            let centre_xy = a.obb.center.truncate();
+            // With b's mesh: the highest top of b under a's centre, near a's bottom.
+            let mesh_support = surfaces.get(&b.id).and_then(|sb| {
+                let z = sb.support_under(centre_xy, a.min.z + th.on_below_m)?;
+                let gap = a.min.z - z;
+                (gap <= th.on_above_m).then_some((gap, sb.covers(centre_xy, a.max.z)))
+            });
+            // in: inside b's box, unless b's mesh shows a resting on a top with nothing of b
+            // over it (a cushion on a sofa's seat is inside the sofa's box, but on it).
             let corners_inside = a
                 .obb
                 .corners()
                 .iter()
                 .all(|c| b.contains_grown(*c, th.in_margin_m));
+            let open_top = matches!(mesh_support, Some((_, false)));
             if corners_inside
                 && b.contains_grown(a.obb.center, 0.0)
                 && a.obb.volume() < b.obb.volume()
+                && !open_top
             {
+                let reason = if matches!(mesh_support, Some((_, true))) {
+                    format!("{na} rests inside {nb}'s box, with {nb} over it")
+                } else {
+                    format!("{na}'s box lies entirely inside {nb}'s box")
+                };
                 out.push(Suggestion {
                     subject: a.id,
                     predicate: "in",
                     object: b.id,
-                    reason: format!("{na}'s box lies entirely inside {nb}'s box"),
+                    reason,
                 });
                 related.insert(key);
                 continue;
             }
-            let over = inside_hull(&b.hull, a.obb.center.truncate());
-            if !over {
-                continue;
-            }
-            let gap_z = a.min.z - b.max.z;
-            if gap_z >= -th.on_below_m && gap_z <= th.on_above_m && a.area_m2 < b.area_m2 {
-                let height = if gap_z >= 0.0 {
-                    format!("{} above", cm(gap_z))
-                } else {
-                    format!("{} below", cm(gap_z))
-                };
+            if let Some((gap, _)) = mesh_support
+                && a.area_m2 < b.area_m2
+            {
                 out.push(Suggestion {
                     subject: a.id,
                     predicate: "on",
                     object: b.id,
-                    reason: format!("{na}'s bottom {height} the {nb} top, inside its outline"),
+                    reason: format!(
+                        "{na}'s bottom {} a {nb} surface, over it",
+                        height_words(gap)
+                    ),
+                });
+                related.insert(key);
+                continue;
+            }
+            let over = inside_hull(&b.hull, centre_xy);
+            if !over {
+                continue;
+            }
+            let gap_z = a.min.z - b.max.z;
+            if gap_z >= -th.on_below_m
+                && gap_z <= th.on_above_m
+                && a.area_m2 < b.area_m2
+                && !surfaces.contains_key(&b.id)
+            {
+                out.push(Suggestion {
+                    subject: a.id,
+                    predicate: "on",
+                    object: b.id,
+                    reason: format!(
+                        "{na}'s bottom {} the {nb} top, inside its outline",
+                        height_words(gap_z)
+                    ),
                 });
                 related.insert(key);
             } else if gap_z > th.on_above_m && gap_z <= th.above_max_m {
@@ -319,7 +408,13 @@ mod tests {
         let names = |id: u32| {
             ["", "table", "cup", "chair", "lamp", "box", "ball", "sofa"][id as usize].to_owned()
         };
-        let s = suggest(&boxes, &eligible, &names, &Thresholds::default());
+        let s = suggest(
+            &boxes,
+            &MeshSurfaces::new(),
+            &eligible,
+            &names,
+            &Thresholds::default(),
+        );
         let texts: Vec<String> = s.iter().map(Suggestion::text).collect();
         assert_eq!(texts, vec!["1 near 3", "2 on 1", "4 above 1", "6 in 5"]);
         assert_eq!(
@@ -351,12 +446,58 @@ mod tests {
         let eligible = boxes.keys().copied().collect();
         let s = suggest(
             &boxes,
+            &MeshSurfaces::new(),
             &eligible,
             &|i| i.to_string(),
             &Thresholds::default(),
         );
         assert!(s.iter().any(|x| x.text() == "2 on 1"));
         assert!(!s.iter().any(|x| x.text() == "3 on 1"));
+    }
+
+    /// Two triangles covering the rectangle `[x0, x1] x [y0, y1]` at height `z`.
+    fn rect(x0: f64, y0: f64, x1: f64, y1: f64, z: f64) -> [[DVec3; 3]; 2] {
+        let p = |x, y| DVec3::new(x, y, z);
+        [
+            [p(x0, y0), p(x1, y0), p(x1, y1)],
+            [p(x0, y0), p(x1, y1), p(x0, y1)],
+        ]
+    }
+
+    #[test]
+    fn mesh_surfaces_tell_on_a_seat_from_in_a_shelf() {
+        let mut boxes = BTreeMap::new();
+        let mut surfaces = MeshSurfaces::new();
+        // Sofa: seat top at 0.45 m, backrest up to 0.9 m at the back (y 0.8..1.0).
+        boxes.insert(1, aabb([0.0, 0.0, 0.0], [2.0, 1.0, 0.9]));
+        let mut sofa = Surfaces::default();
+        sofa.up.extend(rect(0.0, 0.0, 2.0, 0.8, 0.45));
+        sofa.up.extend(rect(0.0, 0.8, 2.0, 1.0, 0.9));
+        surfaces.insert(1, sofa);
+        // Cushion resting on the seat, inside the sofa's box.
+        boxes.insert(2, aabb([0.5, 0.3, 0.45], [0.9, 0.7, 0.6]));
+        // Shelf: boards at 0.0 (bottom), 0.4 and 0.8 (top); a book on the middle board.
+        boxes.insert(3, aabb([3.0, 0.0, 0.0], [4.0, 0.4, 0.8]));
+        let mut shelf = Surfaces::default();
+        for z in [0.0, 0.4, 0.8] {
+            shelf.up.extend(rect(3.0, 0.0, 4.0, 0.4, z));
+        }
+        shelf.down.extend(rect(3.0, 0.0, 4.0, 0.4, 0.78));
+        surfaces.insert(3, shelf);
+        boxes.insert(4, aabb([3.2, 0.1, 0.4], [3.25, 0.3, 0.65]));
+        let eligible = boxes.keys().copied().collect();
+        let names = |id: u32| ["", "sofa", "cushion", "shelf", "book"][id as usize].to_owned();
+        let s = suggest(&boxes, &surfaces, &eligible, &names, &Thresholds::default());
+        let texts: Vec<String> = s.iter().map(Suggestion::text).collect();
+        assert_eq!(texts, vec!["2 on 1", "4 in 3"]);
+        assert_eq!(
+            s[0].reason,
+            "cushion's bottom 0 cm above a sofa surface, over it"
+        );
+        assert_eq!(
+            s[1].reason,
+            "book rests inside shelf's box, with shelf over it"
+        );
     }
 
     #[test]

@@ -45,8 +45,11 @@ pub fn write_tiny_dataset(root: &Path, mapping_json: &[u8]) -> Result<(), FileEr
     Ok(())
 }
 
-/// The boxes of the tiny scene: (instance id, min corner, max corner, colour). Id 0 is the floor.
-pub const TINY_BOXES: [(u16, [f32; 3], [f32; 3], [u8; 3]); 5] = [
+/// One box of the tiny scene: (instance id, min corner, max corner, colour).
+pub type TinyBox = (u16, [f32; 3], [f32; 3], [u8; 3]);
+
+/// The boxes of the tiny scene. Id 0 is the floor.
+pub const TINY_BOXES: [TinyBox; 5] = [
     (0, [-1.0, -1.0, -0.02], [3.0, 2.0, 0.0], [90, 90, 90]),
     (1, [0.0, 0.0, 0.0], [1.2, 0.8, 0.75], [150, 100, 50]),
     (2, [0.5, 0.3, 0.76], [0.58, 0.38, 0.86], [220, 40, 40]),

@@ -14,6 +14,7 @@ use schema::{Intrinsics, Pose};
 
 use crate::files::Obb;
 use crate::state::AnnotatorState;
+use crate::suggestions::MeshSurfaces;
 
 /// Horizontal field of view of the view, as ReplicaSSG renders (degrees).
 pub const HFOV_DEG: f64 = 90.0;
@@ -74,6 +75,57 @@ pub trait FrameSource {
     fn instance_boxes(&self) -> BTreeMap<u32, Obb> {
         BTreeMap::new()
     }
+    /// Per-instance horizontal surfaces of the mesh (for the suggestions).
+    fn instance_surfaces(&self) -> MeshSurfaces {
+        MeshSurfaces::new()
+    }
+}
+
+/// Cosine of the largest tilt of a "horizontal" surface (about 25 degrees).
+const HORIZONTAL_COS: f32 = 0.9;
+
+/// The nearly horizontal triangles of every instance (id 0 left out): facing up or down by
+/// their geometric normal, oriented like the vertex normals.
+#[must_use]
+pub fn mesh_surfaces(mesh: &renderer::CpuMesh) -> MeshSurfaces {
+    let mut out = MeshSurfaces::new();
+    for (tri, &id) in mesh.triangles.iter().zip(&mesh.triangle_instance_ids) {
+        if id == 0 {
+            continue;
+        }
+        let (Some(&a), Some(&b), Some(&c)) = (
+            mesh.positions.get(tri[0] as usize),
+            mesh.positions.get(tri[1] as usize),
+            mesh.positions.get(tri[2] as usize),
+        ) else {
+            continue;
+        };
+        let mut n = (b - a).cross(c - a);
+        let len = n.length();
+        if len <= f32::EPSILON {
+            continue;
+        }
+        n /= len;
+        let vertex_normal: glam::Vec3 = tri
+            .iter()
+            .filter_map(|&v| mesh.normals.get(v as usize))
+            .copied()
+            .sum();
+        if vertex_normal.dot(n) < 0.0 {
+            n = -n;
+        }
+        if n.z.abs() < HORIZONTAL_COS {
+            continue;
+        }
+        let t = [a.as_dvec3(), b.as_dvec3(), c.as_dvec3()];
+        let s = out.entry(id).or_default();
+        if n.z > 0.0 {
+            s.up.push(t);
+        } else {
+            s.down.push(t);
+        }
+    }
+    out
 }
 
 /// World-axis-aligned extents of every instance of a mesh (id 0 left out).
@@ -107,6 +159,7 @@ pub struct GpuSource {
     scene: renderer::gpu::SceneGpu,
     frames: Option<renderer::gpu::FrameRenderer>,
     boxes: BTreeMap<u32, Obb>,
+    surfaces: MeshSurfaces,
     adapter: String,
 }
 
@@ -159,6 +212,7 @@ impl GpuSource {
         Ok(Self {
             adapter: ctx.adapter_name().to_owned(),
             boxes: mesh_instance_boxes(&semantic),
+            surfaces: mesh_surfaces(&semantic),
             ctx,
             scene: scene_gpu,
             frames: None,
@@ -197,6 +251,10 @@ impl FrameSource for GpuSource {
 
     fn instance_boxes(&self) -> BTreeMap<u32, Obb> {
         self.boxes.clone()
+    }
+
+    fn instance_surfaces(&self) -> MeshSurfaces {
+        self.surfaces.clone()
     }
 }
 
@@ -588,8 +646,7 @@ impl Viewport {
     }
 
     /// Draws boxes, `id: vg (replica)` labels and relationship arrows (Boxes mode), like the
-    /// published labeller: arrows from the subject's box corner to the object's, when both are
-    /// visible.
+    /// published labeller: an arrow from subject to object when both are visible.
     pub fn paint_overlays(&self, ui: &egui::Ui, rect: Rect, state: &AnnotatorState) {
         let Some(frame) = self.frame.as_ref() else {
             return;
@@ -622,12 +679,19 @@ impl Viewport {
                 color,
             );
         }
+        // With an object selected, only its relationships (less clutter); arrows run from the
+        // subject's box centre to the object's.
+        let selected = state.selected;
         for t in state.scene_relationships() {
+            if selected.is_some_and(|id| t.subject != id && t.object != id) {
+                continue;
+            }
             let (Some(a), Some(b)) = (find(t.subject), find(t.object)) else {
                 continue;
             };
-            let from = to_screen(a.x1, a.y1);
-            let to = to_screen(b.x2, b.y2);
+            let centre = |b: &Box2d| to_screen(b.x1 + (b.x2 - b.x1) / 2, b.y1 + (b.y2 - b.y1) / 2);
+            let from = centre(a);
+            let to = centre(b);
             painter.arrow(
                 from,
                 to - from,

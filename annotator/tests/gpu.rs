@@ -2,6 +2,8 @@
 //! libvulkan1`): picking by clicking reads the instance id rendered by `renderer::gpu`, hovering
 //! names the object, and two small image snapshots of the view.
 
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
+
 use std::path::Path;
 
 use annotator::AnnotatorApp;

@@ -2,6 +2,8 @@
 //! checked through its state and the files it writes. No GPU needed (the 3D view has no
 //! renderer here; `gpu.rs` tests the view on lavapipe).
 
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
+
 use std::fs;
 use std::path::{Path, PathBuf};
 
