@@ -270,3 +270,79 @@ fn reads_files_written_by_python_plyfile() {
     let e = load_replica_ply(&ascii).unwrap_err().to_string();
     assert!(e.contains("PLY format is ascii"), "{e}");
 }
+
+/// A Replica-layout file with optional alpha, written by hand: one quad, normals given per vertex.
+fn hand_written_quad(alpha: bool, normal_of_vertex_2: [f32; 3]) -> Vec<u8> {
+    let alpha_line = if alpha { "property uchar alpha\n" } else { "" };
+    let mut bytes = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n\
+         property float y\nproperty float z\nproperty float nx\nproperty float ny\n\
+         property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+         {alpha_line}element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    .into_bytes();
+    let corners = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    for (i, p) in corners.into_iter().enumerate() {
+        let n = if i == 2 {
+            normal_of_vertex_2
+        } else {
+            [0.0, 0.0, 1.0]
+        };
+        for c in p.into_iter().chain(n) {
+            bytes.extend_from_slice(&f32::to_le_bytes(c));
+        }
+        bytes.extend_from_slice(&[10 * i as u8, 1, 2]);
+        if alpha {
+            bytes.push(77);
+        }
+    }
+    bytes.push(4);
+    for i in [0_i32, 1, 2, 3] {
+        bytes.extend_from_slice(&i.to_le_bytes());
+    }
+    bytes
+}
+
+#[test]
+fn alpha_channel_and_plain_mesh_ids() {
+    let dir = tempfile::tempdir().unwrap();
+    for alpha in [false, true] {
+        let path = dir.path().join(format!("mesh_{alpha}.ply"));
+        std::fs::write(&path, hand_written_quad(alpha, [0.0, 0.0, 1.0])).unwrap();
+        let fast = load_replica_ply(&path).unwrap();
+        let general = load_ply_with(
+            &path,
+            PlyOptions {
+                fast_path: false,
+                ..PlyOptions::REPLICA
+            },
+        )
+        .unwrap();
+        assert_eq!(fast, general);
+        assert_eq!(
+            fast.colors,
+            vec![[0, 1, 2], [10, 1, 2], [20, 1, 2], [30, 1, 2]]
+        );
+        // mesh.ply has no object_id: instance 0 everywhere.
+        assert_eq!(fast.triangle_instance_ids, vec![0, 0]);
+        let quads = ReplicaQuadMesh::read_ply(&path).unwrap();
+        assert_eq!(quads.quad_object_ids, vec![0]);
+    }
+}
+
+#[test]
+fn non_finite_file_normals_are_recomputed() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mesh.ply");
+    std::fs::write(&path, hand_written_quad(false, [f32::NAN, 0.0, 1.0])).unwrap();
+    // The quad lies in z = 0 and winds counter-clockwise seen from +Z: computed normal +Z.
+    let mesh = load_replica_ply(&path).unwrap();
+    assert_eq!(mesh.normals[2].to_array(), [0.0, 0.0, 1.0]);
+    let quads = ReplicaQuadMesh::read_ply(&path).unwrap();
+    assert_eq!(quads.normals[2], [0.0, 0.0, 1.0]);
+}

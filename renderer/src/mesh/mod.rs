@@ -16,7 +16,8 @@
 //! - [`load_obj`]: one instance per object/group, ids from the sidecar
 //!   `<file>.instances.json` (`{"name": id, ...}`), else 1, 2, 3, ... in file order.
 //!
-//! Every loader ends with [`CpuMesh::sanity_check`]. Errors are [`MeshError`]s that name the file
+//! Non-finite positions are errors; non-finite normals in a file are replaced by computed
+//! (area-weighted) normals. Every loader ends with [`CpuMesh::sanity_check`]. Errors are [`MeshError`]s that name the file
 //! and the element/index at fault; malformed input never panics.
 
 mod cpu_mesh;

@@ -204,19 +204,22 @@ impl ReplicaQuadMesh {
                 narrow
             }
         };
+        let computed = || {
+            let p: Vec<Vec3> = positions.iter().copied().map(Vec3::from_array).collect();
+            let t: Vec<[u32; 3]> = quads
+                .iter()
+                .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
+                .collect();
+            vertex_normals(&p, &t)
+        };
         let normals = match normals {
-            Some(n) => n,
-            None => {
-                let p: Vec<Vec3> = positions.iter().copied().map(Vec3::from_array).collect();
-                let t: Vec<[u32; 3]> = quads
-                    .iter()
-                    .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
-                    .collect();
-                vertex_normals(&p, &t)
-                    .into_iter()
-                    .map(|n| n.to_array())
-                    .collect()
+            Some(mut n) => {
+                if has_non_finite(&n) {
+                    repair_normals(&mut n, &computed());
+                }
+                n
             }
+            None => computed().into_iter().map(|n| n.to_array()).collect(),
         };
         let colors = colors.unwrap_or_else(|| vec![[255; 3]; positions.len()]);
         Ok(Self {
@@ -387,7 +390,12 @@ pub(crate) fn ply_data_into_cpu_mesh(data: PlyData) -> Result<CpuMesh, MeshError
     let num_vertices = positions.len();
     let positions: Vec<Vec3> = positions.into_iter().map(Vec3::from_array).collect();
     let normals = match normals {
-        Some(n) => n.into_iter().map(Vec3::from_array).collect(),
+        Some(mut n) => {
+            if has_non_finite(&n) {
+                repair_normals(&mut n, &vertex_normals(&positions, &triangles));
+            }
+            n.into_iter().map(Vec3::from_array).collect()
+        }
         None => vertex_normals(&positions, &triangles),
     };
     let mesh = CpuMesh {
@@ -402,4 +410,18 @@ pub(crate) fn ply_data_into_cpu_mesh(data: PlyData) -> Result<CpuMesh, MeshError
     mesh.sanity_check()
         .map_err(|source| MeshError::Sanity { source, path })?;
     Ok(mesh)
+}
+
+fn has_non_finite(normals: &[[f32; 3]]) -> bool {
+    normals.iter().flatten().any(|c| !c.is_finite())
+}
+
+/// Replaces NaN or infinite file normals by the computed ones (a bad normal should not make a
+/// whole scene unloadable; positions, in contrast, are rejected).
+fn repair_normals(normals: &mut [[f32; 3]], computed: &[Vec3]) {
+    for (n, c) in normals.iter_mut().zip(computed) {
+        if !n.iter().all(|v| v.is_finite()) {
+            *n = c.to_array();
+        }
+    }
 }
