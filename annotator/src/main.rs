@@ -24,6 +24,11 @@ struct Args {
     /// 960 x 540), print it, and exit. Needs --scene.
     #[arg(long, value_name = "FRAMES")]
     measure_fps: Option<u32>,
+    /// Test aid: add up to this many `near` relationships between the scene's objects, one
+    /// saved edit at a time, printing `saved N` (N = triplets on disk) after each; the kill test
+    /// uses it. Needs --scene.
+    #[arg(long, hide = true, value_name = "EDITS")]
+    selftest_edits: Option<usize>,
     /// Widest 3D render in pixels (the view is scaled beyond it).
     #[arg(long, default_value_t = 640)]
     max_render_width: u32,
@@ -40,6 +45,13 @@ fn run() -> anyhow::Result<()> {
             .with_context(|| format!("evaluate suggestions on {scene:?}"))?;
         println!("{report}");
         return Ok(());
+    }
+    if let Some(edits) = args.selftest_edits {
+        let scene = args
+            .scene
+            .as_deref()
+            .context("--selftest-edits needs --scene")?;
+        return selftest_edits(&args.dataset, scene, edits);
     }
     if let Some(frames) = args.measure_fps {
         let scene = args
@@ -78,6 +90,33 @@ fn run() -> anyhow::Result<()> {
     )
     .map_err(|e| anyhow::anyhow!("{e}"))
     .context("run the window")
+}
+
+/// Adds `near` relationships one at a time, reporting what is saved (see `--selftest-edits`).
+fn selftest_edits(root: &std::path::Path, scene: &str, edits: usize) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut state = annotator::AnnotatorState::open(root)?;
+    state.open_scene(scene)?;
+    let ids: Vec<u32> = state.eligible_ids().into_iter().collect();
+    let mut out = std::io::stdout().lock();
+    let mut done = 0;
+    'pairs: for (i, &a) in ids.iter().enumerate() {
+        for &b in &ids[i + 1..] {
+            if done == edits {
+                break 'pairs;
+            }
+            if state
+                .add_relationship(i64::from(a), "near", i64::from(b))
+                .is_ok()
+                && state.all_saved()
+            {
+                done += 1;
+                writeln!(out, "saved {}", state.scene_relationships().len())?;
+                out.flush()?;
+            }
+        }
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {

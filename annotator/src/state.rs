@@ -878,13 +878,22 @@ impl AnnotatorState {
     }
 
     /// A pick in the 3D view (or the list): the first pick sets the subject, the second the
-    /// object; picking again starts a new pair. Background (0) clears the selection.
+    /// object; picking again starts a new pair. Background (0) clears the selection; an object
+    /// without a Visual Genome class is only selected.
     pub fn pick(&mut self, id: u32) {
         if id == 0 {
             self.selected = None;
             return;
         }
         self.selected = Some(id);
+        if self.vg_class(id).is_none() {
+            // Selected (highlighted), but it cannot take part in a relationship.
+            self.message = Some(Err(format!(
+                "{id} ({}) has no Visual Genome class: map its class in Class mapping to use it",
+                self.replica_class(id)
+            )));
+            return;
+        }
         if self.draft.subject.is_none() || self.draft.object.is_some() {
             self.draft.subject = Some(id);
             self.draft.object = None;
