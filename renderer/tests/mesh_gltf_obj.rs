@@ -130,3 +130,60 @@ fn obj_groups_and_vertex_colours() {
     assert_eq!(mesh.colors[0], [255, 128, 0]);
     assert_eq!(mesh.colors[3], [0, 0, 255]);
 }
+
+/// Packs JSON and a binary buffer into a GLB container (glTF 2.0 spec, "Binary glTF Layout").
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut json = json.as_bytes().to_vec();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2_u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+#[test]
+fn glb_with_embedded_buffer_and_mirroring_node() {
+    // The same triangle; the node mirrors x (scale -1), so the winding is flipped back to CCW.
+    let json = r#"{
+      "asset": {"version": "2.0"},
+      "scenes": [{"nodes": [0]}],
+      "nodes": [{"mesh": 0, "scale": [-1, 1, 1], "extras": {"instance_id": 4}}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+      "buffers": [{"byteLength": 44}],
+      "bufferViews": [
+        {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+        {"buffer": 0, "byteOffset": 36, "byteLength": 6}
+      ],
+      "accessors": [
+        {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+         "min": [0, 0, 0], "max": [1, 1, 0]},
+        {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}
+      ]
+    }"#;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mirrored.glb");
+    std::fs::write(&path, glb(json, &triangle_buffer())).unwrap();
+    let mesh = load_mesh(&path).unwrap();
+    assert_eq!(mesh.positions[1].to_array(), [-1.0, 0.0, 0.0]);
+    // (0,0,0), (-1,0,0), (0,1,0) is clockwise from +Z; swapped to (0, 2, 1) it is CCW again,
+    // and the computed normal points to +Z.
+    assert_eq!(mesh.triangles, vec![[0, 2, 1]]);
+    assert!(mesh.normals.iter().all(|n| n.to_array() == [0.0, 0.0, 1.0]));
+    assert_eq!(mesh.triangle_instance_ids, vec![4]);
+    // No material: white.
+    assert_eq!(mesh.colors[0], [255, 255, 255]);
+}

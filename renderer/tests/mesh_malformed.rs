@@ -474,3 +474,56 @@ fn obj_face_index_out_of_range() {
         &path,
     );
 }
+
+/// xorshift64*, a tiny deterministic generator for the mutation test.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+}
+
+/// Loads `path` with every PLY entry point; each must return (Ok or an error naming the file),
+/// never panic.
+fn load_all_ways(path: &Path) {
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    let results = [
+        load_replica_ply(path).map(|_| ()),
+        load_ply(path).map(|_| ()),
+        ReplicaQuadMesh::read_ply(path).map(|_| ()),
+    ];
+    for r in results {
+        if let Err(e) = r {
+            let m = e.to_string();
+            assert!(m.contains(&name), "{m:?} does not name the file");
+        }
+    }
+}
+
+#[test]
+fn every_prefix_and_random_mutations_are_handled_without_panic() {
+    let f = Fixture::new();
+    let mut bytes = replica_header(4, 2, Some("ushort")).into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], Some(1)));
+    bytes.extend(face(&[3, 2, 1, 0], Some(2)));
+    let path = f.dir.path().join("mutated.ply");
+    for len in 0..=bytes.len() {
+        std::fs::write(&path, &bytes[..len]).unwrap();
+        load_all_ways(&path);
+    }
+    let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+    for _ in 0..1000 {
+        let mut mutated = bytes.clone();
+        for _ in 0..1 + rng.next() % 3 {
+            let at = (rng.next() % mutated.len() as u64) as usize;
+            mutated[at] = (rng.next() & 0xff) as u8;
+        }
+        std::fs::write(&path, &mutated).unwrap();
+        load_all_ways(&path);
+    }
+}
