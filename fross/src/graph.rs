@@ -183,7 +183,7 @@ pub fn majority_vote(counts: &[u32]) -> Option<u32> {
 }
 
 /// The global scene graph of one scene, updated online frame by frame.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct SceneGraph {
     options: FrossOptions,
     /// Gaussians by slot (kept apart from the rest for the candidate loop).

@@ -11,7 +11,7 @@
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use fross::eval::{
@@ -22,7 +22,8 @@ use schema::predictions::Predictions;
 use serde_json::{Value, json};
 
 use super::fross::SplitArg;
-use super::fross::inputs::{self, Mapping};
+use super::fross::inputs;
+use schema::{ClassMapping, DatasetLayout, ObjectsFile, RelationshipsFile};
 
 /// Arguments of `replica-ssg eval`.
 #[derive(Debug, Clone, clap::Args)]
@@ -58,61 +59,50 @@ pub struct Evaluation {
 
 /// The ground truth of one scene.
 fn gt_scene(
-    root: &Path,
+    layout: &DatasetLayout,
     scene: &str,
-    mapping: &Mapping,
-    objects: &HashMap<String, Vec<(u32, String)>>,
-    relationships: &HashMap<String, Vec<(u32, u32, u32, String)>>,
+    mapping: &ClassMapping,
+    objects: &ObjectsFile,
+    relationships: &RelationshipsFile,
 ) -> Result<GtScene> {
-    let class_index: HashMap<&str, u32> = mapping
-        .classes
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.as_str(), i as u32))
-        .collect();
-    let predicate_index: HashMap<&str, u32> = mapping
-        .predicates
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.as_str(), i as u32))
-        .collect();
     let mut gt = GtScene {
         name: scene.to_owned(),
         ..GtScene::default()
     };
-    let Some(scene_objects) = objects.get(scene) else {
-        bail!("ReplicaSSG/objects.json: expected a scan {scene:?} (it is in the split)");
+    let Some(scene_objects) = objects.scan(scene) else {
+        bail!(
+            "{}: expected a scan {scene:?} (it is in the split)",
+            layout.objects_json().display()
+        );
     };
     let mut index_of_id: HashMap<u32, u32> = HashMap::new();
-    for (id, label) in scene_objects {
-        let Some(vg) = mapping.replica_to_vg.get(label) else {
+    for entry in &scene_objects.objects {
+        // Labels missing from the mapping, mapped to "unknown" or to no Visual Genome class are
+        // left out.
+        let Some((class, _)) = mapping.vg_class_of(&entry.label) else {
             continue;
         };
-        if vg == "unknown" {
-            continue;
-        }
-        let Some(&class) = class_index.get(vg.as_str()) else {
-            continue;
-        };
-        index_of_id.insert(*id, gt.objects.len() as u32);
-        gt.objects.push(GtObject { id: *id, class });
-    }
-    for (subject_id, object_id, index, name) in relationships.get(scene).into_iter().flatten() {
-        let predicate = predicate_index
-            .get(name.as_str())
-            .copied()
-            .unwrap_or(*index);
-        gt.triplets.push(GtTriplet {
-            subject_id: *subject_id,
-            object_id: *object_id,
-            predicate,
+        index_of_id.insert(entry.id.0, gt.objects.len() as u32);
+        gt.objects.push(GtObject {
+            id: entry.id.0,
+            class: class.0 as u32,
         });
     }
-    let cloud = root
-        .join("data")
-        .join(scene)
-        .join("labels.instances.annotated.v2.ply");
-    let (points, ids) = inputs::read_instance_cloud(&cloud)?;
+    for r in relationships
+        .scan(scene)
+        .into_iter()
+        .flat_map(|s| &s.relationships)
+    {
+        let predicate = mapping
+            .predicate_index(&r.predicate)
+            .unwrap_or(r.predicate_index);
+        gt.triplets.push(GtTriplet {
+            subject_id: r.subject.0,
+            object_id: r.object.0,
+            predicate: predicate.0 as u32,
+        });
+    }
+    let (points, ids) = inputs::read_instance_cloud(layout, scene)?;
     for (point, id) in points.into_iter().zip(ids) {
         if let Some(&object) = index_of_id.get(&id) {
             gt.points.push(point);
@@ -158,14 +148,13 @@ fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedSc
 /// # Errors
 /// Unreadable or inconsistent files, named with their place.
 pub fn compute(args: &EvalArgs) -> Result<Evaluation> {
-    let root = &args.dataset;
-    let split = args.split.name();
-    let scenes = inputs::read_split(root, split)?;
-    let mapping = inputs::read_mapping(root)?;
-    let objects = inputs::read_objects(root)?;
-    let relationships = inputs::read_relationships(root)?;
+    let layout = DatasetLayout::new(&args.dataset);
+    let scenes = inputs::read_split(&layout, args.split.split())?;
+    let mapping = inputs::read_mapping(&layout)?;
+    let objects = inputs::read_objects(&layout)?;
+    let relationships = inputs::read_relationships(&layout)?;
     let predictions = Predictions::read(&args.predictions)?;
-    if predictions.object_classes != mapping.classes {
+    if predictions.object_classes != mapping.vg_classes() {
         tracing::warn!(
             "{}: object classes differ from ReplicaSSG/replica_to_visual_genome.json",
             args.predictions.display()
@@ -178,7 +167,7 @@ pub fn compute(args: &EvalArgs) -> Result<Evaluation> {
         .collect();
     let mut pairs = Vec::with_capacity(scenes.len());
     for scene in &scenes {
-        let gt = gt_scene(root, scene, &mapping, &objects, &relationships)
+        let gt = gt_scene(&layout, scene, &mapping, &objects, &relationships)
             .with_context(|| format!("ground truth of scene {scene}"))?;
         let predicted = match by_name.get(scene.as_str()) {
             Some(s) => predicted_scene(s),
@@ -193,12 +182,12 @@ pub fn compute(args: &EvalArgs) -> Result<Evaluation> {
         pairs.push((gt, predicted));
     }
     let options = MatchOptions::default();
-    let report = evaluate(&pairs, &options, mapping.classes.len() as u32);
+    let report = evaluate(&pairs, &options, mapping.vg_classes().len() as u32);
     Ok(Evaluation {
         scenes,
         report,
-        classes: mapping.classes,
-        predicates: mapping.predicates,
+        classes: mapping.vg_classes().to_vec(),
+        predicates: mapping.vg_predicates().to_vec(),
         options,
     })
 }

@@ -10,11 +10,10 @@
 pub mod inputs;
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use fross::graph::DEFAULT_NUM_PREDICATES;
 use fross::{
     DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, JacobianMode, LoneSlotZero,
     SampleCountMode, SceneGraph, WeightMode,
@@ -24,7 +23,7 @@ use schema::predicted_2dsg::{self, Predicted2dsgFrame};
 use schema::predictions::{
     self, PredictedEdge, PredictedNode, PredictionOptions, Predictions, ScenePredictions,
 };
-use schema::{Intrinsics, Pose};
+use schema::{DatasetLayout, Intrinsics, Pose, Split};
 
 /// Frames whose files are read in parallel before they are processed in order.
 const READ_BATCH: usize = 32;
@@ -78,9 +77,15 @@ impl SplitArg {
     /// The split's name in file names and `rel.json`.
     #[must_use]
     pub fn name(self) -> &'static str {
+        self.split().short_name()
+    }
+
+    /// The split.
+    #[must_use]
+    pub fn split(self) -> Split {
         match self {
-            Self::Test => "test",
-            Self::Val => "val",
+            Self::Test => Split::Test,
+            Self::Val => Split::Validation,
         }
     }
 }
@@ -155,7 +160,9 @@ struct InputFrame {
 }
 
 impl FrossArgs {
-    fn options(&self) -> FrossOptions {
+    /// The FROSS options these arguments select, with `num_predicates` votes per edge.
+    #[must_use]
+    pub fn options(&self, num_predicates: usize) -> FrossOptions {
         FrossOptions {
             hellinger_threshold: self.hellinger,
             jacobian: match self.jacobian {
@@ -170,7 +177,7 @@ impl FrossArgs {
                 SampleCountArg::Real => SampleCountMode::Real,
                 SampleCountArg::Published => SampleCountMode::Published,
             },
-            num_predicates: DEFAULT_NUM_PREDICATES,
+            num_predicates,
             lone_slot_zero: match self.lone_slot_zero {
                 LoneSlotZeroArg::Published => LoneSlotZero::Published,
                 LoneSlotZeroArg::Fixed => LoneSlotZero::Fixed,
@@ -269,45 +276,39 @@ fn gt_frames(frames: &[inputs::GtFrame]) -> Vec<InputFrame> {
         .collect()
 }
 
-fn frame_files(sequence: &Path, frame: u32, slam: bool) -> (PathBuf, PathBuf) {
-    let depth = sequence.join(format!("frame-{frame:06}.depth.pgm"));
-    let pose = if slam {
-        sequence.join(format!("frame-{frame:06}.slam.pose.txt"))
-    } else {
-        sequence.join(format!("frame-{frame:06}.pose.txt"))
-    };
-    (depth, pose)
+/// What every scene of a run shares.
+struct RunContext<'a> {
+    layout: &'a DatasetLayout,
+    options: FrossOptions,
+    slam_poses: bool,
+    progress: indicatif::ProgressBar,
 }
 
 /// Runs FROSS on one scene.
 fn run_scene(
-    root: &Path,
+    run: &RunContext<'_>,
     scene: &str,
     frames: &[InputFrame],
-    args: &FrossArgs,
     summary: &mut RunSummary,
-    progress: &indicatif::ProgressBar,
     on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
 ) -> Result<SceneGraph> {
-    let options = args.options();
-    let mut graph = SceneGraph::new(options);
+    let layout = run.layout;
+    let mut graph = SceneGraph::new(run.options);
     if frames.is_empty() {
         return Ok(graph);
     }
-    let sequence = root.join("data").join(scene).join("sequence");
-    let info = inputs::read_info(&sequence)?;
+    let info = inputs::read_info(layout, scene)?;
     for batch in frames.chunks(READ_BATCH) {
         let loaded: Vec<(Vec<f64>, Intrinsics, Pose)> = batch
             .par_iter()
             .map(|f| -> Result<(Vec<f64>, Intrinsics, Pose)> {
-                let (depth_path, pose_path) = frame_files(&sequence, f.frame, args.slam_poses);
                 let mut depth = Vec::new();
                 let (width, height) =
-                    inputs::read_depth_pgm(&depth_path, info.depth_shift, &mut depth)?;
-                let mut intrinsics = info.intrinsics;
+                    inputs::read_depth(layout, scene, f.frame, info.depth_shift, &mut depth)?;
+                let mut intrinsics = info.depth;
                 intrinsics.width = width;
                 intrinsics.height = height;
-                let pose = inputs::read_pose(&pose_path)?;
+                let pose = inputs::read_pose(layout, scene, f.frame, run.slam_poses)?;
                 Ok((depth, intrinsics, pose))
             })
             .collect::<Result<_>>()?;
@@ -337,7 +338,7 @@ fn run_scene(
                 .merge_us
                 .push((merged_at - lifted_at).as_secs_f64() * 1e6);
             summary.frames += 1;
-            progress.inc(1);
+            run.progress.inc(1);
             on_frame(scene, f.frame, &graph);
         }
     }
@@ -403,7 +404,7 @@ pub fn compute_with(
     args: &FrossArgs,
     on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
 ) -> Result<(Predictions, RunSummary)> {
-    let root = &args.dataset;
+    let layout = DatasetLayout::new(&args.dataset);
     let split = args.split.name();
     if !(args.hellinger.is_finite() && args.hellinger > 0.0) {
         bail!(
@@ -411,11 +412,12 @@ pub fn compute_with(
             args.hellinger
         );
     }
-    let scenes = inputs::read_split(root, split)?;
-    let mapping = inputs::read_mapping(root)?;
+    let scenes = inputs::read_split(&layout, args.split.split())?;
+    let mapping = inputs::read_mapping(&layout)?;
+    let (num_classes, num_predicates) = (mapping.vg_classes().len(), mapping.vg_predicates().len());
     let mut by_scene: HashMap<String, Vec<InputFrame>> = HashMap::new();
     let input = if let Some(path) = &args.predictions {
-        let frames = predicted_2dsg::read(path, mapping.classes.len(), mapping.predicates.len())?;
+        let frames = predicted_2dsg::read(path, num_classes, num_predicates)?;
         for f in &frames {
             by_scene
                 .entry(f.scene.clone())
@@ -431,7 +433,7 @@ pub fn compute_with(
         }
         "predictions"
     } else {
-        for (scene, frames) in inputs::read_gt_2dsg(root, split)? {
+        for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split.split())? {
             by_scene.insert(scene, gt_frames(&frames));
         }
         "gt-2dsg"
@@ -448,21 +450,27 @@ pub fn compute_with(
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
         .progress_chars("=> "),
     );
+    let run = RunContext {
+        layout: &layout,
+        options: args.options(num_predicates),
+        slam_poses: args.slam_poses,
+        progress,
+    };
     let mut summary = RunSummary::default();
     let mut out_scenes = Vec::with_capacity(scenes.len());
     let empty = Vec::new();
     for scene in &scenes {
-        progress.set_message(scene.clone());
+        run.progress.set_message(scene.clone());
         let frames = by_scene.get(scene).unwrap_or(&empty);
         if frames.is_empty() {
             tracing::warn!("scene {scene}: no 2D scene graphs in the input");
         }
-        let graph = run_scene(root, scene, frames, args, &mut summary, &progress, on_frame)?;
+        let graph = run_scene(&run, scene, frames, &mut summary, on_frame)?;
         summary.nodes += graph.node_count();
         summary.edges += graph.edge_count();
         out_scenes.push(scene_predictions(scene, &graph));
     }
-    progress.finish_and_clear();
+    run.progress.finish_and_clear();
     let predictions = Predictions {
         format: predictions::FORMAT.to_owned(),
         version: predictions::VERSION,
@@ -478,10 +486,10 @@ pub fn compute_with(
             object_threshold: args.object_threshold,
             top_k_relationships: args.top_k_relationships,
         },
-        num_object_classes: mapping.classes.len(),
-        num_predicates: mapping.predicates.len(),
-        object_classes: mapping.classes,
-        predicates: mapping.predicates,
+        num_object_classes: num_classes,
+        num_predicates,
+        object_classes: mapping.vg_classes().to_vec(),
+        predicates: mapping.vg_predicates().to_vec(),
         scenes: out_scenes,
     };
     Ok((predictions, summary))
