@@ -237,10 +237,12 @@ fn reads_files_written_by_python_plyfile() {
     // See tests/fixtures/mesh/README.md for the generating script and the values.
     let binary = fixture("plyfile_mixed_binary.ply");
     let ascii = fixture("plyfile_mixed_ascii.ply");
+    let big_endian = fixture("plyfile_mixed_big_endian.ply");
     let meshes = [
         load_ply(&binary).unwrap(),
         load_replica_ply(&binary).unwrap(),
         load_ply(&ascii).unwrap(),
+        load_ply(&big_endian).unwrap(),
     ];
     for mesh in &meshes {
         assert_eq!(
@@ -262,6 +264,9 @@ fn reads_files_written_by_python_plyfile() {
         assert!((n4 - expected).length() < 1e-6, "{n4}");
     }
     assert_eq!(meshes[0], meshes[2]);
+    assert_eq!(meshes[0], meshes[3]);
+    let e = load_replica_ply(&big_endian).unwrap_err().to_string();
+    assert!(e.contains("PLY format is binary_big_endian"), "{e}");
     let e = ReplicaQuadMesh::read_ply(&binary).unwrap_err().to_string();
     assert!(
         e.contains("face 2 has 3 vertices, expected 4 (a quad)"),
