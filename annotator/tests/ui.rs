@@ -258,6 +258,12 @@ fn keyframes_are_added_with_k_and_saved_in_the_habitat_convention() {
     // Reorder, jump and delete from the panel.
     h.get_by_label("Camera path").click();
     h.run();
+    // Preview plays the interpolated path (renderer::trajectory) through the camera.
+    h.get_by_label("Preview path").click();
+    h.run_steps(3);
+    assert!(h.state().ui.preview.is_some(), "preview playing");
+    assert_ne!(h.state().camera.pose(), pose);
+    h.state_mut().ui.preview = None;
     h.get_all_by_label("Down").next().unwrap().click();
     h.run();
     let k2 = h.state().state.as_ref().unwrap().keyframes();
@@ -314,6 +320,30 @@ fn suggestions_are_accepted_and_rejected_with_one_key() {
     assert!(review.contains("1 near 3"));
     // The published files are untouched by the review.
     assert!(!dir.path().join("ReplicaSSG/review").exists());
+}
+
+#[test]
+fn start_says_what_it_recovered_from_the_journal() {
+    let dir = tiny();
+    // A crash after the journal line, before the save.
+    let edit = annotator::history::Edit::Relationships {
+        scan: "tiny".into(),
+        added: vec![Triplet::from((2, 1, 30, "on".to_owned()))],
+        removed: vec![],
+    };
+    let mut journal = annotator::journal::Journal::new(dir.path().join("annotator/journal.jsonl"));
+    journal.append(&edit).unwrap();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.get_by_label("Recovered work");
+    assert!(shows(
+        &h,
+        "1 edit(s) read, 1 were not in the saved files and are saved now"
+    ));
+    assert_eq!(saved(dir.path()), vec!["2 on 1"]);
+    h.get_by_label("OK").click();
+    h.run();
+    assert!(h.query_by_label("Recovered work").is_none());
 }
 
 #[test]

@@ -108,3 +108,33 @@ pub fn keyframes_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, camera: &FlyC
     }
     action
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn preview_path_runs_from_the_first_keyframe_to_the_last() {
+        let a = Keyframe {
+            translation: [0.0, 1.5, 0.0],
+            rotation: [1.0, 0.0, 0.0, 0.0],
+        };
+        // 90 degrees about habitat y: (w, x, y, z) = (cos 45, 0, sin 45, 0).
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let b = Keyframe {
+            translation: [2.0, 1.5, -1.0],
+            rotation: [h, 0.0, h, 0.0],
+        };
+        let poses = path_poses("synth_0", &[a, b], 11).unwrap();
+        assert_eq!(poses.len(), 11);
+        for (pose, k) in [(poses[0], a), (poses[10], b)] {
+            let expected = k.to_pose();
+            assert!((pose.translation - expected.translation).length() < 1e-9);
+            assert!(pose.rotation.abs_diff_eq(expected.rotation, 1e-9));
+        }
+        assert!(
+            path_poses("synth_0", &[a], 11).is_err(),
+            "one keyframe is not a path"
+        );
+    }
+}
