@@ -1775,6 +1775,51 @@ mod tests {
     }
 
     #[test]
+    fn opens_the_published_annotations_without_meshes() {
+        // The published ReplicaSSG folder alone (no data/<scene>): 18 scenes from objects.json;
+        // room_0 has 25 relationships and 95 instance ids (python3 json counts).
+        let dir = tempfile::tempdir().unwrap();
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../replica_ssg/data");
+        fs::create_dir_all(dir.path().join("ReplicaSSG")).unwrap();
+        for f in [
+            "objects.json",
+            "relationships.json",
+            "replica_to_visual_genome.json",
+            "trajectories.json",
+        ] {
+            fs::copy(data.join(f), dir.path().join("ReplicaSSG").join(f)).unwrap();
+        }
+        let mut s = AnnotatorState::open(dir.path()).unwrap();
+        assert_eq!(s.scenes.len(), 18);
+        s.open_scene("room_0").unwrap();
+        assert_eq!(s.scene_relationships().len(), 25);
+        assert_eq!(s.scene.as_ref().unwrap().num_ids, 95);
+        assert!(
+            s.scene.as_ref().unwrap().info_warning.is_some(),
+            "no info_semantic.json"
+        );
+        assert_eq!(s.keyframes().len(), 20);
+        // A duplicate of a published triplet is refused; nothing is written.
+        let t = s.scene_relationships()[0].clone();
+        let before = fs::read(dir.path().join("ReplicaSSG/relationships.json")).unwrap();
+        assert!(matches!(
+            s.add_relationship(i64::from(t.subject), &t.predicate, i64::from(t.object)),
+            Err(RuleError::Duplicate(_))
+        ));
+        assert_eq!(
+            fs::read(dir.path().join("ReplicaSSG/relationships.json")).unwrap(),
+            before
+        );
+        // Add and undo: the file is back to the published bytes.
+        s.undo();
+        let (a, b) = (t.subject, t.object);
+        s.add_relationship(i64::from(b), "with", i64::from(a))
+            .unwrap();
+        s.undo();
+        assert!(fs::read(dir.path().join("ReplicaSSG/relationships.json")).unwrap() == before);
+    }
+
+    #[test]
     fn missing_and_malformed_files_are_errors_not_panics() {
         let dir = tempfile::tempdir().unwrap();
         assert!(matches!(
