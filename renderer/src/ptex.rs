@@ -242,7 +242,7 @@ impl PtexAtlas {
             path: path.to_path_buf(),
         };
         let dim = dim_from_texel_count(num_bytes / 6)
-            .filter(|_| num_bytes % 6 == 0)
+            .filter(|_| num_bytes.is_multiple_of(6))
             .ok_or_else(size_error)?;
         let halves = bytes
             .chunks_exact(2)
@@ -1005,7 +1005,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("0-color-ptex.hdr");
         // 2 x 2 texels; texel (1, 0) = (1.0, 2.0, -0.5).
-        let mut halves = vec![0u16; 12];
+        let mut halves = [0u16; 12];
         halves[3..6].copy_from_slice(&[0x3C00, 0x4000, 0xB800]);
         let bytes: Vec<u8> = halves.iter().flat_map(|h| h.to_le_bytes()).collect();
         std::fs::write(&path, &bytes).unwrap();
@@ -1017,6 +1017,76 @@ mod tests {
             PtexAtlas::read(&path),
             Err(PtexError::AtlasSize { .. })
         ));
+    }
+
+    fn two_quad_mesh() -> CpuMesh {
+        CpuMesh {
+            positions: vec![Vec3::ZERO; 6],
+            normals: vec![Vec3::Z; 6],
+            colors: vec![[0; 3]; 6],
+            triangles: vec![[0, 1, 4], [0, 4, 3], [4, 5, 2], [4, 2, 1]],
+            triangle_instance_ids: vec![0; 4],
+            triangle_source_faces: vec![0, 0, 1, 1],
+            num_source_faces: 2,
+        }
+    }
+
+    #[test]
+    fn load_reads_a_scene_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(dir.path().join("textures")).unwrap();
+        std::fs::create_dir_all(dir.path().join("habitat")).unwrap();
+        std::fs::write(
+            dir.path().join("textures/parameters.json"),
+            r#"{"splitSize": 2.0, "tileSize": 1}"#,
+        )
+        .unwrap();
+        // Two sub-meshes: block 0 = [face 1], block 1 = [face 0].
+        let mut sorted = Vec::new();
+        sorted.extend_from_slice(&2u64.to_le_bytes());
+        for face in [1u32, 0] {
+            sorted.extend_from_slice(&1u64.to_le_bytes());
+            sorted.extend_from_slice(&face.to_le_bytes());
+        }
+        std::fs::write(dir.path().join("habitat/sorted_faces.bin"), &sorted).unwrap();
+        assert!(!PtexScene::is_available(dir.path()));
+        for (i, value) in [(0, 0x3C00u16), (1, 0x4000)] {
+            let bytes: Vec<u8> = [value; 3].iter().flat_map(|h| h.to_le_bytes()).collect();
+            std::fs::write(
+                dir.path().join(format!("textures/{i}-color-ptex.hdr")),
+                bytes,
+            )
+            .unwrap();
+        }
+        assert!(PtexScene::is_available(dir.path()));
+        let scene = PtexScene::load(dir.path(), &two_quad_mesh()).unwrap();
+        assert_eq!(scene.quads, vec![[0, 1, 4, 3], [4, 5, 2, 1]]);
+        assert_eq!(scene.sub_meshes.len(), 2);
+        assert_eq!(scene.sub_meshes[0].faces, vec![1]);
+        // Faces in different sub-meshes are never neighbours.
+        assert_eq!(scene.sub_meshes[0].adjacency, vec![ADJACENCY_INVALID; 4]);
+        assert_eq!(scene.sample(0, 0, [0.5, 0.5]), [1.0; 3]);
+        assert_eq!(scene.sample(1, 0, [0.9, 0.1]), [2.0; 3]);
+        // splitSize 0: one sub-mesh in file order, sorted_faces.bin ignored; atlas 0 is 1 x 1,
+        // too small for two faces.
+        std::fs::write(
+            dir.path().join("textures/parameters.json"),
+            r#"{"splitSize": 0, "tileSize": 1}"#,
+        )
+        .unwrap();
+        let err = PtexScene::load(dir.path(), &two_quad_mesh()).unwrap_err();
+        assert!(
+            matches!(err, PtexError::AtlasTooSmall { num_faces: 2, .. }),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn quads_from_mesh_rejects_triangle_soups() {
+        let mut mesh = two_quad_mesh();
+        mesh.triangles[3] = [4, 1, 2];
+        let err = quads_from_mesh(&mesh).unwrap_err();
+        assert!(matches!(err, PtexError::NotQuads { face: 1, .. }), "{err}");
     }
 
     #[test]

@@ -4,6 +4,10 @@
 //!
 //! A missing adapter fails these tests with the install hint (`apt-get install
 //! mesa-vulkan-drivers`); they never skip.
+#![expect(
+    clippy::unwrap_used,
+    reason = "test helpers unwrap on fixtures they build themselves"
+)]
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -362,6 +366,100 @@ fn split_buffers_render_the_same_as_one_buffer() {
     assert!(!a.instance_ids.contains(&0));
 }
 
+/// A 20 m x 20 m floor (z = 0) of 200 x 200 quads (80,000 triangles, about 20 culling ranges),
+/// id = 1 + 20 (cx div 10) + (cy div 10), seen obliquely from inside: most of it is outside the
+/// frustum, and every visible pixel must still hit it with the analytic depth and id.
+#[test]
+fn frustum_culling_keeps_every_visible_triangle() {
+    let mut mesh = CpuMesh::default();
+    let n = 200u32;
+    for cy in 0..=n {
+        for cx in 0..=n {
+            mesh.positions.push(Vec3::new(
+                -10.0 + 0.1 * cx as f32,
+                -10.0 + 0.1 * cy as f32,
+                0.0,
+            ));
+            mesh.normals.push(Vec3::Z);
+            mesh.colors.push([0; 3]);
+        }
+    }
+    for cy in 0..n {
+        for cx in 0..n {
+            let v = |a: u32, b: u32| b * (n + 1) + a;
+            let (a, b, c, d) = (v(cx, cy), v(cx + 1, cy), v(cx + 1, cy + 1), v(cx, cy + 1));
+            let id = 1 + 20 * (cx / 10) + cy / 10;
+            let face = mesh.num_source_faces;
+            mesh.triangles.extend([[a, b, c], [a, c, d]]);
+            mesh.triangle_instance_ids.extend([id, id]);
+            mesh.triangle_source_faces.extend([face, face]);
+            mesh.num_source_faces += 1;
+        }
+    }
+    let scene = SceneGpu::upload(ctx(), &mesh, ColorSource::None).unwrap();
+    assert!(
+        scene.num_semantic_ranges() >= 19,
+        "{}",
+        scene.num_semantic_ranges()
+    );
+    // Camera 1.5 m above (2.3, -4.1), looking along +Y pitched down 35 degrees and yawed 20.
+    let pitch = 35f64.to_radians();
+    let yaw = 20f64.to_radians();
+    let forward = DVec3::new(
+        yaw.sin() * pitch.cos(),
+        yaw.cos() * pitch.cos(),
+        -pitch.sin(),
+    );
+    let right = DVec3::new(yaw.cos(), -yaw.sin(), 0.0);
+    let down = forward.cross(right);
+    let pose = Pose {
+        rotation: DMat3::from_cols(right, down, forward),
+        translation: DVec3::new(2.3, -4.1, 1.5),
+    };
+    let k = hfov_90(96, 64);
+    let frame = render(
+        &scene,
+        &CameraView::with_habitat_clip(k, pose),
+        Outputs::DEPTH_INSTANCE,
+    );
+    let mut num_checked = 0;
+    for j in 0..64u32 {
+        for i in 0..96u32 {
+            let n_px = (j * 96 + i) as usize;
+            let ray_cam = DVec3::new(
+                (f64::from(i) + 0.5 - k.cx) / k.fx,
+                (f64::from(j) + 0.5 - k.cy) / k.fy,
+                1.0,
+            );
+            let ray = pose.rotation * ray_cam;
+            // Floor hit: t along the ray (camera z = t since ray_cam.z = 1).
+            let t = -pose.translation.z / ray.z;
+            let hit = pose.translation + ray * t;
+            let on_floor = ray.z < 0.0 && hit.x.abs() < 9.99 && hit.y.abs() < 9.99;
+            if !on_floor {
+                if ray.z >= 0.0 {
+                    assert_eq!(frame.instance_ids[n_px], 0, "sky pixel ({i}, {j})");
+                }
+                continue;
+            }
+            let d = f64::from(frame.depth_meters[n_px]);
+            assert!(
+                (d - t).abs() < 1e-4 * t,
+                "pixel ({i}, {j}): depth {d}, expected {t}"
+            );
+            let gx = (hit.x + 10.0) / 1.0;
+            let gy = (hit.y + 10.0) / 1.0;
+            if (gx - gx.round()).abs() < 0.01 || (gy - gy.round()).abs() < 0.01 {
+                continue;
+            }
+            let id = 1 + 20 * gx.floor() as u32 + gy.floor() as u32;
+            assert_eq!(frame.instance_ids[n_px], id, "pixel ({i}, {j})");
+            num_checked += 1;
+        }
+    }
+    assert!(num_checked > 2000, "{num_checked}");
+}
+
 #[test]
 fn vertex_colours_interpolate_across_a_fronto_parallel_quad() {
     // Red ramps from 0 at u = 10.0 to 255 at u = 60.0; green is constant 200; blue ramps in v.
@@ -568,10 +666,12 @@ fn ptex_fixture() -> PtexFixture {
             PtexAtlas::from_halves(16, halves).unwrap()
         })
         .collect();
-    let mut semantic = CpuMesh::default();
-    semantic.positions = positions.clone();
-    semantic.normals = vec![Vec3::NEG_Z; positions.len()];
-    semantic.colors = vec![[0; 3]; positions.len()];
+    let mut semantic = CpuMesh {
+        positions: positions.clone(),
+        normals: vec![Vec3::NEG_Z; positions.len()],
+        colors: vec![[0; 3]; positions.len()],
+        ..CpuMesh::default()
+    };
     for (q, quad) in quads.iter().enumerate() {
         semantic.triangles.push([quad[0], quad[1], quad[2]]);
         semantic.triangles.push([quad[0], quad[2], quad[3]]);
@@ -658,8 +758,8 @@ fn ptex_colour_matches_the_cpu_reference() {
             for i in 0..128 {
                 let n = 3 * (j * 128 + i) as usize;
                 let want = fx.expected(i, j, &tone);
-                for c in 0..3 {
-                    let diff = (i32::from(frame.rgb[n + c]) - i32::from(want[c])).abs();
+                for (c, &want_c) in want.iter().enumerate() {
+                    let diff = (i32::from(frame.rgb[n + c]) - i32::from(want_c)).abs();
                     max_diff = max_diff.max(diff);
                     if diff > 1 {
                         num_off_by_more_than_one += 1;
@@ -822,7 +922,7 @@ fn golden_small_scene_rgb_depth_instance() {
     let mut depth_mismatches = Vec::new();
     let mut rgb_max_diff = 0u8;
     let mut rgb_num_off = 0;
-    for n in 0..(w * h) as usize {
+    for (n, &want_depth) in golden_depth.iter().enumerate() {
         if ambiguous.as_raw()[n] != 0 {
             // Centre within 0.01 px of a silhouette: either answer is right.
             continue;
@@ -832,7 +932,7 @@ fn golden_small_scene_rgb_depth_instance() {
             id_mismatches.push((n as u32 % w, n as u32 / w, frame.instance_ids[n], want_id));
             continue;
         }
-        let (got, want) = (frame.depth_meters[n], golden_depth[n]);
+        let (got, want) = (frame.depth_meters[n], want_depth);
         if (got - want).abs() > 1e-5 * want.max(1.0) {
             depth_mismatches.push((n as u32 % w, n as u32 / w, got, want));
         }

@@ -133,11 +133,14 @@ mod tests {
 
     #[test]
     fn projection_matches_the_pinhole_formula() {
-        let intrinsics = Intrinsics::from_hfov(960, 540, 90.0);
-        assert_eq!(
-            (intrinsics.fx, intrinsics.cx, intrinsics.cy),
-            (480.0, 480.0, 270.0)
-        );
+        let intrinsics = Intrinsics {
+            width: 960,
+            height: 540,
+            fx: 480.0,
+            fy: 480.0,
+            cx: 480.0,
+            cy: 270.0,
+        };
         let pose = Pose {
             rotation: DMat3::from_cols(DVec3::X, DVec3::new(0.0, 0.0, -1.0), DVec3::Y),
             translation: DVec3::new(1.0, 2.0, 3.0),

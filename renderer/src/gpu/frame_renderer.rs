@@ -5,7 +5,9 @@ use std::time::Duration;
 
 use super::camera::CameraUniform;
 use super::readback::{InFlight, ReadbackSlot, padded_bytes_per_row};
-use super::scene::ColorGpu;
+use glam::DVec3;
+
+use super::scene::{ColorGpu, VertexBuffers};
 use super::targets::Targets;
 use super::{CameraView, GpuContext, Outputs, RenderError, SceneGpu};
 use crate::RenderedFrame;
@@ -185,6 +187,7 @@ impl FrameRenderer {
         }
         ctx.queue
             .write_buffer(&self.camera_buffer, 0, bytemuck::bytes_of(&view.uniform()));
+        let planes = frustum_planes(view);
         let depth_attachment = || {
             Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.targets.depth_buffer.view,
@@ -220,10 +223,9 @@ impl FrameRenderer {
             });
             pass.set_pipeline(&ctx.pipelines.semantic);
             pass.set_bind_group(0, &self.camera_bind_group, &[]);
-            for chunk in &scene.semantic {
-                pass.set_vertex_buffer(0, chunk.buffer.slice(..));
-                pass.draw(0..chunk.num_vertices, 0..1);
-            }
+            draw_visible(&mut pass, &scene.semantic, &planes, |pass, p| {
+                pass.draw(3 * p.start..3 * p.end, 0..1);
+            });
         }
         if outputs.rgb {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -246,23 +248,23 @@ impl FrameRenderer {
             pass.set_bind_group(0, &self.camera_bind_group, &[]);
             match &scene.color {
                 ColorGpu::None => {}
-                ColorGpu::VertexColors(chunks) => {
+                ColorGpu::VertexColors(buffers) => {
                     pass.set_pipeline(&ctx.pipelines.vertex_color);
-                    for chunk in chunks {
-                        pass.set_vertex_buffer(0, chunk.buffer.slice(..));
-                        pass.draw(0..chunk.num_vertices, 0..1);
-                    }
+                    draw_visible(&mut pass, buffers, &planes, |pass, p| {
+                        pass.draw(3 * p.start..3 * p.end, 0..1);
+                    });
                 }
                 ColorGpu::Ptex {
-                    chunks,
+                    sub_meshes,
                     quad_indices,
                 } => {
                     pass.set_pipeline(&ctx.pipelines.ptex);
                     pass.set_index_buffer(quad_indices.slice(..), wgpu::IndexFormat::Uint32);
-                    for chunk in chunks {
-                        pass.set_bind_group(1, &chunk.bind_group, &[]);
-                        pass.set_vertex_buffer(0, chunk.vertices.slice(..));
-                        pass.draw_indexed(0..6 * chunk.num_quads, 0, 0..1);
+                    for sub in sub_meshes {
+                        pass.set_bind_group(1, &sub.bind_group, &[]);
+                        draw_visible(&mut pass, &sub.vertices, &planes, |pass, p| {
+                            pass.draw_indexed(6 * p.start..6 * p.end, 0, 0..1);
+                        });
                     }
                 }
             }
@@ -517,6 +519,53 @@ impl FrameRenderer {
             depth_meters: f32::from_le_bytes(word(0)),
             instance_id: u32::from_le_bytes(word(256)),
         })
+    }
+}
+
+/// The six frustum planes of a view in world coordinates, `(n, d)` with inside `n . p + d >= 0`:
+/// near, far, and the planes through the image borders `u = 0`, `u = W`, `v = 0`, `v = H`.
+fn frustum_planes(view: &CameraView) -> [(DVec3, f64); 6] {
+    let k = &view.intrinsics;
+    let (w, h) = (f64::from(k.width), f64::from(k.height));
+    let camera_planes = [
+        (DVec3::Z, -f64::from(view.near_meters)),
+        (DVec3::NEG_Z, f64::from(view.far_meters)),
+        (DVec3::new(k.fx, 0.0, k.cx), 0.0),
+        (DVec3::new(-k.fx, 0.0, w - k.cx), 0.0),
+        (DVec3::new(0.0, k.fy, k.cy), 0.0),
+        (DVec3::new(0.0, -k.fy, h - k.cy), 0.0),
+    ];
+    let pose = &view.world_from_camera;
+    camera_planes.map(|(a, b)| {
+        // a . p_cam + b with p_cam = R^T (p_world - t).
+        let n = pose.rotation * a;
+        (n, b - n.dot(pose.translation))
+    })
+}
+
+/// Draws the ranges of `buffers` whose bounding box is not entirely outside one frustum plane.
+fn draw_visible(
+    pass: &mut wgpu::RenderPass<'_>,
+    buffers: &VertexBuffers,
+    planes: &[(DVec3, f64); 6],
+    mut draw: impl FnMut(&mut wgpu::RenderPass<'_>, std::ops::Range<u32>),
+) {
+    let mut bound = None;
+    for range in &buffers.ranges {
+        let centre = ((range.min + range.max) * 0.5).as_dvec3();
+        // Half extents, padded for f32 rounding of the vertices.
+        let half = ((range.max - range.min) * 0.5).as_dvec3() + DVec3::splat(1e-3);
+        let outside = planes
+            .iter()
+            .any(|(n, d)| n.dot(centre) + n.abs().dot(half) + d < 0.0);
+        if outside {
+            continue;
+        }
+        if bound != Some(range.buffer) {
+            pass.set_vertex_buffer(0, buffers.buffers[range.buffer].slice(..));
+            bound = Some(range.buffer);
+        }
+        draw(pass, range.primitives.clone());
     }
 }
 

@@ -17,8 +17,8 @@ pub(crate) const ATLAS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16
 pub(crate) const SEMANTIC_VERTEX_BYTES: u64 = 16;
 /// Bytes per colour vertex: position f32x3 + RGBA8.
 pub(crate) const COLOR_VERTEX_BYTES: u64 = 16;
-/// Bytes per PTex vertex: position f32x3.
-pub(crate) const PTEX_VERTEX_BYTES: u64 = 12;
+/// Bytes per PTex vertex: position f32x3 + face id u32.
+pub(crate) const PTEX_VERTEX_BYTES: u64 = 16;
 /// Bytes of the PTex parameter uniform.
 pub(crate) const PTEX_PARAMS_BYTES: u64 = 32;
 
@@ -161,11 +161,7 @@ impl Pipelines {
                 shader_location: 1,
             },
         ];
-        let ptex_attributes = [wgpu::VertexAttribute {
-            format: wgpu::VertexFormat::Float32x3,
-            offset: 0,
-            shader_location: 0,
-        }];
+        let ptex_attributes = semantic_attributes;
 
         let pipeline = |label: &str,
                         layout: &wgpu::PipelineLayout,

@@ -44,22 +44,35 @@ impl Default for UploadOptions {
     }
 }
 
-pub(crate) struct VertexChunk {
-    pub buffer: wgpu::Buffer,
-    pub num_vertices: u32,
+/// Primitives (triangles or quads) per culling range.
+pub(crate) const PRIMITIVES_PER_RANGE: usize = 4096;
+
+/// A contiguous range of primitives of one vertex buffer and their bounding box: the unit of
+/// frustum culling.
+pub(crate) struct DrawRange {
+    pub buffer: usize,
+    pub primitives: std::ops::Range<u32>,
+    pub min: glam::Vec3,
+    pub max: glam::Vec3,
 }
 
-pub(crate) struct PtexChunk {
-    pub vertices: wgpu::Buffer,
-    pub num_quads: u32,
+/// Vertex buffers of one mesh (split within the buffer limit) and their culling ranges.
+/// Primitives are stored in spatial (Morton) order so that ranges are compact in space.
+pub(crate) struct VertexBuffers {
+    pub buffers: Vec<wgpu::Buffer>,
+    pub ranges: Vec<DrawRange>,
+}
+
+pub(crate) struct PtexSubMeshGpu {
     pub bind_group: wgpu::BindGroup,
+    pub vertices: VertexBuffers,
 }
 
 pub(crate) enum ColorGpu {
     None,
-    VertexColors(Vec<VertexChunk>),
+    VertexColors(VertexBuffers),
     Ptex {
-        chunks: Vec<PtexChunk>,
+        sub_meshes: Vec<PtexSubMeshGpu>,
         quad_indices: wgpu::Buffer,
     },
 }
@@ -93,7 +106,7 @@ impl AtlasLayout {
 /// instance id, and the colour source. Vertex data is split into chunks within the adapter's
 /// buffer limits; PTex atlases are re-packed into array textures within its texture limits.
 pub struct SceneGpu {
-    pub(crate) semantic: Vec<VertexChunk>,
+    pub(crate) semantic: VertexBuffers,
     pub(crate) color: ColorGpu,
     num_semantic_triangles: usize,
 }
@@ -102,7 +115,7 @@ impl std::fmt::Debug for SceneGpu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SceneGpu")
             .field("num_semantic_triangles", &self.num_semantic_triangles)
-            .field("num_semantic_chunks", &self.semantic.len())
+            .field("num_semantic_buffers", &self.semantic.buffers.len())
             .field("has_color", &self.has_color())
             .finish()
     }
@@ -219,69 +232,176 @@ impl SceneGpu {
     /// Number of vertex buffers the semantic mesh was split into.
     #[must_use]
     pub fn num_semantic_chunks(&self) -> usize {
-        self.semantic.len()
+        self.semantic.buffers.len()
+    }
+
+    /// Number of culling ranges of the semantic mesh (groups of up to 4096 spatially close
+    /// triangles; ranges outside the view frustum are not drawn).
+    #[must_use]
+    pub fn num_semantic_ranges(&self) -> usize {
+        self.semantic.ranges.len()
     }
 }
 
-fn upload_semantic(ctx: &GpuContext, mesh: &CpuMesh, max_buffer: u64) -> Vec<VertexChunk> {
-    let per_chunk = (max_buffer / (3 * SEMANTIC_VERTEX_BYTES)).max(1) as usize;
-    let mut words: Vec<[u32; 4]> = Vec::with_capacity(3 * per_chunk.min(mesh.triangles.len()));
-    mesh.triangles
-        .chunks(per_chunk)
-        .zip(mesh.triangle_instance_ids.chunks(per_chunk))
-        .map(|(triangles, ids)| {
-            words.clear();
-            for (corners, &id) in triangles.iter().zip(ids) {
-                for &i in corners {
-                    let p = mesh.positions[i as usize];
-                    words.push([p.x.to_bits(), p.y.to_bits(), p.z.to_bits(), id]);
+/// Spreads the low 21 bits of `v` to every third bit.
+fn spread_bits(v: u64) -> u64 {
+    let mut x = v & 0x1F_FFFF;
+    x = (x | (x << 32)) & 0x1F_0000_0000_FFFF;
+    x = (x | (x << 16)) & 0x1F_0000_FF00_00FF;
+    x = (x | (x << 8)) & 0x100F_00F0_0F00_F00F;
+    x = (x | (x << 4)) & 0x10C3_0C30_C30C_30C3;
+    x = (x | (x << 2)) & 0x1249_2492_4924_9249;
+    x
+}
+
+/// Indices `0..centroids.len()` sorted by the Morton code of the centroids (ties by index), so
+/// consecutive primitives are close in space.
+pub(crate) fn spatial_order(centroids: &[glam::Vec3]) -> Vec<u32> {
+    let (lo, hi) = centroids.iter().fold(
+        (
+            glam::Vec3::splat(f32::INFINITY),
+            glam::Vec3::splat(f32::NEG_INFINITY),
+        ),
+        |(lo, hi), &c| (lo.min(c), hi.max(c)),
+    );
+    let scale = (hi - lo).max(glam::Vec3::splat(1e-12));
+    let max_cell = f64::from((1u32 << 21) - 1);
+    let mut keyed: Vec<(u64, u32)> = centroids
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| {
+            let t = ((c - lo) / scale).as_dvec3();
+            let cell = |x: f64| {
+                if x.is_finite() {
+                    (x.clamp(0.0, 1.0) * max_cell) as u64
+                } else {
+                    0
                 }
-            }
-            VertexChunk {
-                buffer: ctx
-                    .device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("semantic vertices"),
-                        contents: bytemuck::cast_slice(&words),
-                        usage: wgpu::BufferUsages::VERTEX,
-                    }),
-                num_vertices: words.len() as u32,
-            }
+            };
+            let code = spread_bits(cell(t.x))
+                | (spread_bits(cell(t.y)) << 1)
+                | (spread_bits(cell(t.z)) << 2);
+            (code, i as u32)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
+/// Primitives of `vertices_per_primitive` 16-byte vertices per vertex buffer: as many as fit in
+/// `max_buffer` bytes, rounded down to whole culling ranges.
+fn primitives_per_buffer(max_buffer: u64, vertices_per_primitive: usize) -> usize {
+    let per_buffer = (max_buffer / (16 * vertices_per_primitive as u64)).max(1) as usize;
+    if per_buffer >= PRIMITIVES_PER_RANGE {
+        per_buffer - per_buffer % PRIMITIVES_PER_RANGE
+    } else {
+        per_buffer
+    }
+}
+
+/// Writes primitives `order` into vertex buffers of at most `max_buffer` bytes, `write` pushing
+/// the 16-byte vertices (position bits first) of one primitive, and records culling ranges.
+fn build_vertex_buffers(
+    ctx: &GpuContext,
+    label: &str,
+    order: &[u32],
+    vertices_per_primitive: usize,
+    max_buffer: u64,
+    mut write: impl FnMut(u32, &mut Vec<[u32; 4]>),
+) -> VertexBuffers {
+    let per_buffer = primitives_per_buffer(max_buffer, vertices_per_primitive);
+    let per_range = per_buffer.min(PRIMITIVES_PER_RANGE);
+    let mut words: Vec<[u32; 4]> =
+        Vec::with_capacity(vertices_per_primitive * per_buffer.min(order.len()));
+    let mut buffers = Vec::new();
+    let mut ranges = Vec::new();
+    for (buffer, primitives) in order.chunks(per_buffer).enumerate() {
+        words.clear();
+        for &p in primitives {
+            write(p, &mut words);
+        }
+        for (r, range_words) in words.chunks(per_range * vertices_per_primitive).enumerate() {
+            let (min, max) = range_words.iter().fold(
+                (
+                    glam::Vec3::splat(f32::INFINITY),
+                    glam::Vec3::splat(f32::NEG_INFINITY),
+                ),
+                |(lo, hi), w| {
+                    let p = glam::Vec3::new(
+                        f32::from_bits(w[0]),
+                        f32::from_bits(w[1]),
+                        f32::from_bits(w[2]),
+                    );
+                    (lo.min(p), hi.max(p))
+                },
+            );
+            let first = (r * per_range) as u32;
+            let count = (range_words.len() / vertices_per_primitive) as u32;
+            ranges.push(DrawRange {
+                buffer,
+                primitives: first..first + count,
+                min,
+                max,
+            });
+        }
+        buffers.push(
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytemuck::cast_slice(&words),
+                    usage: wgpu::BufferUsages::VERTEX,
+                }),
+        );
+    }
+    VertexBuffers { buffers, ranges }
+}
+
+fn triangle_centroids(mesh: &CpuMesh) -> Vec<glam::Vec3> {
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            t.iter()
+                .map(|&i| mesh.positions[i as usize])
+                .sum::<glam::Vec3>()
+                / 3.0
         })
         .collect()
 }
 
-fn upload_vertex_colors(ctx: &GpuContext, mesh: &CpuMesh, max_buffer: u64) -> Vec<VertexChunk> {
-    let per_chunk = (max_buffer / (3 * COLOR_VERTEX_BYTES)).max(1) as usize;
-    let mut words: Vec<[u32; 4]> = Vec::with_capacity(3 * per_chunk.min(mesh.triangles.len()));
-    mesh.triangles
-        .chunks(per_chunk)
-        .map(|triangles| {
-            words.clear();
-            for corners in triangles {
-                for &i in corners {
-                    let p = mesh.positions[i as usize];
-                    let [r, g, b] = mesh.colors[i as usize];
-                    words.push([
-                        p.x.to_bits(),
-                        p.y.to_bits(),
-                        p.z.to_bits(),
-                        u32::from_le_bytes([r, g, b, 255]),
-                    ]);
-                }
+fn upload_semantic(ctx: &GpuContext, mesh: &CpuMesh, max_buffer: u64) -> VertexBuffers {
+    debug_assert_eq!(SEMANTIC_VERTEX_BYTES, 16);
+    let order = spatial_order(&triangle_centroids(mesh));
+    build_vertex_buffers(
+        ctx,
+        "semantic vertices",
+        &order,
+        3,
+        max_buffer,
+        |t, words| {
+            let id = mesh.triangle_instance_ids[t as usize];
+            for &i in &mesh.triangles[t as usize] {
+                let p = mesh.positions[i as usize];
+                words.push([p.x.to_bits(), p.y.to_bits(), p.z.to_bits(), id]);
             }
-            VertexChunk {
-                buffer: ctx
-                    .device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("colour vertices"),
-                        contents: bytemuck::cast_slice(&words),
-                        usage: wgpu::BufferUsages::VERTEX,
-                    }),
-                num_vertices: words.len() as u32,
-            }
-        })
-        .collect()
+        },
+    )
+}
+
+fn upload_vertex_colors(ctx: &GpuContext, mesh: &CpuMesh, max_buffer: u64) -> VertexBuffers {
+    debug_assert_eq!(COLOR_VERTEX_BYTES, 16);
+    let order = spatial_order(&triangle_centroids(mesh));
+    build_vertex_buffers(ctx, "colour vertices", &order, 3, max_buffer, |t, words| {
+        for &i in &mesh.triangles[t as usize] {
+            let p = mesh.positions[i as usize];
+            let [r, g, b] = mesh.colors[i as usize];
+            words.push([
+                p.x.to_bits(),
+                p.y.to_bits(),
+                p.z.to_bits(),
+                u32::from_le_bytes([r, g, b, 255]),
+            ]);
+        }
+    })
 }
 
 fn limit_error(ctx: &GpuContext, what: String, needed: u64, limit: u64) -> RenderError {
@@ -300,6 +420,7 @@ fn upload_ptex(
     options: &UploadOptions,
     limits: &wgpu::Limits,
 ) -> Result<ColorGpu, RenderError> {
+    debug_assert_eq!(PTEX_VERTEX_BYTES, 16);
     let tile_size = ptex.tile_size;
     let max_dimension = options
         .max_texture_dimension
@@ -313,15 +434,14 @@ fn upload_ptex(
         ));
     }
     // Vertex buffers hold 4 corners per quad; the shared index buffer 6 indices per quad.
-    let quads_per_chunk = (max_buffer / (4 * PTEX_VERTEX_BYTES)).max(1) as usize;
-    let largest_chunk = ptex
+    let largest_buffer = ptex
         .sub_meshes
         .iter()
-        .map(|s| s.faces.len().min(quads_per_chunk))
+        .map(|s| s.faces.len().min(primitives_per_buffer(max_buffer, 4)))
         .max()
         .unwrap_or(0)
         .max(1);
-    let indices: Vec<u32> = (0..largest_chunk as u32)
+    let indices: Vec<u32> = (0..largest_buffer as u32)
         .flat_map(|q| {
             let v = 4 * q;
             [v, v + 1, v + 2, v, v + 2, v + 3]
@@ -335,8 +455,7 @@ fn upload_ptex(
             usage: wgpu::BufferUsages::INDEX,
         });
     drop(indices);
-    let mut chunks = Vec::new();
-    let mut positions: Vec<[f32; 3]> = Vec::new();
+    let mut sub_meshes = Vec::new();
     for (index, sub) in ptex.sub_meshes.iter().enumerate() {
         if sub.faces.is_empty() {
             continue;
@@ -366,8 +485,9 @@ fn upload_ptex(
             ));
         }
         let adjacency_bytes = 4 * sub.adjacency.len() as u64;
-        let storage_limit =
-            u64::from(limits.max_storage_buffer_binding_size).min(limits.max_buffer_size);
+        let storage_limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         if adjacency_bytes > storage_limit {
             return Err(limit_error(
                 ctx,
@@ -384,65 +504,71 @@ fn upload_ptex(
                 contents: bytemuck::cast_slice(&sub.adjacency),
                 usage: wgpu::BufferUsages::STORAGE,
             });
-        for (chunk_index, faces) in sub.faces.chunks(quads_per_chunk).enumerate() {
-            positions.clear();
-            for &face in faces {
-                let quad = ptex.quads[face as usize];
-                positions.extend(quad.map(|v| ptex.positions[v as usize].to_array()));
-            }
-            let vertices = ctx
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("ptex vertices"),
-                    contents: bytemuck::cast_slice(&positions),
-                    usage: wgpu::BufferUsages::VERTEX,
-                });
-            let tone = options.tone_mapping;
-            let params: [u32; 8] = [
-                (chunk_index * quads_per_chunk) as u32,
-                tile_size,
-                layout.tiles_per_row,
-                layout.rows_per_layer,
-                tone.exposure.to_bits(),
-                tone.gamma_exponent.to_bits(),
-                tone.saturation.to_bits(),
-                0,
-            ];
-            debug_assert_eq!(std::mem::size_of_val(&params) as u64, PTEX_PARAMS_BYTES);
-            let params = ctx
-                .device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("ptex params"),
-                    contents: bytemuck::cast_slice(&params),
-                    usage: wgpu::BufferUsages::UNIFORM,
-                });
-            let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("ptex chunk"),
-                layout: &ctx.pipelines.ptex_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: params.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&atlas_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: adjacency.as_entire_binding(),
-                    },
-                ],
+        // Quads in spatial order; each corner carries its face id j (position in the block).
+        let centroids: Vec<glam::Vec3> = sub
+            .faces
+            .iter()
+            .map(|&f| {
+                ptex.quads[f as usize]
+                    .iter()
+                    .map(|&v| ptex.positions[v as usize])
+                    .sum::<glam::Vec3>()
+                    / 4.0
+            })
+            .collect();
+        let order = spatial_order(&centroids);
+        drop(centroids);
+        let vertices =
+            build_vertex_buffers(ctx, "ptex vertices", &order, 4, max_buffer, |j, words| {
+                for &v in &ptex.quads[sub.faces[j as usize] as usize] {
+                    let p = ptex.positions[v as usize];
+                    words.push([p.x.to_bits(), p.y.to_bits(), p.z.to_bits(), j]);
+                }
             });
-            chunks.push(PtexChunk {
-                vertices,
-                num_quads: faces.len() as u32,
-                bind_group,
+        let tone = options.tone_mapping;
+        let params: [u32; 8] = [
+            0,
+            tile_size,
+            layout.tiles_per_row,
+            layout.rows_per_layer,
+            tone.exposure.to_bits(),
+            tone.gamma_exponent.to_bits(),
+            tone.saturation.to_bits(),
+            0,
+        ];
+        debug_assert_eq!(std::mem::size_of_val(&params) as u64, PTEX_PARAMS_BYTES);
+        let params = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("ptex params"),
+                contents: bytemuck::cast_slice(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
             });
-        }
+        let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ptex sub-mesh"),
+            layout: &ctx.pipelines.ptex_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&atlas_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: adjacency.as_entire_binding(),
+                },
+            ],
+        });
+        sub_meshes.push(PtexSubMeshGpu {
+            bind_group,
+            vertices,
+        });
     }
     Ok(ColorGpu::Ptex {
-        chunks,
+        sub_meshes,
         quad_indices,
     })
 }

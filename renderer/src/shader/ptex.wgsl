@@ -1,7 +1,7 @@
 // Colour pass from PTex atlases (replica-format.md section 4).
 //
-// Each quad is four vertices (corners in file order) drawn with indices (0,1,2, 0,2,3), so
-// vertex_index / 4 is the quad within the chunk and vertex_index % 4 its corner. The atlas is
+// Each quad is four vertices (corners in file order, each carrying the quad's face id j within
+// its sub-mesh) drawn with indices (0,1,2, 0,2,3), so vertex_index % 4 is the corner. The atlas is
 // re-packed on upload into a 2D array: face j's tile is at tile column j % tiles_per_row and
 // tile row r = j / tiles_per_row, stored in layer r / rows_per_layer at row r % rows_per_layer.
 
@@ -11,8 +11,7 @@ struct Camera {
 }
 
 struct PtexParams {
-    // Face id (within the sub-mesh) of the chunk's first quad.
-    face_offset: u32,
+    _reserved: u32,
     tile_size: u32,
     tiles_per_row: u32,
     rows_per_layer: u32,
@@ -36,13 +35,17 @@ struct VertexOutput {
 }
 
 @vertex
-fn vs_main(@builtin(vertex_index) vertex_index: u32, @location(0) position_in_world: vec3<f32>) -> VertexOutput {
+fn vs_main(
+    @builtin(vertex_index) vertex_index: u32,
+    @location(0) position_in_world: vec3<f32>,
+    @location(1) face: u32,
+) -> VertexOutput {
     let corner = vertex_index & 3u;
     var out: VertexOutput;
     out.clip_position = camera.clip_from_world * vec4<f32>(position_in_world, 1.0);
     // Corner 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
     out.uv = vec2<f32>(f32(corner == 1u || corner == 2u), f32(corner >= 2u));
-    out.face = params.face_offset + (vertex_index >> 2u);
+    out.face = face;
     return out;
 }
 
