@@ -20,8 +20,8 @@ struct Args {
     /// many false ones they add), then exit. Needs --scene.
     #[arg(long)]
     evaluate_suggestions: bool,
-    /// Measure the 3D view's frame rate headless over this many frames (at 640 x 360 and
-    /// 960 x 540), print it, and exit. Needs --scene.
+    /// Measure the 3D view's frame rate headless over this many frames (at 320 x 180, the
+    /// moving-camera size, 640 x 360 and 960 x 540), print it, and exit. Needs --scene.
     #[arg(long, value_name = "FRAMES")]
     measure_fps: Option<u32>,
     /// Test aid: add up to this many `near` relationships between the scene's objects, one
@@ -58,7 +58,7 @@ fn run() -> anyhow::Result<()> {
             .scene
             .as_deref()
             .context("--measure-fps needs --scene")?;
-        for (w, h) in [(640, 360), (960, 540)] {
+        for (w, h) in [(320, 180), (640, 360), (960, 540)] {
             let (adapter, render, total) =
                 annotator::viewport::measure_fps(&args.dataset, scene, w, h, frames)
                     .map_err(|e| anyhow::anyhow!(e))

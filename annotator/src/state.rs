@@ -202,6 +202,9 @@ pub struct AnnotatorState {
     pub message: Option<Result<String, String>>,
     /// What was recovered from the journal at start.
     pub recovered: Option<String>,
+    /// Geometric suggestions before filtering (they depend only on geometry, mapping and
+    /// thresholds, not on the relationships): recomputed when one of those changes.
+    raw_suggestions_cache: Option<Vec<Suggestion>>,
 }
 
 fn read_optional<T: for<'de> serde::Deserialize<'de> + Default>(
@@ -350,6 +353,7 @@ impl AnnotatorState {
             suggestions: Vec::new(),
             message: None,
             recovered: None,
+            raw_suggestions_cache: None,
         };
         state.recover();
         Ok(state)
@@ -367,6 +371,10 @@ impl AnnotatorState {
             }
         };
         if replay.edits.is_empty() && replay.skipped_lines.is_empty() {
+            // An empty journal (a kill between creating it and writing the first line).
+            if let Err(e) = self.journal.truncate() {
+                self.recovered = Some(format!("could not remove the empty journal: {e}"));
+            }
             return;
         }
         let mut changed = 0;
@@ -394,8 +402,10 @@ impl AnnotatorState {
         }
         text.push('.');
         self.recovered = Some(text);
-        // Keep the replayed edits in the journal until they are saved.
-        self.journal.pending = replay.edits.len();
+        // Keep the replayed edits in the journal until they are saved. A torn last line is an
+        // edit that was never applied (the journal is written first), so it is dropped with
+        // the rest once the files are saved.
+        self.journal.pending = replay.edits.len() + replay.skipped_lines.len();
         for k in kinds {
             self.mark_unsaved(k);
         }
@@ -469,7 +479,7 @@ impl AnnotatorState {
         });
         self.draft = Draft::default();
         self.selected = None;
-        self.refresh_suggestions();
+        self.invalidate_suggestions();
         Ok(())
     }
 
@@ -493,7 +503,7 @@ impl AnnotatorState {
         }
         if added {
             scene.boxes_from_mesh = scene.boxes_from_mesh || !scene.surfaces.is_empty();
-            self.refresh_suggestions();
+            self.invalidate_suggestions();
         }
     }
 
@@ -681,6 +691,9 @@ impl AnnotatorState {
         self.truncate_journal_if_clean();
         if !matches!(self.message, Some(Err(_))) || self.all_saved() {
             self.message = Some(Ok(text));
+        }
+        if matches!(edit, Edit::Mapping { .. }) {
+            self.raw_suggestions_cache = None;
         }
         self.refresh_suggestions();
     }
@@ -1085,9 +1098,22 @@ impl AnnotatorState {
         )
     }
 
+    /// Recomputes the geometric suggestions (after a change of geometry, mapping or
+    /// thresholds) and the queue.
+    pub fn invalidate_suggestions(&mut self) {
+        self.raw_suggestions_cache = None;
+        self.refresh_suggestions();
+    }
+
     /// Recomputes the suggestion queue: geometric proposals not yet present and not rejected.
     pub fn refresh_suggestions(&mut self) {
-        let raw = self.raw_suggestions();
+        let raw = if let Some(cached) = &self.raw_suggestions_cache {
+            cached.clone()
+        } else {
+            let raw = self.raw_suggestions();
+            self.raw_suggestions_cache = Some(raw.clone());
+            raw
+        };
         let existing = self.scene_relationships();
         let rejected = self
             .review()
@@ -1332,7 +1358,7 @@ impl AnnotatorState {
                     self.save(kind);
                 }
                 self.truncate_journal_if_clean();
-                self.refresh_suggestions();
+                self.invalidate_suggestions();
                 let verb = match resolution {
                     Resolution::Reload => "reloaded",
                     Resolution::Merge => "merged with",
@@ -1658,6 +1684,23 @@ mod tests {
         );
         assert_eq!(saved_rels(dir.path()).scan("tiny").len(), 2);
         assert!(!dir.path().join("annotator/journal.jsonl").exists());
+    }
+
+    #[test]
+    fn empty_or_torn_journal_is_dropped_on_start() {
+        // Found by tests/kill.rs: a kill between creating the journal and writing its first
+        // line, or in the middle of a line.
+        let (dir, s) = open_tiny();
+        drop(s);
+        let journal = dir.path().join("annotator/journal.jsonl");
+        fs::create_dir_all(journal.parent().unwrap()).unwrap();
+        fs::write(&journal, b"").unwrap();
+        AnnotatorState::open(dir.path()).unwrap();
+        assert!(!journal.exists());
+        fs::write(&journal, b"{\"t\":1,\"edit\":{\"ki").unwrap();
+        let s = AnnotatorState::open(dir.path()).unwrap();
+        assert!(!journal.exists());
+        assert!(s.recovered.unwrap().contains("1 torn line(s) skipped"));
     }
 
     #[test]

@@ -105,6 +105,6 @@ pub fn rules_ui(ui: &mut egui::Ui, state: &mut AnnotatorState) {
         .add(egui::Slider::new(&mut th.above_max_m, 0.1..=3.0).text("above: largest gap"))
         .changed();
     if changed {
-        state.refresh_suggestions();
+        state.invalidate_suggestions();
     }
 }
