@@ -2,4 +2,5 @@
 //! dataset (`tests/fixtures/fross`, copied into temporary roots) and on generated scenes.
 
 mod cli_errors;
+mod demo_chain;
 mod fixture_chain;
