@@ -1687,6 +1687,22 @@ mod tests {
     }
 
     #[test]
+    fn suggestion_evaluation_counts() {
+        // Ground truth: book on table and book near chair (both ways). Suggestions on the tiny
+        // boxes (see suggestions_and_coverage): 1 near 3 (+ 3 near 1) and 2 on 1. Recovered:
+        // 2 on 1; false: 1 near 3, 3 near 1; missed: 2 near 3, 3 near 2.
+        let (_dir, mut s) = open_tiny();
+        s.add_relationship(2, "on", 1).unwrap();
+        s.add_relationship(2, "near", 3).unwrap();
+        let e = evaluate_state(&s);
+        assert_eq!((e.num_ground_truth, e.num_ground_truth_suggestible), (3, 3));
+        assert_eq!((e.num_suggested, e.num_recovered, e.num_false), (3, 1, 2));
+        assert_eq!(e.per_predicate["near"], (2, 0, 2));
+        assert_eq!(e.per_predicate["on"], (1, 1, 0));
+        assert!(e.to_string().contains("recall 33.3% of all"));
+    }
+
+    #[test]
     fn empty_or_torn_journal_is_dropped_on_start() {
         // Found by tests/kill.rs: a kill between creating the journal and writing its first
         // line, or in the middle of a line.
