@@ -205,6 +205,8 @@ pub struct AnnotatorState {
     /// Geometric suggestions before filtering (they depend only on geometry, mapping and
     /// thresholds, not on the relationships): recomputed when one of those changes.
     raw_suggestions_cache: Option<Vec<Suggestion>>,
+    /// Nearby eligible pairs, computed with the suggestions.
+    nearby_pairs_cache: Vec<[u32; 2]>,
 }
 
 fn read_optional<T: for<'de> serde::Deserialize<'de> + Default>(
@@ -354,6 +356,7 @@ impl AnnotatorState {
             message: None,
             recovered: None,
             raw_suggestions_cache: None,
+            nearby_pairs_cache: Vec::new(),
         };
         state.recover();
         Ok(state)
@@ -1112,6 +1115,13 @@ impl AnnotatorState {
         } else {
             let raw = self.raw_suggestions();
             self.raw_suggestions_cache = Some(raw.clone());
+            self.nearby_pairs_cache = self.scene.as_ref().map_or_else(Vec::new, |scene| {
+                suggestions::nearby_pairs(
+                    &scene.boxes,
+                    &self.eligible_ids(),
+                    self.thresholds.near_m,
+                )
+            });
             raw
         };
         let existing = self.scene_relationships();
@@ -1159,7 +1169,7 @@ impl AnnotatorState {
             .copied()
             .filter(|i| scene.boxes.contains_key(i) || scene.labels.contains_key(i))
             .collect();
-        let pairs = suggestions::nearby_pairs(&scene.boxes, &eligible, self.thresholds.near_m);
+        let pairs = &self.nearby_pairs_cache;
         Coverage {
             unvisited_objects: with_box
                 .iter()
