@@ -4,8 +4,8 @@
 //! `instance-cloud` (the evaluation cloud), `fross` on the ground-truth 2D scene graphs, and
 //! `eval`, whose table it prints. One line per stage with its time.
 //!
-//! The defaults (480 x 270, 6 fps, 20 s: 120 frames) finish in well under 3 minutes on 2 CPU
-//! cores with Mesa's lavapipe.
+//! The defaults (480 x 270, 10 fps, 20 s: about 200 frames) take about 15 s in a release build
+//! on 2 CPU cores with Mesa's lavapipe (rendering about 19 frames/s), well under 3 minutes.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -43,7 +43,7 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = 270)]
     pub height: u32,
     /// Frames per second along the camera path.
-    #[arg(long, default_value_t = 6.0)]
+    #[arg(long, default_value_t = 10.0)]
     pub fps: f64,
     /// Length of the sequence in seconds.
     #[arg(long, default_value_t = 20.0)]
@@ -63,7 +63,7 @@ impl DemoArgs {
             seed: 0,
             width: 480,
             height: 270,
-            fps: 6.0,
+            fps: 10.0,
             seconds: 20.0,
             hellinger: 0.85,
         }
