@@ -771,9 +771,26 @@ fn ptex_colour_matches_the_cpu_reference() {
             max_diff <= 2 && num_off_by_more_than_one <= 10,
             "max texture side {max_texture_dimension}: max diff {max_diff}, {num_off_by_more_than_one} channels off by > 1"
         );
-        // Instance ids still come from the semantic mesh.
-        let centre = (16.25 + 8.0) as usize;
-        assert_eq!(frame.instance_ids[centre * 128 + centre], 1);
+        // Instance ids come from the semantic mesh, whose quads share corner vertices across
+        // different ids: id of cell (a, b) = b * cols + a + 1 (cell borders are at .25 px).
+        for j in 0..96u32 {
+            for i in 0..128u32 {
+                let gu = (f64::from(i) + 0.5 - fx.u0) / fx.cell_px;
+                let gv = (f64::from(j) + 0.5 - fx.v0) / fx.cell_px;
+                let inside =
+                    (0.0..fx.cols as f64).contains(&gu) && (0.0..fx.rows as f64).contains(&gv);
+                let want = if inside {
+                    gv.floor() as u32 * fx.cols as u32 + gu.floor() as u32 + 1
+                } else {
+                    0
+                };
+                assert_eq!(
+                    frame.instance_ids[(j * 128 + i) as usize],
+                    want,
+                    "pixel ({i}, {j})"
+                );
+            }
+        }
     }
 }
 

@@ -224,7 +224,7 @@ impl FrameRenderer {
             pass.set_pipeline(&ctx.pipelines.semantic);
             pass.set_bind_group(0, &self.camera_bind_group, &[]);
             draw_visible(&mut pass, &scene.semantic, &planes, |pass, p| {
-                pass.draw(3 * p.start..3 * p.end, 0..1);
+                pass.draw_indexed(3 * p.start..3 * p.end, 0, 0..1);
             });
         }
         if outputs.rgb {
@@ -251,7 +251,7 @@ impl FrameRenderer {
                 ColorGpu::VertexColors(buffers) => {
                     pass.set_pipeline(&ctx.pipelines.vertex_color);
                     draw_visible(&mut pass, buffers, &planes, |pass, p| {
-                        pass.draw(3 * p.start..3 * p.end, 0..1);
+                        pass.draw_indexed(3 * p.start..3 * p.end, 0, 0..1);
                     });
                 }
                 ColorGpu::Ptex {
@@ -563,6 +563,9 @@ fn draw_visible(
         }
         if bound != Some(range.buffer) {
             pass.set_vertex_buffer(0, buffers.buffers[range.buffer].slice(..));
+            if let Some(indices) = buffers.index_buffers.get(range.buffer) {
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            }
             bound = Some(range.buffer);
         }
         draw(pass, range.primitives.clone());

@@ -29,6 +29,16 @@
 //! - RGB is written into `Rgba8Unorm` (not sRGB), alpha dropped on readback. Culling is off.
 //! - Depth and instance ids come from the semantic mesh; colour from a separate pass over the
 //!   colour mesh ([`ColorSource`]), with its own depth test, so the two meshes never mix.
+//!
+//! # Large meshes
+//! Triangles (and PTex quads) are sorted in Morton order of their centroids and cut into ranges
+//! of 4096 with a bounding box; ranges entirely outside the view frustum are not drawn.
+//! Triangle meshes are indexed with 16-byte vertices (position + instance id or RGBA8) shared
+//! by (vertex, attribute) within a buffer, so every corner of a triangle carries the triangle's
+//! own id; PTex quads get 4 vertices each (position + face id). Vertex buffers are split to stay within
+//! [`UploadOptions::max_buffer_bytes`] and `max_buffer_size`; PTex atlases are re-packed into
+//! `Rgba16Float` array textures within `max_texture_dimension_2d` and
+//! `max_texture_array_layers`; adjacency tables are storage buffers (one per sub-mesh).
 
 mod camera;
 mod context;

@@ -60,6 +60,9 @@ pub(crate) struct DrawRange {
 /// Primitives are stored in spatial (Morton) order so that ranges are compact in space.
 pub(crate) struct VertexBuffers {
     pub buffers: Vec<wgpu::Buffer>,
+    /// One u32 index buffer per vertex buffer (triangle meshes); empty for PTex quads, which
+    /// share one index buffer.
+    pub index_buffers: Vec<wgpu::Buffer>,
     pub ranges: Vec<DrawRange>,
 }
 
@@ -353,7 +356,105 @@ fn build_vertex_buffers(
                 }),
         );
     }
-    VertexBuffers { buffers, ranges }
+    VertexBuffers {
+        buffers,
+        index_buffers: Vec::new(),
+        ranges,
+    }
+}
+
+/// Like [`build_vertex_buffers`] for triangles, but indexed: within each buffer the corners are
+/// shared by key (mesh vertex, attribute word), so a vertex is shaded once per distinct
+/// attribute (instance id or colour) instead of once per triangle corner. The attribute is the
+/// same on all three corners of a triangle wherever it comes from, so flat interpolation reads
+/// the triangle's own value whatever the provoking vertex.
+fn build_indexed_triangle_buffers(
+    ctx: &GpuContext,
+    label: &str,
+    mesh: &CpuMesh,
+    order: &[u32],
+    max_buffer: u64,
+    attribute: impl Fn(u32, u32) -> u32,
+) -> VertexBuffers {
+    let per_buffer = primitives_per_buffer(max_buffer, 3);
+    let per_range = per_buffer.min(PRIMITIVES_PER_RANGE);
+    const NONE: u32 = u32::MAX;
+    // slot[v] = (attribute, local index) of the first corner seen for mesh vertex v in this
+    // buffer; further attributes of the same vertex go to `overflow`.
+    let mut slot: Vec<(u32, u32)> = vec![(0, NONE); mesh.positions.len()];
+    let mut touched: Vec<u32> = Vec::new();
+    let mut overflow: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
+    let mut words: Vec<[u32; 4]> = Vec::new();
+    let mut indices: Vec<u32> = Vec::new();
+    let mut buffers = Vec::new();
+    let mut index_buffers = Vec::new();
+    let mut ranges = Vec::new();
+    for (buffer, triangles) in order.chunks(per_buffer).enumerate() {
+        for &v in &touched {
+            slot[v as usize] = (0, NONE);
+        }
+        touched.clear();
+        overflow.clear();
+        words.clear();
+        indices.clear();
+        for (r, range) in triangles.chunks(per_range).enumerate() {
+            let mut lo = glam::Vec3::splat(f32::INFINITY);
+            let mut hi = glam::Vec3::splat(f32::NEG_INFINITY);
+            for &t in range {
+                for &v in &mesh.triangles[t as usize] {
+                    let p = mesh.positions[v as usize];
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                    let a = attribute(t, v);
+                    let new_word = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits(), a];
+                    let (slot_attribute, slot_index) = slot[v as usize];
+                    let local = if slot_index == NONE {
+                        let local = words.len() as u32;
+                        slot[v as usize] = (a, local);
+                        touched.push(v);
+                        words.push(new_word);
+                        local
+                    } else if slot_attribute == a {
+                        slot_index
+                    } else {
+                        *overflow.entry((v, a)).or_insert_with(|| {
+                            words.push(new_word);
+                            words.len() as u32 - 1
+                        })
+                    };
+                    indices.push(local);
+                }
+            }
+            let first = (r * per_range) as u32;
+            ranges.push(DrawRange {
+                buffer,
+                primitives: first..first + range.len() as u32,
+                min: lo,
+                max: hi,
+            });
+        }
+        buffers.push(
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytemuck::cast_slice(&words),
+                    usage: wgpu::BufferUsages::VERTEX,
+                }),
+        );
+        index_buffers.push(
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytemuck::cast_slice(&indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+        );
+    }
+    VertexBuffers {
+        buffers,
+        index_buffers,
+        ranges,
+    }
 }
 
 fn triangle_centroids(mesh: &CpuMesh) -> Vec<glam::Vec3> {
@@ -371,36 +472,22 @@ fn triangle_centroids(mesh: &CpuMesh) -> Vec<glam::Vec3> {
 fn upload_semantic(ctx: &GpuContext, mesh: &CpuMesh, max_buffer: u64) -> VertexBuffers {
     debug_assert_eq!(SEMANTIC_VERTEX_BYTES, 16);
     let order = spatial_order(&triangle_centroids(mesh));
-    build_vertex_buffers(
+    build_indexed_triangle_buffers(
         ctx,
         "semantic vertices",
+        mesh,
         &order,
-        3,
         max_buffer,
-        |t, words| {
-            let id = mesh.triangle_instance_ids[t as usize];
-            for &i in &mesh.triangles[t as usize] {
-                let p = mesh.positions[i as usize];
-                words.push([p.x.to_bits(), p.y.to_bits(), p.z.to_bits(), id]);
-            }
-        },
+        |t, _| mesh.triangle_instance_ids[t as usize],
     )
 }
 
 fn upload_vertex_colors(ctx: &GpuContext, mesh: &CpuMesh, max_buffer: u64) -> VertexBuffers {
     debug_assert_eq!(COLOR_VERTEX_BYTES, 16);
     let order = spatial_order(&triangle_centroids(mesh));
-    build_vertex_buffers(ctx, "colour vertices", &order, 3, max_buffer, |t, words| {
-        for &i in &mesh.triangles[t as usize] {
-            let p = mesh.positions[i as usize];
-            let [r, g, b] = mesh.colors[i as usize];
-            words.push([
-                p.x.to_bits(),
-                p.y.to_bits(),
-                p.z.to_bits(),
-                u32::from_le_bytes([r, g, b, 255]),
-            ]);
-        }
+    build_indexed_triangle_buffers(ctx, "colour vertices", mesh, &order, max_buffer, |_, v| {
+        let [r, g, b] = mesh.colors[v as usize];
+        u32::from_le_bytes([r, g, b, 255])
     })
 }
 
