@@ -106,8 +106,8 @@ pub struct AnnotatorApp {
     pub viewport: Viewport,
     factory: Option<SourceFactory>,
     last_disk_check: Option<Instant>,
-    /// Frames drawn and when counting started (for the measured UI frame rate).
-    pub frame_counter: (u64, Option<Instant>),
+    /// When the frames of the last second were drawn (for the UI frame rate).
+    pub frame_times: std::collections::VecDeque<Instant>,
     /// Widest 3D render in pixels.
     pub max_render_width: u32,
 }
@@ -132,7 +132,7 @@ impl AnnotatorApp {
             viewport: Viewport::new(Err("no scene open".into())),
             factory,
             last_disk_check: None,
-            frame_counter: (0, None),
+            frame_times: std::collections::VecDeque::new(),
             max_render_width,
         };
         app.open_dataset(root, scene);
@@ -377,9 +377,14 @@ impl AnnotatorApp {
     /// Draws the whole UI (used by `eframe::App::ui` and by the tests).
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
-        self.frame_counter.0 += 1;
-        if self.frame_counter.1.is_none() {
-            self.frame_counter.1 = Some(Instant::now());
+        let now = Instant::now();
+        self.frame_times.push_back(now);
+        while self
+            .frame_times
+            .front()
+            .is_some_and(|t| now.duration_since(*t) > Duration::from_secs(1))
+        {
+            self.frame_times.pop_front();
         }
         self.shortcuts(&ctx);
         self.advance_preview(&ctx);
@@ -418,7 +423,13 @@ impl AnnotatorApp {
             action = panels::status::top_bar_ui(ui, state, &mut self.viewport.mode, &mut self.ui);
         });
         egui::Panel::bottom("status_bar").show(ui, |ui| {
-            panels::status::status_bar_ui(ui, state, &self.viewport, &self.camera);
+            panels::status::status_bar_ui(
+                ui,
+                state,
+                &self.viewport,
+                &self.camera,
+                self.frame_times.len(),
+            );
         });
         egui::Panel::left("objects")
             .resizable(true)

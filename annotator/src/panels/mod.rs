@@ -33,18 +33,6 @@ pub enum Action {
     Preview(Vec<Pose>),
 }
 
-impl Action {
-    /// `other` unless it is `None`.
-    #[must_use]
-    pub fn or(self, other: Self) -> Self {
-        if matches!(other, Self::None) {
-            self
-        } else {
-            other
-        }
-    }
-}
-
 /// The right panel: tabs for relationships, suggestions, mapping, keyframes and rules.
 pub fn tools_ui(
     ui: &mut egui::Ui,

@@ -59,12 +59,14 @@ pub fn top_bar_ui(
     action
 }
 
-/// The status bar: save state of every file, last message, renderer and camera.
+/// The status bar: save state of every file, last message, renderer, frames drawn in the last
+/// second, camera.
 pub fn status_bar_ui(
     ui: &mut egui::Ui,
     state: &AnnotatorState,
     viewport: &Viewport,
     camera: &FlyCamera,
+    frames_last_second: usize,
 ) {
     ui.horizontal(|ui| {
         let summary = state.save_summary();
@@ -88,7 +90,9 @@ pub fn status_bar_ui(
             let p = camera.position;
             ui.weak(format!("camera ({:.2}, {:.2}, {:.2})", p.x, p.y, p.z));
             if let Some(fps) = viewport.render_fps() {
-                ui.weak(format!("render {fps:.1} fps"));
+                ui.weak(format!(
+                    "render {fps:.1} fps · ui {frames_last_second} frames/s"
+                ));
             }
             if let Some(source) = &viewport.source {
                 ui.weak(source.describe());
