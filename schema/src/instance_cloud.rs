@@ -208,9 +208,10 @@ impl InstanceCloud {
              property ushort objectId\nend_header\n",
             self.points.len()
         );
+        let mut formatter = io::FloatFormatter::new();
         for point in &self.points {
             for value in point.position.to_array() {
-                out.push_str(&io::c_format_g(f64::from(value), 18));
+                formatter.push_c_format_g(&mut out, f64::from(value), 18);
                 out.push(' ');
             }
             let [red, green, blue] = point.color;
