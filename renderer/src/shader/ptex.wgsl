@@ -104,11 +104,9 @@ fn resolve_texel(face: u32, p_in: vec2<i32>, s: i32) -> vec3<i32> {
     return original;
 }
 
-fn fetch_texel(face: u32, p: vec2<i32>) -> vec3<f32> {
+// Texel q (inside the tile) of face f.
+fn load_tile_texel(f: u32, q: vec2<i32>) -> vec3<f32> {
     let s = i32(params.tile_size);
-    let r = resolve_texel(face, p, s);
-    let q = clamp(r.xy, vec2<i32>(0), vec2<i32>(s - 1));
-    let f = u32(r.z);
     let tile_row = f / params.tiles_per_row;
     let column = f % params.tiles_per_row;
     let layer = tile_row / params.rows_per_layer;
@@ -117,16 +115,36 @@ fn fetch_texel(face: u32, p: vec2<i32>) -> vec3<f32> {
     return textureLoad(atlas, texel, i32(layer), 0).rgb;
 }
 
+fn fetch_texel(face: u32, p: vec2<i32>) -> vec3<f32> {
+    let s = i32(params.tile_size);
+    let r = resolve_texel(face, p, s);
+    let q = clamp(r.xy, vec2<i32>(0), vec2<i32>(s - 1));
+    return load_tile_texel(u32(r.z), q);
+}
+
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     let q = in.uv * f32(params.tile_size) - vec2<f32>(0.5);
     let i = floor(q);
     let f = q - i;
     let p = vec2<i32>(i);
-    let t00 = fetch_texel(in.face, p);
-    let t10 = fetch_texel(in.face, p + vec2<i32>(1, 0));
-    let t01 = fetch_texel(in.face, p + vec2<i32>(0, 1));
-    let t11 = fetch_texel(in.face, p + vec2<i32>(1, 1));
+    let s = i32(params.tile_size);
+    var t00: vec3<f32>;
+    var t10: vec3<f32>;
+    var t01: vec3<f32>;
+    var t11: vec3<f32>;
+    if all(p >= vec2<i32>(0)) && all(p <= vec2<i32>(s - 2)) {
+        // Fast path: the 2 x 2 footprint is inside the tile (same result as fetch_texel).
+        t00 = load_tile_texel(in.face, p);
+        t10 = load_tile_texel(in.face, p + vec2<i32>(1, 0));
+        t01 = load_tile_texel(in.face, p + vec2<i32>(0, 1));
+        t11 = load_tile_texel(in.face, p + vec2<i32>(1, 1));
+    } else {
+        t00 = fetch_texel(in.face, p);
+        t10 = fetch_texel(in.face, p + vec2<i32>(1, 0));
+        t01 = fetch_texel(in.face, p + vec2<i32>(0, 1));
+        t11 = fetch_texel(in.face, p + vec2<i32>(1, 1));
+    }
     let texel = mix(mix(t00, t10, f.x), mix(t01, t11, f.x), f.y);
     // Tone mapping (replica-format.md 4.6): exposure, saturation, clamp at 0, pow.
     let c = texel * params.exposure;
