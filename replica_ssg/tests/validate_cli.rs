@@ -48,10 +48,10 @@ fn validate_text_report_and_error_exit() {
     assert!(output.status.success());
     let text = String::from_utf8(output.stdout).unwrap();
     assert!(
-        text.contains("apartment_1: test, 134 objects, 47 relationships, 23 keyframes"),
+        text.contains("apartment_1: test; objects 134, relationships 47, keyframes 23"),
         "{text}"
     );
-    assert!(text.contains("0 errors, 14 warnings"), "{text}");
+    assert!(text.contains("errors 0, warnings 14"), "{text}");
 
     // A dataset with an unknown predicate: exit code 1.
     let dir = tempfile::tempdir().unwrap();

@@ -796,9 +796,8 @@ fn check_classes_in_mapping(
                 FindingKind::ReplicaClassNotInMapping,
                 None,
                 format!(
-                    "Replica class {class:?} is not in Replica2VisualGenome ({total} objects in {} \
-                     scenes: {})",
-                    scenes.len(),
+                    "Replica class {class:?} is not in Replica2VisualGenome (objects: {total}; \
+                     per scene: {})",
                     listed.join(", ")
                 ),
             )
@@ -816,7 +815,7 @@ fn check_trajectories(trajectories: &Trajectories, path: &Path, findings: &mut V
                     FindingKind::ShortTrajectory,
                     Some(&scene.scene),
                     format!(
-                        "{} keyframes: at least 2 are needed to interpolate a camera path",
+                        "keyframes: {}; at least 2 are needed to interpolate a camera path",
                         scene.keyframes.len()
                     ),
                 )

@@ -106,7 +106,7 @@ pub fn format_report(report: &ValidationReport, max_per_kind: usize) -> String {
     );
     let _ = writeln!(
         out,
-        "{} scenes, {} relationships",
+        "scenes {}, relationships {}",
         report.scenes.len(),
         report.num_relationships
     );
@@ -168,11 +168,11 @@ pub fn format_report(report: &ValidationReport, max_per_kind: usize) -> String {
         };
         let status = match (scene.num_errors, scene.num_warnings) {
             (0, 0) => "ok".to_owned(),
-            (errors, warnings) => format!("{errors} errors, {warnings} warnings"),
+            (errors, warnings) => format!("errors {errors}, warnings {warnings}"),
         };
         let _ = writeln!(
             out,
-            "{}: {splits}, {} objects, {} relationships, {} keyframes{}: {status}",
+            "{}: {splits}; objects {}, relationships {}, keyframes {}{}: {status}",
             scene.scene,
             option_count(scene.num_objects),
             option_count(scene.num_relationships),
@@ -187,7 +187,7 @@ pub fn format_report(report: &ValidationReport, max_per_kind: usize) -> String {
     }
     let _ = writeln!(
         out,
-        "\n{} errors, {} warnings",
+        "\nerrors {}, warnings {}",
         report.num_errors, report.num_warnings
     );
     for (kind, count) in &report.counts {

@@ -214,7 +214,7 @@ fn every_planted_finding_is_found() {
     let several = &find(&report, K::SceneInSeveralSplits, Some("scene_a"))[0];
     assert!(several.message.contains("val, test"), "{}", several.message);
     assert!(
-        text.contains("scene_a: val+test, 7 objects, 13 relationships, 1 keyframes"),
+        text.contains("scene_a: val+test; objects 7, relationships 13, keyframes 1"),
         "{text}"
     );
 }
