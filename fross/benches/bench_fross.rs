@@ -13,7 +13,8 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use fross::gaussian::Gaussian;
 use fross::lift::{FrameRelationship, LiftedFrame, LiftedObject};
 use fross::{
-    DepthImage, Frame, FrameObject, FrossOptions, JacobianMode, SampleCountMode, SceneGraph,
+    DepthImage, Frame, FrameObject, FrossOptions, JacobianMode, LoneSlotZero, SampleCountMode,
+    SceneGraph,
 };
 use glam::{DMat3, DVec3};
 use schema::{Intrinsics, Pose};
@@ -48,7 +49,12 @@ fn detection(class: u32, mean: DVec3, rng: &mut Rng) -> LiftedObject {
 /// A graph of `nodes` nodes, with the means of its nodes (for re-detections).
 fn graph(nodes: usize) -> (SceneGraph, Vec<(u32, DVec3)>) {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-    let mut graph = SceneGraph::new(FrossOptions::default());
+    // `Fixed`: with the published rule a re-detection of the node in slot 0 would not merge
+    // when that node is its only candidate, and the graph would grow across iterations.
+    let mut graph = SceneGraph::new(FrossOptions {
+        lone_slot_zero: LoneSlotZero::Fixed,
+        ..FrossOptions::default()
+    });
     let mut means = Vec::with_capacity(nodes);
     // Frames of 10 well-separated objects (no merges while building).
     for start in (0..nodes).step_by(10) {
@@ -147,9 +153,12 @@ fn bench_update(c: &mut Criterion) {
         });
     });
 
-    let mut group = c.benchmark_group("merge one frame of 10 objects");
+    // Steady state: the same graph across iterations (warm caches, as online use keeps it).
+    // Every object re-detects an existing node and merges into it, so the node and edge counts
+    // stay constant; only the merged nodes' sample points grow.
+    let mut group = c.benchmark_group("merge one frame of 10 objects (warm graph)");
     for nodes in [10usize, 100, 1_000, 10_000] {
-        let (graph, means) = graph(nodes);
+        let (mut graph, means) = graph(nodes);
         let lifted = redetections(&means);
         if nodes == 10_000 {
             eprintln!(
@@ -160,12 +169,30 @@ fn bench_update(c: &mut Criterion) {
                 graph.memory_bytes()
             );
         }
+        let before = graph.node_count();
+        group.bench_function(format!("{nodes} nodes"), |b| {
+            b.iter_batched(
+                || lifted.clone(),
+                |f| black_box(graph.insert(f).expect("valid predicates")),
+                BatchSize::SmallInput,
+            );
+        });
+        assert_eq!(graph.node_count(), before, "re-detections merge");
+    }
+    group.finish();
+
+    // The same from a fresh copy of the graph each time (cold caches after the copy).
+    let mut group = c.benchmark_group("merge one frame of 10 objects (fresh copy)");
+    for nodes in [10usize, 100, 1_000, 10_000] {
+        let (graph, means) = graph(nodes);
+        let lifted = redetections(&means);
         group.bench_function(format!("{nodes} nodes"), |b| {
             b.iter_batched(
                 || (graph.clone(), lifted.clone()),
+                // The graph is returned so that criterion drops it outside the timing.
                 |(mut g, f)| {
                     let stats = g.insert(f).expect("valid predicates");
-                    black_box(stats)
+                    (g, black_box(stats))
                 },
                 BatchSize::LargeInput,
             );
