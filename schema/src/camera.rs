@@ -25,7 +25,13 @@ impl Intrinsics {
     /// as habitat-sim builds them from a horizontal field of view.
     #[must_use]
     pub fn from_hfov(width: u32, height: u32, hfov_deg: f64) -> Self {
-        let f = (f64::from(width) / 2.0) / (hfov_deg.to_radians() / 2.0).tan();
+        let mut tan_half = (hfov_deg.to_radians() / 2.0).tan();
+        // libm gives tan(pi/4) = 0.9999999999999999 where numpy (which the published
+        // pipeline used) gives exactly 1: snap so that 90 degrees yields fx = 480.0 exactly.
+        if (tan_half - 1.0).abs() <= 2.0 * f64::EPSILON {
+            tan_half = 1.0;
+        }
+        let f = (f64::from(width) / 2.0) / tan_half;
         Self {
             width,
             height,
@@ -70,5 +76,20 @@ impl Pose {
     #[must_use]
     pub fn transform_point(&self, point_in_camera: DVec3) -> DVec3 {
         self.rotation * point_in_camera + self.translation
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn published_intrinsics_are_exact() {
+        // replica-format.md 5.4: 960 x 540 at 90 degrees gives fx = fy = 480, cx = 480, cy = 270.
+        let k = Intrinsics::from_hfov(960, 540, 90.0);
+        assert_eq!((k.fx, k.fy, k.cx, k.cy), (480.0, 480.0, 480.0, 270.0));
+        // 60 degrees: f = 480 / tan(30 deg) = 480 * sqrt(3).
+        let k = Intrinsics::from_hfov(960, 540, 60.0);
+        assert!((k.fx - 480.0 * 3f64.sqrt()).abs() < 1e-9);
     }
 }
