@@ -13,7 +13,6 @@
 mod pyjson;
 
 use std::collections::HashMap;
-use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -406,23 +405,18 @@ fn list_box_files(sequence: &Path) -> Result<Vec<(u64, String, PathBuf)>, Export
     Ok(frames)
 }
 
-/// Writes `value` as Python's `json.dump` would, through a temporary file in the same folder.
+/// Writes `value` as Python's `json.dump` would, streamed through a temporary file in the same
+/// folder that is renamed over `path` (`schema::io::write_atomic_with`).
 fn write_python_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Export2dsgError> {
-    let io_error = |source: std::io::Error| SchemaError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let temp = tempfile::NamedTempFile::new_in(dir).map_err(io_error)?;
-    let mut writer = BufWriter::new(temp);
-    pyjson::to_writer(&mut writer, value)
-        .map_err(|error| io_error(std::io::Error::other(error)))?;
-    writer.flush().map_err(io_error)?;
-    let temp = writer
-        .into_inner()
-        .map_err(|error| io_error(error.into_error()))?;
-    temp.persist(path).map_err(|error| io_error(error.error))?;
-    Ok(())
+    schema::io::write_atomic_with(path, |out| {
+        pyjson::to_writer(out, value).map_err(std::io::Error::other)
+    })
+    .map_err(|source| {
+        Export2dsgError::Schema(SchemaError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
 }
 
 /// Runs the command: exports the dataset and prints one line per split.
