@@ -3,6 +3,11 @@
 //! Values marked "python" were computed with a plain-Python transcription of fross-spec.md
 //! (no numpy), run once while writing these tests; the others are closed forms.
 
+#![expect(
+    clippy::needless_range_loop,
+    reason = "matrix entries are compared by row and column index"
+)]
+
 use fross::gaussian::{Gaussian, at, from_rows};
 use fross::hellinger::{determinant, hellinger};
 use fross::lift::{

@@ -24,8 +24,8 @@
 //! - `scores` of a relationship: one score per predicate (`VisualGenome_rel` order, 50);
 //!   `subject`/`object` index `boxes`. FROSS scores each triplet `(subject, object, r)` between
 //!   two kept boxes as `scores[r]` times both boxes' kept class scores, and keeps the
-//!   `--top-k-relationships` (10) best triplets of the frame (ties in line order, then predicate
-//!   order).
+//!   `--top-k-relationships` (10) best triplets of the frame with a positive score (ties in line
+//!   order, then predicate order).
 //!
 //! EGTR's outputs map directly: its detection logits (sigmoid, without the no-object class) are
 //! the box scores, its `pred_boxes` (normalised `cx, cy, w, h`) times the image size converted to

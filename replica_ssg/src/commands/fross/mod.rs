@@ -187,7 +187,7 @@ impl FrossArgs {
 }
 
 /// Converts a predicted frame: boxes kept by score, triplets ranked by
-/// `predicate score x subject score x object score`, the best `top_k` kept.
+/// `predicate score x subject score x object score`, the best `top_k` with a positive score kept.
 fn predicted_frame(frame: &Predicted2dsgFrame, threshold: f64, top_k: usize) -> InputFrame {
     let mut index = vec![None; frame.boxes.len()];
     let mut objects = Vec::new();
@@ -221,6 +221,9 @@ fn predicted_frame(frame: &Predicted2dsgFrame, threshold: f64, top_k: usize) -> 
         };
         let pair = scores[*s as usize] * scores[*o as usize];
         for (p, &score) in r.scores.iter().enumerate() {
+            if score.is_nan() || score <= 0.0 {
+                continue; // a zero (or NaN) score never votes
+            }
             triplets.push((
                 score * pair,
                 FrameRelationship {
