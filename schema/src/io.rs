@@ -4,7 +4,6 @@
 //! and atomic writes (temp file in the same folder, then rename).
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 use serde_json::{Map, Value};
@@ -68,19 +67,46 @@ pub fn read_json(path: &Path) -> Result<Value> {
 /// # Errors
 /// [`SchemaError::Write`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let write_error = |source| SchemaError::Write {
+    write_atomic_with(path, |out| out.write_all(bytes)).map_err(|source| SchemaError::Write {
         path: path.to_path_buf(),
         source,
-    };
+    })
+}
+
+/// Streams a file to `path` atomically: `write` fills a buffered temp file
+/// `.<name>.<random>.partial` in the same folder, which is flushed, synced to disk and renamed
+/// over `path`. On any error the temp file is removed and `path` is left as it was. The file gets
+/// the usual permissions of a new file (`0o666` less the umask), not the temp file's `0o600`.
+///
+/// # Errors
+/// The first IO error of creating, writing, syncing or renaming.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
     };
-    let mut file = tempfile::NamedTempFile::new_in(dir).map_err(write_error)?;
-    file.write_all(bytes).map_err(write_error)?;
-    file.flush().map_err(write_error)?;
-    file.persist(path)
-        .map_err(|error| write_error(error.error))?;
+    let name = path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let mut builder = tempfile::Builder::new();
+    let prefix = format!(".{name}.");
+    builder.prefix(&prefix).suffix(".partial");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let temp = builder.tempfile_in(dir)?;
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, temp);
+    write(&mut out)?;
+    let temp = out
+        .into_inner()
+        .map_err(std::io::IntoInnerError::into_error)?;
+    temp.as_file().sync_all()?;
+    temp.persist(path).map_err(|error| error.error)?;
     Ok(())
 }
 
@@ -1093,5 +1119,49 @@ mod tests {
         write_atomic(&path, b"two").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"two");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}
+
+#[cfg(test)]
+mod atomic_write_tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_and_leaves_no_temp_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.json");
+        write_atomic(&path, b"first").unwrap();
+        write_atomic(&path, b"second").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(names.len(), 1, "only the target remains");
+    }
+
+    #[test]
+    fn failed_stream_keeps_the_old_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("b.txt");
+        write_atomic(&path, b"kept").unwrap();
+        let result = write_atomic_with(&path, |out| {
+            out.write_all(b"half")?;
+            Err(std::io::Error::other("interrupted"))
+        });
+        assert!(result.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"kept");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn written_files_are_readable_by_others() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.txt");
+        write_atomic(&path, b"x").unwrap();
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        // 0o666 less a umask that never removes the owner's read bit; group/other read are
+        // kept under the usual umasks 022 and 002.
+        assert_eq!(mode & 0o600, 0o600);
+        assert_ne!(mode, 0o600, "not the temp file's private mode");
     }
 }

@@ -1,7 +1,6 @@
 //! Replica's quad meshes (`mesh.ply`, `habitat/mesh_semantic.ply`): the in-memory quad type, the
 //! writer with the byte layout of replica-format.md 2.2/2.3, and the reader.
 
-use std::io::{BufWriter, Write as _};
 use std::path::Path;
 
 use glam::{DVec3, Vec3};
@@ -287,40 +286,34 @@ impl ReplicaQuadMesh {
                 path: path.to_path_buf(),
             }
         };
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let temp = tempfile::NamedTempFile::new_in(dir).map_err(io("create temporary file"))?;
-        let mut out = BufWriter::with_capacity(1 << 20, temp);
-        out.write_all(self.ply_header(semantic).as_bytes())
-            .map_err(io("write"))?;
-        let mut record = [0_u8; VERTEX_RECORD_BYTES];
-        for ((p, n), c) in self.positions.iter().zip(&self.normals).zip(&self.colors) {
-            for (i, v) in p.iter().chain(n).enumerate() {
-                record[4 * i..4 * i + 4].copy_from_slice(&v.to_le_bytes());
+        schema::io::write_atomic_with(path, |out| {
+            out.write_all(self.ply_header(semantic).as_bytes())?;
+            let mut record = [0_u8; VERTEX_RECORD_BYTES];
+            for ((p, n), c) in self.positions.iter().zip(&self.normals).zip(&self.colors) {
+                for (i, v) in p.iter().chain(n).enumerate() {
+                    record[4 * i..4 * i + 4].copy_from_slice(&v.to_le_bytes());
+                }
+                record[24..27].copy_from_slice(c);
+                out.write_all(&record)?;
             }
-            record[24..27].copy_from_slice(c);
-            out.write_all(&record).map_err(io("write"))?;
-        }
-        let mut face = [0_u8; SEMANTIC_FACE_RECORD_BYTES];
-        face[0] = 4;
-        let face_len = if semantic {
-            SEMANTIC_FACE_RECORD_BYTES
-        } else {
-            MESH_FACE_RECORD_BYTES
-        };
-        for (quad, id) in self.quads.iter().zip(&self.quad_object_ids) {
-            for (i, v) in quad.iter().enumerate() {
-                // Indices are below i32::MAX (checked above): the `int` bytes equal the u32 bytes.
-                face[1 + 4 * i..5 + 4 * i].copy_from_slice(&v.to_le_bytes());
+            let mut face = [0_u8; SEMANTIC_FACE_RECORD_BYTES];
+            face[0] = 4;
+            let face_len = if semantic {
+                SEMANTIC_FACE_RECORD_BYTES
+            } else {
+                MESH_FACE_RECORD_BYTES
+            };
+            for (quad, id) in self.quads.iter().zip(&self.quad_object_ids) {
+                for (i, v) in quad.iter().enumerate() {
+                    // Indices are below i32::MAX (checked above): the `int` bytes equal the u32 bytes.
+                    face[1 + 4 * i..5 + 4 * i].copy_from_slice(&v.to_le_bytes());
+                }
+                face[17..19].copy_from_slice(&id.to_le_bytes());
+                out.write_all(&face[..face_len])?;
             }
-            face[17..19].copy_from_slice(&id.to_le_bytes());
-            out.write_all(&face[..face_len]).map_err(io("write"))?;
-        }
-        let temp = out.into_inner().map_err(|e| io("write")(e.into_error()))?;
-        temp.as_file().sync_all().map_err(io("write"))?;
-        temp.persist(path).map_err(|e| io("rename")(e.error))?;
+            Ok(())
+        })
+        .map_err(io("write"))?;
         Ok(())
     }
 }

@@ -7,7 +7,6 @@
 //! six files exist and its `pose.txt` holds the pose this run would write: since `pose.txt` is
 //! renamed into place last, a frame interrupted midway lacks it (or a file) and is rendered again.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use image::ImageEncoder as _;
@@ -62,14 +61,7 @@ pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), RenderCo
         path: path.clone(),
         source,
     };
-    let mut file = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".partial")
-        .tempfile_in(dir)
-        .map_err(io_error)?;
-    file.write_all(bytes).map_err(io_error)?;
-    file.flush().map_err(io_error)?;
-    file.persist(&path).map_err(|e| io_error(e.error))?;
+    schema::io::write_atomic_with(&path, |out| out.write_all(bytes)).map_err(io_error)?;
     Ok(())
 }
 
