@@ -209,3 +209,72 @@ pub fn read(
     }
     Ok(frames)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame() -> Predicted2dsgFrame {
+        Predicted2dsgFrame {
+            scene: "room_0".into(),
+            frame: 12,
+            boxes: vec![
+                PredictedBox {
+                    corners: [1.0, 2.0, 30.5, 40.0],
+                    scores: vec![0.1, 0.8, 0.8],
+                },
+                PredictedBox {
+                    corners: [0.0, 0.0, 1.0, 1.0],
+                    scores: vec![0.9, 0.0, 0.0],
+                },
+            ],
+            relationships: vec![PredictedRelationship {
+                subject: 0,
+                object: 1,
+                scores: vec![0.5, 0.25],
+            }],
+        }
+    }
+
+    #[test]
+    fn lines_round_trip_and_best_class_ties_to_the_lowest() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("f.jsonl");
+        let f = frame();
+        let text = format!(
+            "{}\n\n{}\n",
+            f.to_line().expect("line"),
+            f.to_line().expect("line")
+        );
+        std::fs::write(&path, text).expect("write");
+        let frames = read(&path, 3, 2).expect("read");
+        assert_eq!(frames, vec![f.clone(), f.clone()]);
+        assert_eq!(f.boxes[0].best_class(), Some((1, 0.8)));
+    }
+
+    #[test]
+    fn errors_name_the_line_and_place() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("f.jsonl");
+        let mut bad = frame();
+        bad.relationships[0].object = 5;
+        let text = format!(
+            "{}\n{}\n",
+            frame().to_line().expect("line"),
+            bad.to_line().expect("line")
+        );
+        std::fs::write(&path, text).expect("write");
+        let message = read(&path, 3, 2).expect_err("bad index").to_string();
+        assert!(message.contains("line 2"), "{message}");
+        assert!(message.contains("relationships[0].object"), "{message}");
+        // Wrong number of class scores.
+        let message = {
+            std::fs::write(&path, frame().to_line().expect("line")).expect("write");
+            read(&path, 4, 2).expect_err("scores").to_string()
+        };
+        assert!(message.contains("boxes[0].scores"), "{message}");
+        std::fs::write(&path, "{\"scene\": 1}\n").expect("write");
+        let message = read(&path, 3, 2).expect_err("json").to_string();
+        assert!(message.contains("line 1"), "{message}");
+    }
+}

@@ -301,3 +301,98 @@ impl Predictions {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Predictions {
+        Predictions {
+            format: FORMAT.into(),
+            version: VERSION,
+            split: "test".into(),
+            input: "gt-2dsg".into(),
+            poses: "gt".into(),
+            options: PredictionOptions {
+                hellinger_threshold: 0.85,
+                jacobian: "published".into(),
+                weights: "points".into(),
+                sample_count: "real".into(),
+                lone_slot_zero: "published".into(),
+                object_threshold: 0.7,
+                top_k_relationships: 10,
+            },
+            num_object_classes: 2,
+            num_predicates: 3,
+            object_classes: vec!["chair".into(), "table".into()],
+            predicates: vec!["near".into(), "on".into(), "under".into()],
+            scenes: vec![ScenePredictions {
+                scene: "room_0".into(),
+                frames: 2,
+                nodes: vec![
+                    PredictedNode {
+                        id: 4,
+                        class: 0,
+                        mean: [0.1, 0.2, 0.30000000000000004],
+                        covariance: [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]],
+                        weight: 1.0,
+                        detections: 1,
+                        points: vec![[0.1, 0.2, 0.3]],
+                    },
+                    PredictedNode {
+                        id: 7,
+                        class: 1,
+                        mean: [1.0, 2.0, 3.0],
+                        covariance: [[1.0, 0.5, 0.0], [0.5, 2.0, 0.0], [0.0, 0.0, 3.0]],
+                        weight: 0.0,
+                        detections: 2,
+                        points: Vec::new(),
+                    },
+                ],
+                edges: vec![PredictedEdge {
+                    subject: 4,
+                    object: 7,
+                    counts: vec![2, 2, 1],
+                }],
+            }],
+        }
+    }
+
+    #[test]
+    fn round_trip_is_exact_and_deterministic() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("predictions.json");
+        let p = sample();
+        p.write(&path).expect("write");
+        let back = Predictions::read(&path).expect("read");
+        assert_eq!(back, p);
+        assert_eq!(
+            std::fs::read(&path).expect("bytes"),
+            p.to_json_bytes().expect("json")
+        );
+        // Majority vote ties to the higher predicate.
+        assert_eq!(p.scenes[0].edges[0].top_predicate(), Some(1));
+    }
+
+    #[test]
+    fn invalid_files_name_the_place() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("p.json");
+        let mut p = sample();
+        p.scenes[0].edges[0].object = 99;
+        std::fs::write(&path, p.to_json_bytes().expect("json")).expect("write");
+        let message = Predictions::read(&path).expect_err("bad edge").to_string();
+        assert!(message.contains("scenes[0].edges[0].object"), "{message}");
+        assert!(message.contains("p.json"), "{message}");
+
+        let mut p = sample();
+        p.scenes[0].nodes[1].class = 2;
+        std::fs::write(&path, p.to_json_bytes().expect("json")).expect("write");
+        let message = Predictions::read(&path).expect_err("bad class").to_string();
+        assert!(message.contains("scenes[0].nodes[1].class"), "{message}");
+
+        std::fs::write(&path, b"{\"format\": 3}").expect("write");
+        let message = Predictions::read(&path).expect_err("bad json").to_string();
+        assert!(message.contains("line 1"), "{message}");
+    }
+}
