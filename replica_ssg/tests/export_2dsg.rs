@@ -184,3 +184,121 @@ fn binary_exports_fixture() {
     let ours = std::fs::read(dataset.path().join("2DSG/rel.json")).expect("written");
     assert!(ours == std::fs::read(fixture_root().join("2DSG/rel.json")).expect("fixture"));
 }
+
+/// Writes a small hand-made dataset (the fixture's mapping and `_info.txt`) and returns its root.
+fn hand_made_dataset() -> tempfile::TempDir {
+    let temp = tempfile::tempdir().expect("temp dir");
+    let root = temp.path();
+    let annotations = root.join("ReplicaSSG");
+    std::fs::create_dir_all(&annotations).expect("mkdir");
+    std::fs::copy(
+        fixture_root().join("ReplicaSSG/replica_to_visual_genome.json"),
+        annotations.join("replica_to_visual_genome.json"),
+    )
+    .expect("mapping");
+    std::fs::write(
+        annotations.join("objects.json"),
+        r#"{"scans": [
+            {"scan": "a_scene", "objects": [{"label": "unknown", "id": "0"},
+                {"label": "chair", "id": "1"}, {"label": "cup", "id": "2"},
+                {"label": "wall", "id": "3"}, {"label": "table", "id": "4"}]},
+            {"scan": "b_scene", "objects": [{"label": "unknown", "id": "0"},
+                {"label": "book", "id": "1"}]},
+            {"scan": "c_scene", "objects": [{"label": "book", "id": "1"}]}]}"#,
+    )
+    .expect("objects");
+    std::fs::write(
+        annotations.join("relationships.json"),
+        r#"{"scans": [{"scan": "a_scene", "relationships": [
+            [2, 4, 30, "on"], [1, 4, 28, "near"], [2, 1, 0, "bogus"], [3, 4, 30, "on"]]}]}"#,
+    )
+    .expect("relationships");
+    std::fs::write(annotations.join("validation_scans.txt"), "b_scene").expect("split");
+    std::fs::write(
+        annotations.join("test_scans.txt"),
+        "a_scene\nmissing_scene\n",
+    )
+    .expect("split");
+    let info = fixture_root().join("data/synth_room/sequence/_info.txt");
+    let frames: [(&str, &str, &str); 5] = [
+        // id 0 is void, id 2 has w = 0 (area 0), ids 1 and 4 have area 16.
+        (
+            "a_scene",
+            "000000",
+            "0 0 0 9 9\n1 1 1 5 5\n2 2 2 2 8\n4 3 3 7 7\n",
+        ),
+        // Frames in frame order, not necessarily contiguous: cup (area 9) and table.
+        ("a_scene", "000002", "2 1 1 4 4\n4 0 0 9 9\n"),
+        // Id 7 is not in objects.json: left out and counted.
+        ("a_scene", "000010", "7 0 0 3 3\n"),
+        ("b_scene", "000000", "1 0 0 2 3\n"),
+        ("c_scene", "000000", "1 0 0 5 5\n"),
+    ];
+    for (scene, frame, text) in frames {
+        let sequence = root.join("data").join(scene).join("sequence");
+        std::fs::create_dir_all(&sequence).expect("mkdir");
+        std::fs::copy(&info, sequence.join("_info.txt")).expect("info");
+        std::fs::write(sequence.join(format!("frame-{frame}.bb.txt")), text).expect("bb");
+    }
+    temp
+}
+
+#[test]
+fn hand_made_dataset_follows_the_published_rules() {
+    let dataset = hand_made_dataset();
+    let summary = export_2dsg(dataset.path(), &Export2dsgOptions::default()).expect("export");
+    assert_eq!(summary.missing_scenes, ["missing_scene"]);
+    assert_eq!(summary.unlisted_folders, ["c_scene"]);
+    assert_eq!(summary.boxes_of_unlisted_ids, 1);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_slice(
+            &std::fs::read(dataset.path().join("2DSG").join(name)).expect("read"),
+        )
+        .expect("json")
+    };
+    // Category ids: 1 + the position in the fixture mapping's VisualGenome_list of chair (28),
+    // cup (34), table (126), book (15); predicate indices: near 28, on 30 (python3 list.index).
+    let test = read("test.json");
+    assert_eq!(
+        test["images"],
+        serde_json::json!([
+            {"id": 0, "file_name": "a_scene-000000.jpg", "width": 192, "height": 144},
+            {"id": 1, "file_name": "a_scene-000002.jpg", "width": 192, "height": 144},
+            {"id": 2, "file_name": "a_scene-000010.jpg", "width": 192, "height": 144}
+        ])
+    );
+    assert_eq!(
+        test["annotations"],
+        serde_json::json!([
+            {"id": 0, "category_id": 28, "iscrowd": 0, "image_id": 0, "area": 16, "bbox": [1, 1, 4, 4]},
+            {"id": 1, "category_id": 126, "iscrowd": 0, "image_id": 0, "area": 16, "bbox": [3, 3, 4, 4]},
+            {"id": 2, "category_id": 34, "iscrowd": 0, "image_id": 1, "area": 9, "bbox": [1, 1, 3, 3]},
+            {"id": 3, "category_id": 126, "iscrowd": 0, "image_id": 1, "area": 81, "bbox": [0, 0, 9, 9]}
+        ])
+    );
+    // b_scene sorts after a_scene: its image and annotation ids continue the numbering.
+    let val = read("val.json");
+    assert_eq!(
+        val["images"],
+        serde_json::json!([{"id": 3, "file_name": "b_scene-000000.jpg", "width": 192, "height": 144}])
+    );
+    assert_eq!(
+        val["annotations"],
+        serde_json::json!([
+            {"id": 4, "category_id": 15, "iscrowd": 0, "image_id": 3, "area": 6, "bbox": [0, 0, 2, 3]}
+        ])
+    );
+    let rel = read("rel.json");
+    assert_eq!(rel["train"], serde_json::json!({}));
+    assert_eq!(rel["val"], serde_json::json!({"3": []}));
+    // Frame 0: near(chair, table) only (the cup's box is dropped); frame 2: on(cup, table);
+    // "bogus" is no Visual Genome predicate and the wall (3) is never annotated.
+    assert_eq!(
+        rel["test"],
+        serde_json::json!({"0": [[0, 1, 28]], "1": [[0, 1, 30]], "2": []})
+    );
+    assert_eq!(
+        rel["rel_categories"].as_array().expect("predicates").len(),
+        50
+    );
+}
