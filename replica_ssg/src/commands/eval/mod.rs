@@ -212,7 +212,7 @@ pub fn short_name(name: &str) -> &str {
     }
 }
 
-fn name<'a>(names: &'a [String], index: u32) -> &'a str {
+fn name(names: &[String], index: u32) -> &str {
     names.get(index as usize).map_or("?", String::as_str)
 }
 
@@ -266,11 +266,11 @@ pub fn text_report(e: &Evaluation) -> String {
         r.objects.len(),
         r.triplets.len()
     );
-    let _ = writeln!(out, "{:<24}{}", "Recall (%)", "mRecall (%)");
+    let _ = writeln!(out, "{:<24}mRecall (%)", "Recall (%)");
     let _ = writeln!(
         out,
-        "{:<8}{:<8}{:<8}{:<8}{}",
-        "Rel.", "Obj.", "Pred.", "Obj.", "Pred."
+        "{:<8}{:<8}{:<8}{:<8}Pred.",
+        "Rel.", "Obj.", "Pred.", "Obj."
     );
     let _ = writeln!(
         out,
