@@ -2,5 +2,6 @@
 //! dataset (`tests/fixtures/fross`, copied into temporary roots) and on generated scenes.
 
 mod cli_errors;
+mod dataset_exports;
 mod demo_chain;
 mod fixture_chain;
