@@ -75,7 +75,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Streams a file to `path` atomically: `write` fills a buffered temp file
 /// `.<name>.<random>.partial` in the same folder, which is flushed, synced to disk and renamed
-/// over `path`. On any error the temp file is removed and `path` is left as it was. The file gets
+/// over `path`, and the folder is synced. On any error the temp file is removed and `path` is left as it was. The file gets
 /// the usual permissions of a new file (`0o666` less the umask), not the temp file's `0o600`.
 ///
 /// # Errors
@@ -107,6 +107,9 @@ pub fn write_atomic_with(
         .map_err(std::io::IntoInnerError::into_error)?;
     temp.as_file().sync_all()?;
     temp.persist(path).map_err(|error| error.error)?;
+    // Make the rename itself durable.
+    #[cfg(unix)]
+    std::fs::File::open(dir)?.sync_all()?;
     Ok(())
 }
 

@@ -291,13 +291,7 @@ impl Predictions {
                 place: "(a node's mean, covariance or points)".into(),
                 expected: format!("finite numbers ({e})"),
             })?;
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let mut file = tempfile::NamedTempFile::new_in(&dir).map_err(io)?;
-        std::io::Write::write_all(&mut file, &bytes).map_err(io)?;
-        file.persist(path).map_err(|e| io(e.error))?;
+        crate::io::write_atomic_with(path, |out| out.write_all(&bytes)).map_err(io)?;
         Ok(())
     }
 }
