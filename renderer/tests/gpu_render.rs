@@ -768,7 +768,7 @@ fn ptex_colour_matches_the_cpu_reference() {
             }
         }
         assert!(
-            max_diff <= 2 && num_off_by_more_than_one <= 10,
+            max_diff <= 1 && num_off_by_more_than_one == 0,
             "max texture side {max_texture_dimension}: max diff {max_diff}, {num_off_by_more_than_one} channels off by > 1"
         );
         // Instance ids come from the semantic mesh, whose quads share corner vertices across
@@ -963,8 +963,8 @@ fn golden_small_scene_rgb_depth_instance() {
     }
     let failed = !id_mismatches.is_empty()
         || !depth_mismatches.is_empty()
-        || rgb_max_diff > 2
-        || rgb_num_off > 20;
+        || rgb_max_diff > 1
+        || rgb_num_off > 0;
     if failed {
         let dir = save_failure_images("small_scene", w, h, &frame.rgb, golden_rgb.as_raw());
         panic!(
@@ -974,4 +974,15 @@ fn golden_small_scene_rgb_depth_instance() {
             &depth_mismatches[..depth_mismatches.len().min(10)],
         );
     }
+}
+
+/// The render command moves these into a render thread; the annotator shares the context.
+#[test]
+fn gpu_types_are_send_and_sync() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<GpuContext>();
+    send_sync::<SceneGpu>();
+    fn send<T: Send>() {}
+    send::<FrameRenderer>();
+    send::<renderer::gpu::FrameTicket>();
 }
