@@ -187,3 +187,18 @@ pub enum RenderError {
         ticket: u64,
     },
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn missing_adapter_error_says_how_to_install_one() {
+        let message = super::RenderError::NoAdapter {
+            detail: "wgpu enumerated no adapters".to_owned(),
+        }
+        .to_string();
+        assert!(
+            message.contains("apt-get install mesa-vulkan-drivers"),
+            "{message}"
+        );
+    }
+}
