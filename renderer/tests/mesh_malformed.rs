@@ -490,7 +490,11 @@ impl XorShift {
 /// Loads `path` with every PLY entry point; each must return (Ok or an error naming the file),
 /// never panic.
 fn load_all_ways(path: &Path) {
-    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    let name = path
+        .file_name()
+        .expect("test files have names")
+        .to_string_lossy()
+        .into_owned();
     let results = [
         load_replica_ply(path).map(|_| ()),
         load_ply(path).map(|_| ()),
