@@ -157,16 +157,26 @@ fn bench_render(c: &mut Criterion) {
         cy: 270.0,
     };
     let view = CameraView::with_habitat_clip(intrinsics, scene.world_from_camera);
+    let start = std::time::Instant::now();
     let vertex_scene = SceneGpu::upload(
         &ctx,
         &scene.semantic,
         ColorSource::VertexColors(&scene.vertex_colors),
     )
     .unwrap();
+    eprintln!(
+        "bench_render: upload semantic + vertex colours {:.2} s",
+        start.elapsed().as_secs_f64()
+    );
+    let start = std::time::Instant::now();
     let ptex_scene = scene
         .ptex
         .as_ref()
         .map(|p| SceneGpu::upload(&ctx, &scene.semantic, ColorSource::Ptex(p)).unwrap());
+    eprintln!(
+        "bench_render: upload semantic + PTex {:.2} s",
+        start.elapsed().as_secs_f64()
+    );
     let mut frames = FrameRenderer::new(&ctx, 960, 540).unwrap();
     let hit = frames
         .render(&ctx, &vertex_scene, &view, Outputs::DEPTH_INSTANCE)

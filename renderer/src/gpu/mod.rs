@@ -35,10 +35,18 @@
 //! of 4096 with a bounding box; ranges entirely outside the view frustum are not drawn.
 //! Triangle meshes are indexed with 16-byte vertices (position + instance id or RGBA8) shared
 //! by (vertex, attribute) within a buffer, so every corner of a triangle carries the triangle's
-//! own id; PTex quads get 4 vertices each (position + face id). Vertex buffers are split to stay within
-//! [`UploadOptions::max_buffer_bytes`] and `max_buffer_size`; PTex atlases are re-packed into
-//! `Rgba16Float` array textures within `max_texture_dimension_2d` and
+//! own id; PTex quads get 4 vertices each (position + face id). Vertex buffers are split to stay
+//! within [`UploadOptions::max_buffer_bytes`] and `max_buffer_size`; PTex atlases are re-packed
+//! into `Rgba16Float` array textures within `max_texture_dimension_2d` and
 //! `max_texture_array_layers`; adjacency tables are storage buffers (one per sub-mesh).
+//!
+//! # Testing
+//! `cargo test -p renderer --test gpu_render` runs on any adapter and prefers a CPU one
+//! (lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1`; force it with
+//! `WGPU_BACKEND=vulkan VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json`). Without
+//! an adapter the tests fail with that hint. `--test gpu_shaders` validates the WGSL with naga
+//! and needs no GPU. `cargo bench -p renderer --bench bench_render` measures fps at 960 x 540
+//! (`RENDER_BENCH_SCENE=<scene dir>` for a scene on disk).
 
 mod camera;
 mod context;
