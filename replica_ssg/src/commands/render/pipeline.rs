@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use rayon::iter::{ParallelBridge as _, ParallelIterator as _};
 use renderer::RenderedFrame;
 use renderer::gpu::{CameraView, ColorSource, FrameRenderer, GpuContext, Outputs, SceneGpu};
@@ -50,14 +50,26 @@ struct Finished<'a> {
 
 fn progress_bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
-    let style = ProgressStyle::with_template(
-        "{elapsed_precise} [{bar:40}] {pos}/{len} frames, {per_sec}, {eta} left",
-    )
-    .map(|s| s.progress_chars("=> "));
-    if let Ok(style) = style {
+    if let Some(style) = progress_style() {
         bar.set_style(style);
     }
     bar
+}
+
+/// Elapsed time, the bar, frames done of the frames to render, frames per second (one decimal)
+/// and the time left. `None` only if the template were malformed.
+fn progress_style() -> Option<ProgressStyle> {
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:40}] {pos}/{len} frames, {frames_per_sec}, {eta} left",
+    )
+    .ok()?;
+    Some(style.progress_chars("=> ").with_key(
+        "frames_per_sec",
+        |state: &ProgressState, out: &mut dyn std::fmt::Write| {
+            // Writing into the bar's line buffer cannot fail.
+            let _ = write!(out, "{:.1} frames/s", state.per_sec());
+        },
+    ))
 }
 
 /// Loads the scene, renders `job.frames` and writes them.
@@ -211,4 +223,74 @@ fn render_loop<'a>(
     }
     // Frames still in flight (after a writer error) are dropped with the renderer.
     Ok((gpu_wait, writer_wait))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use indicatif::{ProgressDrawTarget, TermLike};
+
+    use super::*;
+
+    /// A terminal that records what the bar writes.
+    #[derive(Debug, Default, Clone)]
+    struct Recorder(Arc<Mutex<String>>);
+
+    impl TermLike for Recorder {
+        fn width(&self) -> u16 {
+            200
+        }
+        fn move_cursor_up(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_down(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_right(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_left(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn write_line(&self, s: &str) -> std::io::Result<()> {
+            self.write_str(s)
+        }
+        fn write_str(&self, s: &str) -> std::io::Result<()> {
+            self.0.lock().expect("recorder lock").push_str(s);
+            Ok(())
+        }
+        fn clear_line(&self) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn flush(&self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn progress_bar_shows_frames_frames_per_second_and_time_left() {
+        let recorder = Recorder::default();
+        let bar = progress_bar(50);
+        bar.set_draw_target(ProgressDrawTarget::term_like(Box::new(recorder.clone())));
+        std::thread::sleep(Duration::from_millis(20));
+        bar.inc(10);
+        bar.abandon();
+        let text = recorder.0.lock().expect("recorder lock").clone();
+        assert!(text.contains(" 10/50 frames, "), "{text:?}");
+        assert!(text.trim_end().ends_with(" left"), "{text:?}");
+        // The rate has one decimal and names its unit: "<digits>.<digit> frames/s".
+        let rate = text
+            .split(", ")
+            .find(|part| part.ends_with(" frames/s"))
+            .unwrap_or_else(|| panic!("no frames/s in {text:?}"));
+        let number = rate.trim_end_matches(" frames/s");
+        let (whole, decimals) = number.split_once('.').expect("a decimal point");
+        assert!(
+            !whole.is_empty() && whole.bytes().all(|b| b.is_ascii_digit()),
+            "{rate:?}"
+        );
+        assert_eq!(decimals.len(), 1, "{rate:?}");
+        assert!(number.parse::<f64>().expect("a number") > 0.0, "{rate:?}");
+    }
 }
