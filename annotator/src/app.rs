@@ -295,10 +295,12 @@ impl AnnotatorApp {
                 .ui
                 .suggestion_cursor
                 .min(s.suggestions.len().saturating_sub(1));
-            if pressed(Key::Y) && !s.suggestions.is_empty() {
+            // Only where the highlighted suggestion is visible.
+            let on_suggestions = self.ui.tab == Tab::Suggestions;
+            if on_suggestions && pressed(Key::Y) && !s.suggestions.is_empty() {
                 let _refusal_shown_in_status = s.accept_suggestion(cursor);
             }
-            if pressed(Key::N) && !s.suggestions.is_empty() {
+            if on_suggestions && pressed(Key::N) && !s.suggestions.is_empty() {
                 s.reject_suggestion(cursor);
             }
             if pressed(Key::C) {

@@ -38,6 +38,9 @@ pub enum RuleError {
     /// The text is not `subject predicate object`.
     #[error("expected `subject_id predicate object_id`, got {0:?}")]
     Syntax(String),
+    /// Nothing to apply: a part of the triplet or the scene is missing.
+    #[error("{0}")]
+    Incomplete(String),
 }
 
 /// One inverse rule: adding `subject predicate object` also adds `object inverse subject`.

@@ -746,7 +746,7 @@ impl AnnotatorState {
         object: i64,
     ) -> Result<Vec<Triplet>, RuleError> {
         let Some(scan) = self.scene_name().map(str::to_owned) else {
-            return Err(RuleError::Syntax("no scene open".into()));
+            return Err(RuleError::Incomplete("no scene open".into()));
         };
         let result = match self.facts() {
             Some(f) => rules::new_relationship(
@@ -757,7 +757,7 @@ impl AnnotatorState {
                 predicate,
                 object,
             ),
-            None => Err(RuleError::Syntax("no scene open".into())),
+            None => Err(RuleError::Incomplete("no scene open".into())),
         };
         match result {
             Ok(added) => {
@@ -833,7 +833,7 @@ impl AnnotatorState {
         object: i64,
     ) -> Result<(), RuleError> {
         let Some(scan) = self.scene_name().map(str::to_owned) else {
-            return Err(RuleError::Syntax("no scene open".into()));
+            return Err(RuleError::Incomplete("no scene open".into()));
         };
         let existing = self.relationships.scan(&scan);
         let removed = rules::deletion(&self.rules, existing, old);
@@ -846,7 +846,7 @@ impl AnnotatorState {
             Some(f) => {
                 rules::new_relationship(&f, &self.rules, &remaining, subject, predicate, object)
             }
-            None => Err(RuleError::Syntax("no scene open".into())),
+            None => Err(RuleError::Incomplete("no scene open".into())),
         };
         match result {
             Ok(added) => {
@@ -874,7 +874,8 @@ impl AnnotatorState {
             self.draft.predicate.clone(),
             self.draft.object,
         ) else {
-            let e = RuleError::Syntax("choose a subject, a predicate and an object first".into());
+            let e =
+                RuleError::Incomplete("choose a subject, a predicate and an object first".into());
             self.message = Some(Err(e.to_string()));
             return Err(e);
         };
@@ -1060,7 +1061,7 @@ impl AnnotatorState {
     /// The rule that refused it.
     pub fn accept_suggestion(&mut self, index: usize) -> Result<(), RuleError> {
         let Some(s) = self.suggestions.get(index).cloned() else {
-            return Err(RuleError::Syntax("no such suggestion".into()));
+            return Err(RuleError::Incomplete("no such suggestion".into()));
         };
         self.add_relationship(i64::from(s.subject), s.predicate, i64::from(s.object))
             .map(|_| ())

@@ -368,3 +368,61 @@ fn help_overlay_and_error_screen() {
     h.run();
     h.get_by_label_contains("malformed JSON at line 1");
 }
+
+#[test]
+fn mapping_choice_can_be_made_with_the_keyboard() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.get_by_label("Class mapping").click();
+    h.run();
+    h.get_by_label("unknown").click();
+    h.run();
+    // Typing goes to the search field; Enter takes the first match ("sink" for "sin").
+    h.get_by_label("Search Visual Genome classes")
+        .type_text("sin");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    let (m, _): (MappingDoc, _) =
+        files::read_json(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
+    assert_eq!(m.vg_class("bathtub"), Some("sink"));
+    assert!(h.query_by_label("Search Visual Genome classes").is_none());
+}
+
+#[test]
+fn y_and_n_act_on_suggestions_only_in_their_tab() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    // The Relationships tab is shown: the suggestions' highlight is not visible.
+    h.key_press(Key::Y);
+    h.run();
+    h.key_press(Key::N);
+    h.run();
+    assert!(saved(dir.path()).is_empty(), "Y added an unseen suggestion");
+    let review = dir.path().join("annotator/review/tiny.json");
+    assert!(
+        !review.exists() || !fs::read_to_string(&review).unwrap().contains(" near "),
+        "N rejected an unseen suggestion"
+    );
+}
+
+#[test]
+fn enter_with_an_incomplete_draft_says_what_is_missing() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    click_object(&mut h, 2);
+    h.key_press(Key::Enter);
+    h.run();
+    let message = h.state().state.as_ref().unwrap().message.clone();
+    let Some(Err(text)) = message else {
+        panic!("no refusal shown: {message:?}")
+    };
+    assert!(
+        text.contains("choose a subject, a predicate and an object"),
+        "{text}"
+    );
+    assert!(!text.contains("expected `subject_id"), "{text}");
+}

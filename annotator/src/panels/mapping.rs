@@ -18,7 +18,11 @@ pub fn mapping_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, ui_state: &mut 
         let r = ui
             .add(egui::TextEdit::singleline(&mut ui_state.vg_search).desired_width(f32::INFINITY))
             .labelled_by(label.id);
-        r.request_focus();
+        // Enter surrenders the field's focus: read it before taking focus back for typing.
+        let entered = r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        if !entered {
+            r.request_focus();
+        }
         let vg_search = ui_state.vg_search.trim().to_lowercase();
         let mut choices: Vec<String> = std::iter::once("unknown".to_owned())
             .chain(state.mapping.vg_classes.iter().cloned())
@@ -26,7 +30,7 @@ pub fn mapping_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, ui_state: &mut 
             .collect();
         choices.sort_by_key(|c| !c.starts_with(&vg_search));
         let mut chosen = None;
-        if r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+        if entered {
             chosen = choices.first().cloned();
         }
         egui::ScrollArea::vertical()
