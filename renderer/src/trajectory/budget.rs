@@ -62,7 +62,8 @@ pub fn segment_length(a: &Keyframe, b: &Keyframe) -> f64 {
 /// # Errors
 /// [`TrajectoryError::TooFewKeyframes`] with fewer than 2 keyframes,
 /// [`TrajectoryError::NonFinite`] for a non-finite keyframe, and
-/// [`TrajectoryError::ZeroLengthPath`] when all keyframes are the same pose.
+/// [`TrajectoryError::ZeroLengthPath`] when all keyframes are the same pose, and
+/// [`TrajectoryError::PathLengthNotFinite`] when the summed length overflows.
 pub fn frame_budget(
     keyframes: &[Keyframe],
     total_frames: usize,
@@ -82,7 +83,10 @@ pub fn frame_budget(
         .map(|pair| segment_length(&pair[0], &pair[1]))
         .collect();
     let sum = numpy_sum(&lengths);
-    if !sum.is_finite() || sum <= 0.0 {
+    if !sum.is_finite() {
+        return Err(TrajectoryError::PathLengthNotFinite);
+    }
+    if sum <= 0.0 {
         return Err(TrajectoryError::ZeroLengthPath);
     }
     let total = total_frames as f64;
@@ -135,5 +139,22 @@ mod tests {
         let frames = frame_budget(&[k(0.0), k(0.001), k(1000.0)], 100).expect("valid");
         assert_eq!(frames, vec![1, 100]);
         assert_eq!(knot_times(&[1, 100]), vec![0, 1, 101]);
+    }
+
+    #[test]
+    fn zero_and_overflowing_paths_are_told_apart() {
+        let k = |x: f64| Keyframe {
+            translation: DVec3::new(x, 0.0, 0.0),
+            rotation_wxyz: [1.0, 0.0, 0.0, 0.0],
+        };
+        assert!(matches!(
+            frame_budget(&[k(2.0), k(2.0), k(2.0)], 10),
+            Err(TrajectoryError::ZeroLengthPath)
+        ));
+        // Finite coordinates whose distances (1e308 each, 2e308 summed) overflow f64 (max ~1.8e308).
+        assert!(matches!(
+            frame_budget(&[k(0.0), k(1e308), k(0.0)], 10),
+            Err(TrajectoryError::PathLengthNotFinite)
+        ));
     }
 }

@@ -73,8 +73,11 @@ pub enum TrajectoryError {
     /// All keyframes are the same pose, so there is nothing to share frames between.
     #[error("all keyframes are the same pose: the path has zero length")]
     ZeroLengthPath,
-    /// The options give no frames.
-    #[error("fps {fps} x seconds {seconds} must be a positive number of frames")]
+    /// The path length overflows `f64` (keyframe coordinates of about 1e308).
+    #[error("the path length is not finite: keyframe coordinates are too large")]
+    PathLengthNotFinite,
+    /// The options give no frames, or more than 10^12.
+    #[error("fps {fps} x seconds {seconds} must give between 1 and 10^12 frames")]
     NoFrames {
         /// Frames per second.
         fps: f64,
