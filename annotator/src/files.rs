@@ -107,7 +107,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         _ => PathBuf::from("."),
     };
     fs::create_dir_all(&dir).map_err(err)?;
-    schema::io::write_atomic_with(path, |out| out.write_all(bytes)).map_err(err)?;
+    schema::io::write_durable_with(path, |out| out.write_all(bytes)).map_err(err)?;
     Ok(())
 }
 

@@ -61,27 +61,50 @@ pub fn read_json(path: &Path) -> Result<Value> {
     parse_json(&read_text(path)?, path)
 }
 
-/// Writes `bytes` to `path` atomically: to a temp file in the same folder, then renamed over
-/// `path`, so a reader never sees a half-written file. The folder must exist.
+/// Writes `bytes` to `path` atomically and durably ([`write_durable_with`]): a reader never sees
+/// a half-written file, and once this returns the new content survives a crash. The folder must
+/// exist.
 ///
 /// # Errors
 /// [`SchemaError::Write`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomic_with(path, |out| out.write_all(bytes)).map_err(|source| SchemaError::Write {
+    write_durable_with(path, |out| out.write_all(bytes)).map_err(|source| SchemaError::Write {
         path: path.to_path_buf(),
         source,
     })
 }
 
 /// Streams a file to `path` atomically: `write` fills a buffered temp file
-/// `.<name>.<random>.partial` in the same folder, which is flushed, synced to disk and renamed
-/// over `path`, and the folder is synced. On any error the temp file is removed and `path` is left as it was. The file gets
-/// the usual permissions of a new file (`0o666` less the umask), not the temp file's `0o600`.
+/// `.<name>.<random>.partial` in the same folder, which is then renamed over `path`. On any error
+/// the temp file is removed and `path` is left as it was. The file gets the usual permissions of a
+/// new file (`0o666` less the umask), not the temp file's `0o600`. Nothing is synced to disk: use
+/// it for outputs that can be made again (rendered frames); see [`write_durable_with`] for
+/// annotations.
+///
+/// # Errors
+/// The first IO error of creating, writing or renaming.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    write_temp_then_rename(path, false, write)
+}
+
+/// [`write_atomic_with`], and durable: the temp file is synced before the rename and the folder
+/// after it, so a crash or power loss leaves either the old or the new file, never a torn one.
 ///
 /// # Errors
 /// The first IO error of creating, writing, syncing or renaming.
-pub fn write_atomic_with(
+pub fn write_durable_with(
     path: &Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    write_temp_then_rename(path, true, write)
+}
+
+fn write_temp_then_rename(
+    path: &Path,
+    durable: bool,
     write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let dir = match path.parent() {
@@ -105,11 +128,15 @@ pub fn write_atomic_with(
     let temp = out
         .into_inner()
         .map_err(std::io::IntoInnerError::into_error)?;
-    temp.as_file().sync_all()?;
+    if durable {
+        temp.as_file().sync_all()?;
+    }
     temp.persist(path).map_err(|error| error.error)?;
     // Make the rename itself durable.
     #[cfg(unix)]
-    std::fs::File::open(dir)?.sync_all()?;
+    if durable {
+        std::fs::File::open(dir)?.sync_all()?;
+    }
     Ok(())
 }
 

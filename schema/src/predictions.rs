@@ -291,7 +291,7 @@ impl Predictions {
                 place: "(a node's mean, covariance or points)".into(),
                 expected: format!("finite numbers ({e})"),
             })?;
-        crate::io::write_atomic_with(path, |out| out.write_all(&bytes)).map_err(io)?;
+        crate::io::write_durable_with(path, |out| out.write_all(&bytes)).map_err(io)?;
         Ok(())
     }
 }

@@ -286,7 +286,7 @@ impl ReplicaQuadMesh {
                 path: path.to_path_buf(),
             }
         };
-        schema::io::write_atomic_with(path, |out| {
+        schema::io::write_durable_with(path, |out| {
             out.write_all(self.ply_header(semantic).as_bytes())?;
             let mut record = [0_u8; VERTEX_RECORD_BYTES];
             for ((p, n), c) in self.positions.iter().zip(&self.normals).zip(&self.colors) {
