@@ -254,3 +254,108 @@ fn killed_process_resumes_to_the_same_files() {
     assert!(status.success());
     assert_same_folders(&sequence_dir(whole.path()), &dir);
 }
+
+/// Closest point of triangle `(a, b, c)` to `p` (Ericson, Real-Time Collision Detection, 5.1.5).
+fn closest_on_triangle(
+    p: glam::DVec3,
+    a: glam::DVec3,
+    b: glam::DVec3,
+    c: glam::DVec3,
+) -> glam::DVec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+#[test]
+fn depth_instance_and_pose_agree_with_the_mesh() {
+    // Every sampled pixel, back-projected from its centre with `_info.txt`'s intrinsics, its
+    // `depth.pgm` value and its `pose.txt` (camera-to-world, x right, y down, z forward), lands
+    // on a triangle of `habitat/mesh_semantic.ply` that carries the pixel's `instance.png` id.
+    let root = synth_root();
+    render(root.path(), &["--frames", "0..3", "--color", "vertex"]);
+    let dir = sequence_dir(root.path());
+    let mesh_path = root
+        .path()
+        .join("data")
+        .join(SCENE)
+        .join("habitat/mesh_semantic.ply");
+    let mesh = renderer::mesh::load_replica_ply(&mesh_path).expect("semantic mesh");
+    let info = schema::sequence::SequenceInfo::read(&dir.join("_info.txt")).expect("_info.txt");
+    let k = info.depth;
+    let mut by_id: BTreeMap<u32, Vec<[glam::DVec3; 3]>> = BTreeMap::new();
+    for (t, &id) in mesh.triangles.iter().zip(&mesh.triangle_instance_ids) {
+        let corner = |i: u32| mesh.positions[i as usize].as_dvec3();
+        by_id
+            .entry(id)
+            .or_default()
+            .push([corner(t[0]), corner(t[1]), corner(t[2])]);
+    }
+    let mut checked = 0;
+    for frame in 0..3 {
+        let name = |suffix: &str| dir.join(format!("frame-{frame:06}.{suffix}"));
+        let pose = schema::sequence::read_pose_txt(&name("pose.txt")).expect("pose.txt");
+        let depth = schema::sequence::DepthImage::read_pgm(&name("depth.pgm")).expect("depth.pgm");
+        let image::DynamicImage::ImageLuma16(ids) =
+            image::open(name("instance.png")).expect("instance.png")
+        else {
+            panic!("instance.png is not 16-bit greyscale");
+        };
+        for y in (0..depth.height).step_by(3) {
+            for x in (0..depth.width).step_by(3) {
+                let z = depth
+                    .depth_meters(x, y, info.depth_shift)
+                    .expect("in the image");
+                let id = u32::from(ids.get_pixel(x, y).0[0]);
+                assert!(
+                    z > 0.0 && id != 0,
+                    "frame {frame} ({x}, {y}): the room is closed"
+                );
+                let in_camera = glam::DVec3::new(
+                    (f64::from(x) + 0.5 - k.cx) / k.fx * z,
+                    (f64::from(y) + 0.5 - k.cy) / k.fy * z,
+                    z,
+                );
+                let world = pose.transform_point(in_camera);
+                let distance = by_id[&id]
+                    .iter()
+                    .map(|[a, b, c]| (closest_on_triangle(world, *a, *b, *c) - world).length())
+                    .fold(f64::INFINITY, f64::min);
+                // depth.pgm truncates to whole millimetres: the point is up to 1 mm short along
+                // the ray (about 1.7 mm in the image corners at 90 degrees); 3 mm of slack.
+                assert!(
+                    distance < 3e-3,
+                    "frame {frame} ({x}, {y}) id {id} depth {z}: {distance} m from the mesh"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 3 * 43 * 32);
+}
