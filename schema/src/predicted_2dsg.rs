@@ -12,7 +12,8 @@
 //!
 //! - `scene` names a folder `data/<scene>/sequence/` and `frame` the frame index `XXXXXX` of its
 //!   `frame-XXXXXX.{depth.pgm,pose.txt}`; lines may come in any order, the reader keeps them and
-//!   FROSS sorts each scene's frames by index. A frame may have no line (nothing detected).
+//!   FROSS sorts each scene's frames by index. A frame may have no line (nothing detected), but
+//!   not two.
 //! - `box` is in pixels of the depth image (x right, y down), corners `x1 <= x2`, `y1 <= y2`.
 //!   FROSS takes the integer box `x = trunc(x1)`, `y = trunc(y1)`, `w = trunc(x2 - x1)`,
 //!   `h = trunc(y2 - y1)` and then proceeds as for a ground-truth COCO box (centre
@@ -186,6 +187,8 @@ pub fn read(
         source,
     })?;
     let mut frames = Vec::new();
+    let mut line_of_frame: std::collections::HashMap<(String, u32), usize> =
+        std::collections::HashMap::new();
     for (number, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -195,7 +198,7 @@ pub fn read(
                 path: path.to_path_buf(),
                 line: number + 1,
                 column: e.column(),
-                message: e.to_string(),
+                message: without_location(&e),
             })?;
         frame
             .check(num_classes, num_predicates)
@@ -205,9 +208,30 @@ pub fn read(
                 place,
                 expected,
             })?;
+        if let Some(first) = line_of_frame.insert((frame.scene.clone(), frame.frame), number + 1) {
+            return Err(Predicted2dsgError::Invalid {
+                path: path.to_path_buf(),
+                line: number + 1,
+                place: "frame".into(),
+                expected: format!(
+                    "one line per frame (frame {} of scene {:?} is already on line {first})",
+                    frame.frame, frame.scene
+                ),
+            });
+        }
         frames.push(frame);
     }
     Ok(frames)
+}
+
+/// serde's message without its ` at line L column C` suffix: the line of a JSON Lines file is
+/// always 1 for serde, and the error already names the file's line and the column.
+fn without_location(error: &serde_json::Error) -> String {
+    let message = error.to_string();
+    let suffix = format!(" at line {} column {}", error.line(), error.column());
+    message
+        .strip_suffix(&suffix)
+        .map_or(message.clone(), str::to_owned)
 }
 
 #[cfg(test)]
@@ -241,14 +265,16 @@ mod tests {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("f.jsonl");
         let f = frame();
+        let mut g = frame();
+        g.frame = 3;
         let text = format!(
             "{}\n\n{}\n",
             f.to_line().expect("line"),
-            f.to_line().expect("line")
+            g.to_line().expect("line")
         );
         std::fs::write(&path, text).expect("write");
         let frames = read(&path, 3, 2).expect("read");
-        assert_eq!(frames, vec![f.clone(), f.clone()]);
+        assert_eq!(frames, vec![f.clone(), g]);
         assert_eq!(f.boxes[0].best_class(), Some((1, 0.8)));
     }
 
@@ -276,5 +302,32 @@ mod tests {
         std::fs::write(&path, "{\"scene\": 1}\n").expect("write");
         let message = read(&path, 3, 2).expect_err("json").to_string();
         assert!(message.contains("line 1"), "{message}");
+        // A malformed fourth line: the file's line and column, once (not serde's "line 1").
+        let good = frame().to_line().expect("line");
+        let mut second = frame();
+        second.scene = "room_1".into();
+        let good2 = second.to_line().expect("line");
+        std::fs::write(
+            &path,
+            format!("{good}\n\n{good2}\n{{\"scene\": \"a\", \"frame\": x}}\n"),
+        )
+        .expect("write");
+        let message = read(&path, 3, 2).expect_err("json").to_string();
+        assert!(
+            message.contains("f.jsonl: line 4, column 25: expected value"),
+            "{message}"
+        );
+        assert!(!message.contains("at line 1"), "{message}");
+        // The same frame twice: the second line is named, with the first.
+        let mut other = frame();
+        other.frame = 13;
+        let other = other.to_line().expect("line");
+        std::fs::write(&path, format!("{good}\n{other}\n\n{good}\n")).expect("write");
+        let message = read(&path, 3, 2).expect_err("duplicate").to_string();
+        assert!(
+            message.contains("line 4: frame: expected one line per frame")
+                && message.contains("already on line 1"),
+            "{message}"
+        );
     }
 }

@@ -5,3 +5,4 @@ mod cli_errors;
 mod dataset_exports;
 mod demo_chain;
 mod fixture_chain;
+mod fross_errors;

@@ -279,6 +279,33 @@ fn gt_frames(frames: &[inputs::GtFrame]) -> Vec<InputFrame> {
         .collect()
 }
 
+/// Checks that every ground-truth relationship names a predicate of the mapping, so that a bad
+/// `rel.json` is reported with its file, split, scene and frame (not as a FROSS error).
+fn check_gt_predicates(
+    layout: &DatasetLayout,
+    split: SplitArg,
+    scene: &str,
+    frames: &[inputs::GtFrame],
+    num_predicates: usize,
+) -> Result<()> {
+    for f in frames {
+        if let Some(r) = f
+            .relationships
+            .iter()
+            .find(|r| r[2] as usize >= num_predicates)
+        {
+            bail!(
+                "{}: {}: relationship {r:?} of {scene} frame {}: expected a predicate index below {num_predicates} (the predicates of {})",
+                layout.rel_json().display(),
+                split.name(),
+                f.frame,
+                layout.mapping_json().display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// What every scene of a run shares.
 struct RunContext<'a> {
     layout: &'a DatasetLayout,
@@ -437,6 +464,7 @@ pub fn compute_with(
         "predictions"
     } else {
         for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split.split())? {
+            check_gt_predicates(&layout, args.split, &scene, &frames, num_predicates)?;
             by_scene.insert(scene, gt_frames(&frames));
         }
         "gt-2dsg"

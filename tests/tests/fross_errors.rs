@@ -1,0 +1,186 @@
+//! Bad input to `fross` and `eval` through the command line: every error names the file and,
+//! where the file has lines, the line; nothing is written.
+
+use std::path::Path;
+
+use workspace_tests::{error_text, fixture_dataset, run_cli};
+
+/// A copy of the fixture with its `2DSG/` exported; returns it and its root as an argument.
+fn exported() -> (tempfile::TempDir, String) {
+    let dataset = fixture_dataset().expect("fixture copy");
+    let root = dataset.path().display().to_string();
+    run_cli(["export-2dsg", "--dataset", &root]).expect("export-2dsg");
+    (dataset, root)
+}
+
+fn fross_gt(root: &str, out: &Path) -> String {
+    error_text(run_cli([
+        "fross",
+        "--dataset",
+        root,
+        "--split",
+        "test",
+        "--gt-2dsg",
+        "--out",
+        &out.display().to_string(),
+    ]))
+}
+
+#[test]
+fn fross_names_a_missing_depth_file() {
+    let (dataset, root) = exported();
+    let depth = dataset
+        .path()
+        .join("data/synth_room/sequence/frame-000005.depth.pgm");
+    std::fs::remove_file(&depth).expect("remove");
+    let out = dataset.path().join("out.json");
+    let message = fross_gt(&root, &out);
+    assert!(message.contains("frame-000005.depth.pgm"), "{message}");
+    assert!(!out.exists(), "nothing may be written");
+}
+
+#[test]
+fn fross_names_the_line_of_a_malformed_rel_json() {
+    let (dataset, root) = exported();
+    let path = dataset.path().join("2DSG/rel.json");
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("rel.json");
+    // A string where a predicate index belongs, in a file written one value per line.
+    let image = value["test"]
+        .as_object()
+        .and_then(|m| m.keys().next().cloned())
+        .expect("an image of the test split");
+    value["test"][&image][0][2] = serde_json::json!("on");
+    std::fs::write(&path, serde_json::to_string_pretty(&value).expect("json")).expect("write");
+    let out = dataset.path().join("out.json");
+    let message = fross_gt(&root, &out);
+    assert!(message.contains("rel.json"), "{message}");
+    assert!(message.contains("line "), "{message}");
+    assert!(!out.exists(), "nothing may be written");
+}
+
+#[test]
+fn fross_names_rel_json_for_a_predicate_outside_the_mapping() {
+    let (dataset, root) = exported();
+    let path = dataset.path().join("2DSG/rel.json");
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("rel.json");
+    let image = value["test"]
+        .as_object()
+        .and_then(|m| m.keys().next().cloned())
+        .expect("an image of the test split");
+    // ReplicaSSG has 50 predicates (indices 0 to 49).
+    value["test"][&image][0][2] = serde_json::json!(50);
+    std::fs::write(&path, serde_json::to_string(&value).expect("json")).expect("write");
+    let out = dataset.path().join("out.json");
+    let message = fross_gt(&root, &out);
+    assert!(message.contains("rel.json"), "{message}");
+    assert!(message.contains("below 50"), "{message}");
+    assert!(!out.exists(), "nothing may be written");
+}
+
+#[test]
+fn fross_names_the_wrong_line_of_a_predictions_file() {
+    let (dataset, root) = exported();
+    let scores = |n: usize, best: usize| {
+        let mut v = vec![0.0; n];
+        v[best] = 1.0;
+        v
+    };
+    let good = |frame: u32| {
+        serde_json::json!({
+            "scene": "synth_room",
+            "frame": frame,
+            "boxes": [{"box": [10.0, 20.0, 110.0, 120.0], "scores": scores(150, 3)}],
+            "relationships": [],
+        })
+        .to_string()
+    };
+    // Line 3 has a box with three corners; line 5 (after an empty line) a relationship to a box
+    // that does not exist; the third file gives frame 1 twice.
+    let cases = [
+        (
+            format!(
+                "{}\n{}\n{{\"scene\": \"synth_room\", \"frame\": 2, \"boxes\": [{{\"box\": [1, 2, 3], \"scores\": []}}]}}\n",
+                good(0),
+                good(1)
+            ),
+            "line 3",
+        ),
+        (
+            format!(
+                "{}\n{}\n{}\n\n{}\n",
+                good(0),
+                good(1),
+                good(2),
+                serde_json::json!({
+                    "scene": "synth_room",
+                    "frame": 4,
+                    "boxes": [{"box": [10.0, 20.0, 110.0, 120.0], "scores": scores(150, 3)}],
+                    "relationships": [{"subject": 0, "object": 1, "scores": scores(50, 0)}],
+                })
+            ),
+            "line 5: relationships[0].object",
+        ),
+        // Frame 1 twice.
+        (
+            format!("{}\n{}\n{}\n", good(0), good(1), good(1)),
+            "line 3: frame: expected one line per frame",
+        ),
+    ];
+    for (text, place) in cases {
+        let path = dataset.path().join("predicted.jsonl");
+        std::fs::write(&path, text).expect("write");
+        let out = dataset.path().join("out.json");
+        let message = error_text(run_cli([
+            "fross",
+            "--dataset",
+            &root,
+            "--split",
+            "test",
+            "--predictions",
+            &path.display().to_string(),
+            "--out",
+            &out.display().to_string(),
+        ]));
+        assert!(message.contains("predicted.jsonl"), "{message}");
+        assert!(message.contains(place), "{place}: {message}");
+        assert!(!out.exists(), "nothing may be written");
+    }
+}
+
+#[test]
+fn eval_names_a_missing_instance_cloud() {
+    let (dataset, root) = exported();
+    let out = dataset.path().join("out.json");
+    run_cli([
+        "fross",
+        "--dataset",
+        &root,
+        "--split",
+        "test",
+        "--gt-2dsg",
+        "--out",
+        &out.display().to_string(),
+    ])
+    .expect("fross");
+    std::fs::remove_file(
+        dataset
+            .path()
+            .join("data/synth_office/labels.instances.annotated.v2.ply"),
+    )
+    .expect("remove");
+    let message = error_text(run_cli([
+        "eval",
+        "--dataset",
+        &root,
+        "--split",
+        "test",
+        "--predictions",
+        &out.display().to_string(),
+    ]));
+    assert!(
+        message.contains("synth_office/labels.instances.annotated.v2.ply"),
+        "{message}"
+    );
+}
