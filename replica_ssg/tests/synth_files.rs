@@ -428,6 +428,44 @@ fn fresh_root_gets_the_published_mapping_and_all_split_files() {
 }
 
 #[test]
+fn a_malformed_existing_file_leaves_the_root_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    synth(dir.path(), "first", 3);
+    let folder = dir.path().join("ReplicaSSG");
+    // A trajectory with a 2-element translation: read last of the JSON files.
+    std::fs::write(
+        folder.join("trajectories.json"),
+        r#"{"first": [{"translation": [0, 0], "rotation": [1, 0, 0, 0]}]}"#,
+    )
+    .unwrap();
+    let before: Vec<Vec<u8>> = ["objects.json", "relationships.json", "test_scans.txt"]
+        .iter()
+        .map(|name| std::fs::read(folder.join(name)).unwrap())
+        .collect();
+    let args = replica_ssg::commands::synth::SynthArgs {
+        out: dir.path().to_path_buf(),
+        scene: "second".to_owned(),
+        seed: 4,
+        scale: replica_ssg::commands::synth::Scale::Small,
+        split: replica_ssg::commands::synth::Split::Test,
+    };
+    let error = replica_ssg::commands::synth::synthesize(&args)
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("trajectories.json"), "{error}");
+    assert!(error.contains("$[\"first\"][0].translation"), "{error}");
+    let after: Vec<Vec<u8>> = ["objects.json", "relationships.json", "test_scans.txt"]
+        .iter()
+        .map(|name| std::fs::read(folder.join(name)).unwrap())
+        .collect();
+    assert!(
+        before == after,
+        "annotation files changed by a failed synth"
+    );
+    assert!(!dir.path().join("data/second").exists());
+}
+
+#[test]
 fn bad_scene_names_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     for name in ["", "a/b", "..", "x/../y"] {

@@ -289,3 +289,44 @@ fn missing_file() {
     let message = ObjectsFile::read(&path).unwrap_err().to_string();
     assert_names(&message, &path, &["cannot read"]);
 }
+
+#[test]
+fn info_semantic_with_a_string_id_or_cut_short() {
+    use schema::info_semantic::InfoSemantic;
+    let text = r#"{"classes": [{"id": 13, "name": "book"}],
+        "objects": [{"id": "2", "class_id": 13, "class_name": "book", "oriented_bbox": {
+            "abb": {"center": [0, 0, 0], "sizes": [1, 1, 1]},
+            "orientation": {"rotation": [0, 0, 0, 1], "translation": [0, 0, 0]}}}],
+        "id_to_label": [0, -1, 13]}"#;
+    let (_dir, path) = file("info_semantic.json", text.as_bytes());
+    let message = InfoSemantic::read(&path).unwrap_err().to_string();
+    assert_names(
+        &message,
+        &path,
+        &["$.objects[0].id (line 2 column", "found string \"2\""],
+    );
+    // Cut inside id_to_label: the parser reaches the end of the text on line 5.
+    let cut = &text[..text.len() - 6];
+    let (_dir, path) = file("info_semantic.json", cut.as_bytes());
+    let message = InfoSemantic::read(&path).unwrap_err().to_string();
+    assert_names(&message, &path, &["invalid JSON", "line 5 column", "EOF"]);
+}
+
+#[test]
+fn coco_annotation_without_bbox() {
+    use schema::coco::CocoFile;
+    let text = r#"{"images": [{"file_name": "room_0/frame-000000.color.jpg", "height": 540,
+        "width": 960, "id": 0}], "annotations": [{"area": 4, "iscrowd": 0, "image_id": 0,
+        "category_id": 1, "id": 0, "ignore": 0, "segmentation": []}],
+        "categories": [{"supercategory": "chair", "id": 1, "name": "chair"}]}"#;
+    let (_dir, path) = file("test.json", text.as_bytes());
+    let message = CocoFile::read(&path).unwrap_err().to_string();
+    assert_names(
+        &message,
+        &path,
+        &[
+            "$.annotations[0].bbox (line 2 column",
+            "expected a member \"bbox\"",
+        ],
+    );
+}

@@ -235,9 +235,11 @@ fn check_scene_name(name: &str) -> Result<(), SynthError> {
 /// [`SynthError`] naming the file that could not be written.
 pub fn write(root: &Path, scene: &SynthScene, split: Split) -> Result<WrittenFiles, SynthError> {
     check_scene_name(&scene.name)?;
+    // Existing annotation files are read first: a malformed one leaves the root untouched.
+    let existing = write::ExistingAnnotations::read(root)?;
     let mut files = WrittenFiles::default();
     write::write_scene_folder(root, scene, &mut files)?;
-    write::write_annotations(root, scene, split.into(), &mut files)?;
+    write::merge_annotations(existing, scene, split.into(), &mut files)?;
     Ok(files)
 }
 

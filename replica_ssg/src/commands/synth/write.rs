@@ -201,6 +201,63 @@ pub fn class_color(class_id: i32) -> [u8; 3] {
     [r, g, b].map(|c| ((c + m) * 255.0).round().clamp(0.0, 255.0) as u8)
 }
 
+/// The annotation files already in `ROOT/ReplicaSSG/`, read (and checked) before anything is
+/// written, so that a malformed existing file leaves the dataset untouched.
+#[derive(Debug)]
+pub struct ExistingAnnotations {
+    layout: DatasetLayout,
+    /// `None` when there is no mapping yet (the published one is written).
+    mapping: Option<ClassMapping>,
+    objects: ObjectsFile,
+    relationships: RelationshipsFile,
+    trajectories: Trajectories,
+    /// Per split: its file, whether it exists, and its list.
+    splits: Vec<(Split, PathBuf, bool, SceneList)>,
+}
+
+impl ExistingAnnotations {
+    /// Reads the mapping, `objects.json`, `relationships.json`, `trajectories.json` and the
+    /// split files of `root` (each empty when absent).
+    ///
+    /// # Errors
+    /// [`SynthError`] naming the first existing file that cannot be read or parsed.
+    pub fn read(root: &Path) -> Result<Self, SynthError> {
+        let layout = DatasetLayout::new(root);
+        let mapping_path = layout.mapping_json();
+        let mapping = if mapping_path.exists() {
+            Some(ClassMapping::read(&mapping_path)?)
+        } else {
+            None
+        };
+        let objects = read_or_default(&layout.objects_json(), ObjectsFile::read)?;
+        let relationships = read_or_default(&layout.relationships_json(), RelationshipsFile::read)?;
+        let trajectories = read_or_default(&layout.trajectories_json(), Trajectories::read)?;
+        let mut splits = Vec::with_capacity(Split::ALL.len());
+        for candidate in Split::ALL {
+            let path = layout.split_file(candidate);
+            let exists = path.exists();
+            // The published split files have no newline after the last name.
+            let list = if exists {
+                SceneList::read(&path)?
+            } else {
+                SceneList {
+                    scenes: Vec::new(),
+                    trailing_newline: false,
+                }
+            };
+            splits.push((candidate, path, exists, list));
+        }
+        Ok(Self {
+            layout,
+            mapping,
+            objects,
+            relationships,
+            trajectories,
+            splits,
+        })
+    }
+}
+
 /// Writes the scene's entries into `ROOT/ReplicaSSG/`: `objects.json`, `relationships.json`,
 /// `trajectories.json` (replacing an existing entry of the same scene, keeping the others), the
 /// published mapping when none is there, and the split files (the scene goes into `split`
@@ -215,29 +272,34 @@ pub fn write_annotations(
     split: Split,
     files: &mut WrittenFiles,
 ) -> Result<(), SynthError> {
-    let layout = DatasetLayout::new(root);
-    create_dir(layout.annotations_dir())?;
+    let existing = ExistingAnnotations::read(root)?;
+    merge_annotations(existing, scene, split, files)
+}
+
+/// Merges the scene's entries into annotation files read by [`ExistingAnnotations::read`] and
+/// writes them (see [`write_annotations`]). Nothing is written when the mapping lacks one of
+/// the scene's predicates.
+///
+/// # Errors
+/// [`SynthError`] on IO failures or a mapping without one of the scene's predicates.
+pub fn merge_annotations(
+    existing: ExistingAnnotations,
+    scene: &SynthScene,
+    split: Split,
+    files: &mut WrittenFiles,
+) -> Result<(), SynthError> {
+    let ExistingAnnotations {
+        layout,
+        mapping,
+        mut objects,
+        mut relationships,
+        mut trajectories,
+        splits,
+    } = existing;
     let mapping_path = layout.mapping_json();
-    let mapping = if mapping_path.exists() {
-        ClassMapping::read(&mapping_path)?
-    } else {
-        files.put(mapping_path.clone(), PUBLISHED_MAPPING.as_bytes())?;
-        published_mapping()
-    };
+    let write_mapping = mapping.is_none();
+    let mapping = mapping.unwrap_or_else(published_mapping);
 
-    // objects.json: as the published extract_objects.py builds it from info_semantic.json.
-    let objects_path = layout.objects_json();
-    let mut objects = read_or_default(&objects_path, ObjectsFile::read)?;
-    let entry = ScanObjects::from_info_semantic(&scene.name, &info_semantic(scene));
-    match objects.scans.iter_mut().find(|s| s.scan == scene.name) {
-        Some(existing) => *existing = entry,
-        None => objects.scans.push(entry),
-    }
-    objects.write(&objects_path)?;
-    files.paths.push(objects_path);
-
-    let relationships_path = layout.relationships_json();
-    let mut relationships = read_or_default(&relationships_path, RelationshipsFile::read)?;
     let mut list = Vec::with_capacity(scene.relationships.len());
     for r in &scene.relationships {
         let predicate_index =
@@ -254,6 +316,23 @@ pub fn write_annotations(
             predicate: r.predicate.to_owned(),
         });
     }
+
+    create_dir(layout.annotations_dir())?;
+    if write_mapping {
+        files.put(mapping_path, PUBLISHED_MAPPING.as_bytes())?;
+    }
+
+    // objects.json: as the published extract_objects.py builds it from info_semantic.json.
+    let objects_path = layout.objects_json();
+    let entry = ScanObjects::from_info_semantic(&scene.name, &info_semantic(scene));
+    match objects.scans.iter_mut().find(|s| s.scan == scene.name) {
+        Some(existing) => *existing = entry,
+        None => objects.scans.push(entry),
+    }
+    objects.write(&objects_path)?;
+    files.paths.push(objects_path);
+
+    let relationships_path = layout.relationships_json();
     let entry = ScanRelationships {
         scan: scene.name.clone(),
         relationships: list,
@@ -270,7 +349,6 @@ pub fn write_annotations(
     files.paths.push(relationships_path);
 
     let trajectories_path = layout.trajectories_json();
-    let mut trajectories = read_or_default(&trajectories_path, Trajectories::read)?;
     let keyframes = scene
         .keyframes
         .iter()
@@ -283,7 +361,7 @@ pub fn write_annotations(
     trajectories.write(&trajectories_path)?;
     files.paths.push(trajectories_path);
 
-    write_splits(&layout, &scene.name, split, files)
+    write_splits(&scene.name, split, splits, files)
 }
 
 /// Reads a file with `read` if it exists, else the empty default.
@@ -299,26 +377,11 @@ fn read_or_default<T: Default>(
 }
 
 fn write_splits(
-    layout: &DatasetLayout,
     scene: &str,
     split: Split,
+    lists: Vec<(Split, PathBuf, bool, SceneList)>,
     files: &mut WrittenFiles,
 ) -> Result<(), SynthError> {
-    let mut lists = Vec::with_capacity(Split::ALL.len());
-    for candidate in Split::ALL {
-        let path = layout.split_file(candidate);
-        let exists = path.exists();
-        // The published split files have no newline after the last name.
-        let list = if exists {
-            SceneList::read(&path)?
-        } else {
-            SceneList {
-                scenes: Vec::new(),
-                trailing_newline: false,
-            }
-        };
-        lists.push((candidate, path, exists, list));
-    }
     let listed = lists.iter().any(|(_, _, _, list)| list.contains(scene));
     for (candidate, path, exists, mut list) in lists {
         if candidate == split && !listed {

@@ -87,6 +87,35 @@ pub enum FindingKind {
 }
 
 impl FindingKind {
+    /// Every kind, in the order of the declaration (and of the reports).
+    pub const ALL: [Self; 25] = [
+        Self::MissingRequiredFile,
+        Self::MissingOptionalFile,
+        Self::UnreadableFile,
+        Self::DuplicateScan,
+        Self::DuplicateObjectId,
+        Self::ObjectIdsNotSequential,
+        Self::SceneWithoutObjects,
+        Self::SceneWithoutRelationships,
+        Self::SceneWithoutTrajectory,
+        Self::SceneInSeveralSplits,
+        Self::SceneNotInSplit,
+        Self::UnknownObjectId,
+        Self::ObjectWithoutClass,
+        Self::UnmappedObjectClass,
+        Self::UnknownPredicate,
+        Self::PredicateIndexMismatch,
+        Self::DuplicateTriplet,
+        Self::SelfRelationship,
+        Self::MissingInverse,
+        Self::IdNotInInfoSemantic,
+        Self::ObjectsDisagreeWithInfoSemantic,
+        Self::ReplicaClassNotInMapping,
+        Self::MappingTargetNotVisualGenome,
+        Self::ShortTrajectory,
+        Self::NonUnitRotation,
+    ];
+
     /// The severity of this kind.
     #[must_use]
     pub fn severity(self) -> Severity {
@@ -116,6 +145,50 @@ impl FindingKind {
             | Self::IdNotInInfoSemantic
             | Self::ObjectsDisagreeWithInfoSemantic
             | Self::MappingTargetNotVisualGenome => Severity::Error,
+        }
+    }
+
+    /// What a finding of this kind means, in a few words (for `validate --help`).
+    #[must_use]
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::MissingRequiredFile => {
+                "objects.json, relationships.json or the mapping does not exist"
+            }
+            Self::MissingOptionalFile => "trajectories.json or a split file does not exist",
+            Self::UnreadableFile => "a file exists but cannot be read or parsed",
+            Self::DuplicateScan => "a scene appears twice in objects.json or relationships.json",
+            Self::DuplicateObjectId => "two objects of a scene have the same id",
+            Self::ObjectIdsNotSequential => "a scene's object ids are not 0, 1, 2, ... in order",
+            Self::SceneWithoutObjects => {
+                "a scene has relationships (or is in a split) but no objects"
+            }
+            Self::SceneWithoutRelationships => "a scene in a split has no relationships",
+            Self::SceneWithoutTrajectory => "a scene in a split has no keyframes",
+            Self::SceneInSeveralSplits => "a scene is listed in more than one split",
+            Self::SceneNotInSplit => "an annotated scene is in no split",
+            Self::UnknownObjectId => "a relationship id is not an object of its scene",
+            Self::ObjectWithoutClass => "a relationship id is an object labelled unknown",
+            Self::UnmappedObjectClass => {
+                "a relationship object's class maps to no Visual Genome class"
+            }
+            Self::UnknownPredicate => "a predicate name is not in VisualGenome_rel",
+            Self::PredicateIndexMismatch => "a predicate index disagrees with its name",
+            Self::DuplicateTriplet => "the same (subject, object, predicate) appears twice",
+            Self::SelfRelationship => "a relationship of an object with itself",
+            Self::MissingInverse => "near without its swapped pair, or above without under",
+            Self::IdNotInInfoSemantic => "a relationship id is not in info_semantic.json",
+            Self::ObjectsDisagreeWithInfoSemantic => {
+                "objects.json disagrees with info_semantic.json"
+            }
+            Self::ReplicaClassNotInMapping => {
+                "a Replica class of the objects is not in Replica2VisualGenome"
+            }
+            Self::MappingTargetNotVisualGenome => {
+                "the mapping maps a class to a name not in VisualGenome_list"
+            }
+            Self::ShortTrajectory => "a trajectory has fewer than 2 keyframes",
+            Self::NonUnitRotation => "a keyframe rotation is not of unit length",
         }
     }
 

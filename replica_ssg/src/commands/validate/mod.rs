@@ -33,6 +33,7 @@ pub use checks::{
 
 /// Arguments of `replica-ssg validate`.
 #[derive(Debug, clap::Args)]
+#[command(after_long_help = findings_help())]
 pub struct ValidateArgs {
     /// Dataset root (with `ReplicaSSG/`), or a folder holding the annotation files directly
     /// (e.g. `replica_ssg/data`).
@@ -80,6 +81,28 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The list of finding kinds shown by `validate --help`: errors first, then warnings.
+#[must_use]
+pub fn findings_help() -> String {
+    let mut out = String::from(
+        "Findings (errors make the exit code 1; warnings too with --deny-warnings):\n",
+    );
+    for severity in [Severity::Error, Severity::Warning] {
+        for kind in FindingKind::ALL {
+            if kind.severity() == severity {
+                let _ = writeln!(
+                    out,
+                    "  {:<7} {}: {}",
+                    severity_name(severity),
+                    kind.name(),
+                    kind.description()
+                );
+            }
+        }
+    }
+    out
 }
 
 fn severity_name(severity: Severity) -> &'static str {

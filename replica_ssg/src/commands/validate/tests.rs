@@ -288,3 +288,27 @@ fn exit_codes() {
     );
     assert!(run(&args(dir.path().join("nope"), false)).is_err());
 }
+
+#[test]
+fn help_lists_every_finding_kind_with_its_severity() {
+    use clap::Args as _;
+    // Every kind once in `ALL`: 15 errors and 10 warnings (the variants of `FindingKind`).
+    let kinds: std::collections::BTreeSet<FindingKind> = FindingKind::ALL.into_iter().collect();
+    assert_eq!(kinds.len(), 25);
+    let errors = FindingKind::ALL
+        .iter()
+        .filter(|kind| kind.severity() == super::Severity::Error)
+        .count();
+    assert_eq!(errors, 15);
+    let mut command = ValidateArgs::augment_args(clap::Command::new("validate"));
+    let help = command.render_long_help().to_string();
+    for kind in FindingKind::ALL {
+        let severity = match kind.severity() {
+            super::Severity::Error => "error",
+            super::Severity::Warning => "warning",
+        };
+        let line = format!("{severity:<7} {}: {}", kind.name(), kind.description());
+        assert!(help.contains(&line), "{line:?} missing from\n{help}");
+    }
+    assert!(help.contains("missing_inverse: near without its swapped pair"));
+}
