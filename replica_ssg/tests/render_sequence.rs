@@ -359,3 +359,31 @@ fn depth_instance_and_pose_agree_with_the_mesh() {
     }
     assert_eq!(checked, 3 * 43 * 32);
 }
+
+#[test]
+fn a_scene_without_textures_renders_with_vertex_colours() {
+    // The same scene three times: PTex (the default with textures/), --color vertex, and the
+    // default after deleting textures/: the last equals the vertex-colour render byte for byte.
+    let color_of = |extra: &[&str], drop_textures: bool| {
+        let root = synth_root();
+        if drop_textures {
+            std::fs::remove_dir_all(root.path().join("data").join(SCENE).join("textures"))
+                .expect("remove textures/");
+        }
+        let mut args = vec!["--frames", "0..1"];
+        args.extend_from_slice(extra);
+        render(root.path(), &args);
+        std::fs::read(sequence_dir(root.path()).join("frame-000000.color.jpg")).expect("color")
+    };
+    let ptex = color_of(&[], false);
+    let vertex = color_of(&["--color", "vertex"], false);
+    let no_textures = color_of(&[], true);
+    assert!(
+        ptex != vertex,
+        "PTex and vertex colours differ on this scene"
+    );
+    assert!(
+        no_textures == vertex,
+        "without textures/ the default is vertex colours"
+    );
+}
