@@ -5,7 +5,8 @@
 //! Graphs are built like a long sequence would build them: nodes spread over 150 classes and a
 //! 20 m x 20 m x 3 m space, 20 sample points each, about 2 edges per node. Every object of the
 //! measured frame is a re-detection (a few centimetres off) of an existing node, so merges
-//! happen as in a real sequence. Each iteration starts from a clone of the same graph.
+//! happen as in a real sequence. The warm-graph cases insert into the same graph every iteration
+//! (the online steady state); the fresh-copy cases start each iteration from a clone of it.
 
 use std::hint::black_box;
 
