@@ -387,3 +387,70 @@ fn a_scene_without_textures_renders_with_vertex_colours() {
         "without textures/ the default is vertex colours"
     );
 }
+
+#[test]
+fn bad_inputs_are_errors_naming_the_file() {
+    let message = |root: &Path, extra: &[&str]| {
+        let root = root.to_str().expect("utf-8 path");
+        let mut argv = vec![
+            "replica-ssg",
+            "render",
+            "--dataset",
+            root,
+            "--scene",
+            SCENE,
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--frames",
+            "0..1",
+        ];
+        argv.extend_from_slice(extra);
+        let cli = replica_ssg::cli::Cli::try_parse_from(argv).expect("arguments parse");
+        format!("{:#}", replica_ssg::run(cli).expect_err("a bad input"))
+    };
+    let root = synth_root();
+    let scene_dir = root.path().join("data").join(SCENE);
+
+    // A trajectory of one keyframe, and one whose translation has 2 numbers.
+    let trajectories = root.path().join("bad_trajectories.json");
+    let one_keyframe =
+        format!(r#"{{"{SCENE}": [{{"translation": [0, 1, 0], "rotation": [1, 0, 0, 0]}}]}}"#);
+    std::fs::write(&trajectories, one_keyframe).expect("write");
+    let path = trajectories.to_str().expect("utf-8 path");
+    let text = message(root.path(), &["--trajectories", path, "--poses-only"]);
+    assert!(
+        text.contains("bad_trajectories.json") && text.contains("at least 2"),
+        "{text}"
+    );
+    let short = format!(
+        "{{\"{SCENE}\": [{{\"translation\": [0, 1, 0], \"rotation\": [1, 0, 0, 0]}},\n{{\"translation\": [0, 1], \"rotation\": [1, 0, 0, 0]}}]}}"
+    );
+    std::fs::write(&trajectories, short).expect("write");
+    let text = message(root.path(), &["--trajectories", path, "--poses-only"]);
+    assert!(
+        text.contains("bad_trajectories.json")
+            && text.contains("[1].translation")
+            && text.contains("line 2"),
+        "{text}"
+    );
+
+    // A truncated colour mesh, then a missing semantic mesh.
+    let mesh_ply = scene_dir.join("mesh.ply");
+    let bytes = std::fs::read(&mesh_ply).expect("mesh.ply");
+    std::fs::write(&mesh_ply, &bytes[..bytes.len() / 2]).expect("truncate");
+    let text = message(root.path(), &["--color", "vertex"]);
+    assert!(
+        text.contains("mesh.ply") && text.contains("truncated"),
+        "{text}"
+    );
+    std::fs::remove_file(scene_dir.join("habitat/mesh_semantic.ply")).expect("remove");
+    let text = message(root.path(), &[]);
+    assert!(text.contains("habitat/mesh_semantic.ply"), "{text}");
+    // No frame was written by the failed runs.
+    let written = std::fs::read_dir(sequence_dir(root.path()))
+        .map(|entries| entries.filter(|e| e.is_ok()).count())
+        .unwrap_or(0);
+    assert!(written <= 1, "only _info.txt at most: {written} files");
+}
