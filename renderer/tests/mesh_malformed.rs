@@ -105,6 +105,29 @@ fn not_a_ply_file() {
 }
 
 #[test]
+fn bad_header_line_is_named_on_one_line() {
+    let f = Fixture::new();
+    // The Replica header has 16 lines; the last one is misspelled.
+    let header = replica_header(4, 1, Some("ushort")).replace("end_header", "end_headr");
+    assert_eq!(header.lines().count(), 16);
+    let mut bytes = header.into_bytes();
+    bytes.extend(unit_square_vertices());
+    bytes.extend(face(&[0, 1, 2, 3], Some(1)));
+    let path = f.write("mesh_semantic.ply", &bytes);
+    let m = message(load_replica_ply(&path));
+    assert_error(&m, "invalid PLY header: Line 16", &path);
+    assert_error(&m, "(the line reads \"end_headr\")", &path);
+    // Without the parser's internal state, on one line.
+    assert!(!m.contains("ParseError") && !m.contains('\n'), "{m:?}");
+
+    let path = f.write("mesh.ply", b"plx\nformat ascii 1.0\n");
+    let m = message(load_ply(&path));
+    assert_error(&m, "Line 1: Expected magic number 'ply'.", &path);
+    assert_error(&m, "(the line reads \"plx\")", &path);
+    assert!(!m.contains("ParseError") && !m.contains('\n'), "{m:?}");
+}
+
+#[test]
 fn missing_file() {
     let path = Path::new("/nonexistent/dir/mesh.ply");
     let m = message(load_ply(path));

@@ -104,7 +104,7 @@ pub(crate) fn read_ply_data(path: &Path, options: PlyOptions) -> Result<PlyData,
     let header = Parser::<SkipElement>::new()
         .read_header(&mut reader)
         .map_err(|e| MeshError::PlyHeader {
-            message: e.to_string(),
+            message: header_message(&e.to_string()),
             path: path_buf(),
         })?;
     let data_offset = reader.get_mut().stream_position().map_err(io("read"))?;
@@ -127,6 +127,28 @@ pub(crate) fn read_ply_data(path: &Path, options: PlyOptions) -> Result<PlyData,
             .map_err(io("read"))?;
     }
     read_general(path, &mut reader, &header, &layout)
+}
+
+/// `ply-rs-bw`'s header error (`Line N: what\n\tString: 'the line'\n\tError: <Debug dump>`) on
+/// one line: `Line N: what (the line reads "...")`, without the parser's internal state.
+fn header_message(raw: &str) -> String {
+    let without_dump = raw.split("\n\tError: ").next().unwrap_or(raw);
+    let (what, line) = match without_dump.split_once("\n\tString: ") {
+        Some((what, line)) => (what, Some(line)),
+        None => (without_dump, None),
+    };
+    let what = what.replace("\n\t", " ").replace('\n', " ");
+    match line {
+        Some(line) => {
+            let line = line.strip_prefix('\'').unwrap_or(line);
+            let line = line.strip_suffix('\'').unwrap_or(line);
+            format!(
+                "{what} (the line reads {:?})",
+                line.trim_end_matches(['\r', '\n'])
+            )
+        }
+        None => what,
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
