@@ -16,7 +16,7 @@ use schema::instance_cloud::{InstanceCloud, InstancePoint};
 #[derive(Debug, clap::Args)]
 pub struct InstanceCloudArgs {
     /// Dataset root (with `data/<scene>/habitat/mesh_semantic.ply`).
-    #[arg(long, default_value = "out")]
+    #[arg(long)]
     pub dataset: PathBuf,
     /// The scene (a folder of `data/`).
     #[arg(long)]

@@ -17,7 +17,7 @@ use schema::objects::{ObjectsFile, ScanObjects};
 #[derive(Debug, clap::Args)]
 pub struct ObjectsArgs {
     /// Dataset root (with `data/<scene>/habitat/info_semantic.json`).
-    #[arg(long, default_value = "out")]
+    #[arg(long)]
     pub dataset: PathBuf,
     /// Only these scenes (repeatable); default: every `data/<scene>` with an
     /// `habitat/info_semantic.json`.

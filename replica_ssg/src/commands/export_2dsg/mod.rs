@@ -30,7 +30,7 @@ use serde::ser::SerializeMap as _;
 #[derive(Debug, clap::Args)]
 pub struct Export2dsgArgs {
     /// Dataset root (with `ReplicaSSG/` and `data/<scene>/sequence/`).
-    #[arg(long, default_value = "out")]
+    #[arg(long)]
     pub dataset: PathBuf,
     /// Boxes whose area `w * h` in pixels (`w = x2 - x1`, `h = y2 - y1`) is below this are left
     /// out. The published export drops `w * h < 1`.

@@ -44,7 +44,7 @@ pub enum ColorMode {
 pub struct RenderArgs {
     /// Dataset root (holding `ReplicaSSG/` and `data/`), or a folder holding the annotation files
     /// directly such as `replica_ssg/data`.
-    #[arg(long, default_value = "out")]
+    #[arg(long)]
     pub dataset: PathBuf,
     /// Scene name (`data/<scene>/`, a key of `trajectories.json`).
     #[arg(long)]

@@ -37,7 +37,7 @@ pub use checks::{
 pub struct ValidateArgs {
     /// Dataset root (with `ReplicaSSG/`), or a folder holding the annotation files directly
     /// (e.g. `replica_ssg/data`).
-    #[arg(long, default_value = "out")]
+    #[arg(long)]
     pub dataset: PathBuf,
     /// Print the report as JSON (every finding) instead of text.
     #[arg(long)]
