@@ -24,7 +24,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "clear subject, object and selection / close this help",
     ),
     ("/", "search the objects"),
-    ("Y / N", "accept / reject the highlighted suggestion (Suggestions tab)"),
+    (
+        "Y / N",
+        "accept / reject the highlighted suggestion (Suggestions tab)",
+    ),
     (
         "C",
         "mark the suggestion's pair (or subject-object) as considered: no relationship",
