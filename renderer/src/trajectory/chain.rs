@@ -100,7 +100,7 @@ fn numpy_inv_f32(m: [[f32; 4]; 4]) -> Option<[[f32; 4]; 4]> {
 /// The pose as the published `extract_path.py` writes it, bit for bit: the float32 chain
 /// `inv(F . inv(M) . T_hsim_replica)` with `M = [R_q | p]` in float32, numpy's float64 inverses
 /// cast to float32, and the float32 products with the fixed rotations (whose 1.7e-8 terms
-/// [`PUBLISHED_H_EPSILON`] change some last bits). The values are float32 widened to `f64`:
+/// `PUBLISHED_H_EPSILON` change some last bits). The values are float32 widened to `f64`:
 /// printing each with the shortest `f64` representation gives the published `pose.txt` text.
 /// Returns `None` for a zero rotation quaternion.
 #[must_use]
