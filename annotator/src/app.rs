@@ -141,6 +141,9 @@ impl AnnotatorApp {
 
     /// Opens a dataset root.
     pub fn open_dataset(&mut self, root: &Path, scene: Option<&str>) {
+        // Release the journal lock of the dataset open before, so that its unsaved edits are
+        // recovered (its journal is not taken over while it is locked).
+        self.state = None;
         match AnnotatorState::open(root) {
             Ok(state) => {
                 self.state = Some(state);

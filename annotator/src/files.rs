@@ -171,7 +171,9 @@ impl DatasetPaths {
     pub fn annotator_dir(&self) -> PathBuf {
         self.root.join("annotator")
     }
-    /// `ROOT/annotator/journal.jsonl`.
+    /// `ROOT/annotator/journal.jsonl`: the journal shared by every instance in earlier
+    /// versions, still recovered at start. Each instance now has its own
+    /// ([`crate::journal::Journal::for_instance`]).
     #[must_use]
     pub fn journal(&self) -> PathBuf {
         self.annotator_dir().join("journal.jsonl")

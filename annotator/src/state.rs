@@ -334,7 +334,7 @@ impl AnnotatorState {
             ),
         ]);
         let scenes = paths.scene_names(objects.as_ref());
-        let journal = Journal::new(paths.journal());
+        let journal = Journal::for_instance(&paths.annotator_dir());
         let mut state = Self {
             paths,
             scenes,
@@ -362,21 +362,17 @@ impl AnnotatorState {
         Ok(state)
     }
 
-    /// Replays the journal: every edit is re-applied (edits have set semantics, so the ones
+    /// Replays the journals of dead instances (see [`Journal::adopt_dead`]): every edit is re-applied (edits have set semantics, so the ones
     /// already in the files change nothing), the changed files are saved, and `recovered` says
     /// what happened.
     fn recover(&mut self) {
-        let replay = match self.journal.replay() {
-            Ok(r) => r,
-            Err(e) => {
-                self.recovered = Some(format!("could not read the journal: {e}"));
-                return;
-            }
-        };
+        let adopted = self.journal.adopt_dead();
+        let notes = adopted.errors;
+        let replay = adopted.replay;
         if replay.edits.is_empty() && replay.skipped_lines.is_empty() {
-            // An empty journal (a kill between creating it and writing the first line).
-            if let Err(e) = self.journal.truncate() {
-                self.recovered = Some(format!("could not remove the empty journal: {e}"));
+            // Nothing to replay (empty journals of killed instances were removed).
+            if !notes.is_empty() {
+                self.recovered = Some(format!("could not read a journal: {}", notes.join("; ")));
             }
             return;
         }
@@ -391,7 +387,8 @@ impl AnnotatorState {
             }
         }
         let mut text = format!(
-            "Recovered from the journal: {} edit(s) read, {changed} were not in the saved files",
+            "Recovered from {} journal(s): {} edit(s) read, {changed} were not in the saved files",
+            adopted.num_journals,
             replay.edits.len()
         );
         if !replay.skipped_lines.is_empty() {
@@ -404,11 +401,14 @@ impl AnnotatorState {
             text.push_str(" and are saved now");
         }
         text.push('.');
+        if !notes.is_empty() {
+            text.push_str(&format!(" Could not read a journal: {}.", notes.join("; ")));
+        }
         self.recovered = Some(text);
-        // Keep the replayed edits in the journal until they are saved. A torn last line is an
-        // edit that was never applied (the journal is written first), so it is dropped with
-        // the rest once the files are saved.
-        self.journal.pending = replay.edits.len() + replay.skipped_lines.len();
+        // The journals taken over keep the replayed edits (`adopt_dead` counted them as
+        // pending) until they are saved. A torn last line is an edit that was never applied
+        // (the journal is written first), so it is dropped with the rest once the files are
+        // saved.
         for k in kinds {
             self.mark_unsaved(k);
         }
@@ -1623,6 +1623,138 @@ mod tests {
         (dir, s)
     }
 
+    /// The journal files in `ROOT/annotator/`.
+    fn journal_files(root: &Path) -> Vec<String> {
+        let Ok(entries) = fs::read_dir(root.join("annotator")) else {
+            return Vec::new();
+        };
+        let mut out: Vec<String> = entries
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.starts_with("journal"))
+            .collect();
+        out.sort();
+        out
+    }
+
+    fn near(a: u32, b: u32) -> Edit {
+        Edit::Relationships {
+            scan: "tiny".into(),
+            added: vec![Triplet::from((a, b, 28, "near".to_owned()))],
+            removed: vec![],
+        }
+    }
+
+    #[test]
+    fn instance_saving_cleanly_keeps_another_instances_unsaved_journal() {
+        // Found by an audit: with one shared journal, B emptied it once its own edits were
+        // saved, throwing away A's journaled edits waiting on the reload/merge choice.
+        let (dir, mut a) = open_tiny();
+        a.add_relationship(2, "on", 1).unwrap();
+        // Someone else writes the file: A's next edit is journaled but not saved.
+        let path = dir.path().join("ReplicaSSG/relationships.json");
+        let mut other = saved_rels(dir.path());
+        other
+            .scan_mut("tiny")
+            .push(Triplet::from((3, 1, 28, "near".to_owned())));
+        fs::write(&path, files::to_python_json(&other)).unwrap();
+        a.add_relationship(2, "near", 3).unwrap();
+        assert!(a.conflict.is_some());
+        let a_journal = a.journal.path().to_owned();
+        let a_edits = a.journal.replay().unwrap().edits;
+        assert_eq!(a_edits.len(), 1, "A's unsaved edit is in its journal");
+        // B starts on the same dataset: A's journal is locked, so B replays nothing of it.
+        let mut b = AnnotatorState::open(dir.path()).unwrap();
+        b.open_scene("tiny").unwrap();
+        assert_eq!(b.recovered, None);
+        assert_ne!(b.journal.path(), a_journal.as_path());
+        // B saves cleanly and empties its journal.
+        b.add_relationship(1, "near", 3).unwrap();
+        assert!(b.all_saved());
+        assert!(!b.journal.path().exists());
+        assert_eq!(a.journal.replay().unwrap().edits, a_edits);
+        // A crashes while waiting: the next start recovers A's edit.
+        drop(a);
+        let c = AnnotatorState::open(dir.path()).unwrap();
+        let text = c.recovered.clone().unwrap();
+        assert!(
+            text.contains(
+                "Recovered from 1 journal(s): 1 edit(s) read, 1 were not in the saved files"
+            ),
+            "{text}"
+        );
+        let texts: Vec<String> = saved_rels(dir.path())
+            .scan("tiny")
+            .iter()
+            .map(Triplet::text)
+            .collect();
+        for t in ["2 on 1", "3 near 1", "1 near 3", "2 near 3", "3 near 2"] {
+            assert!(texts.contains(&t.to_owned()), "{t} missing from {texts:?}");
+        }
+        assert!(!a_journal.exists());
+        assert!(journal_files(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn dead_journals_are_recovered_and_live_ones_left_alone() {
+        let (dir, s) = open_tiny();
+        drop(s);
+        let jdir = dir.path().join("annotator");
+        // Two dead instances (their journals are not locked) and a live one (locked).
+        let dead = [
+            jdir.join("journal-4242-1700000000000-0.jsonl"),
+            jdir.join("journal.jsonl"),
+        ];
+        for (path, edit) in dead.iter().zip([near(1, 2), near(2, 3)]) {
+            let mut j = Journal::new(path.clone());
+            j.append(&edit).unwrap();
+        }
+        let live_path = jdir.join("journal-4343-1700000000001-0.jsonl");
+        let mut live = Journal::new(live_path.clone());
+        live.append(&near(1, 3)).unwrap();
+        let live_bytes = fs::read(&live_path).unwrap();
+        let s = AnnotatorState::open(dir.path()).unwrap();
+        let text = s.recovered.clone().unwrap();
+        assert!(
+            text.contains("Recovered from 2 journal(s): 2 edit(s) read, 2 were not in the saved files and are saved now"),
+            "{text}"
+        );
+        let texts: Vec<String> = saved_rels(dir.path())
+            .scan("tiny")
+            .iter()
+            .map(Triplet::text)
+            .collect();
+        // The legacy journal is replayed first, then by start time.
+        assert_eq!(texts, vec!["2 near 3", "1 near 2"]);
+        for path in &dead {
+            assert!(!path.exists(), "{path:?} recovered and removed");
+        }
+        assert_eq!(
+            fs::read(&live_path).unwrap(),
+            live_bytes,
+            "live journal untouched"
+        );
+        assert_eq!(
+            journal_files(dir.path()),
+            vec!["journal-4343-1700000000001-0.jsonl".to_owned()]
+        );
+        drop(s);
+        // Once its writer is gone, the next start recovers it.
+        drop(live);
+        let s = AnnotatorState::open(dir.path()).unwrap();
+        assert!(
+            s.recovered
+                .unwrap()
+                .contains("Recovered from 1 journal(s): 1 edit(s) read, 1 were not")
+        );
+        assert!(journal_files(dir.path()).is_empty());
+        let texts: Vec<String> = saved_rels(dir.path())
+            .scan("tiny")
+            .iter()
+            .map(Triplet::text)
+            .collect();
+        assert_eq!(texts, vec!["2 near 3", "1 near 2", "1 near 3"]);
+    }
+
     fn saved_rels(dir: &Path) -> RelationshipsDoc {
         files::read_json(&dir.join("ReplicaSSG/relationships.json"))
             .unwrap()
@@ -1649,7 +1781,8 @@ mod tests {
         assert_eq!(saved_rels(dir.path()).scan("tiny").len(), 2);
         assert!(!s.redo());
         // Journal is empty once everything is saved.
-        assert!(!dir.path().join("annotator/journal.jsonl").exists());
+        assert!(!s.journal.path().exists());
+        assert!(journal_files(dir.path()).is_empty());
         assert_eq!(s.save_summary(), "All changes saved");
     }
 
@@ -1684,8 +1817,11 @@ mod tests {
             added: vec![Triplet::from((3, 1, 28, "near".to_owned()))],
             removed: vec![],
         };
+        // The shared journal of earlier versions is recovered too.
         let mut j = Journal::new(dir.path().join("annotator/journal.jsonl"));
         j.append(&lost).unwrap();
+        // The writer dies: its lock is released.
+        drop(j);
         drop(s);
         let s = AnnotatorState::open(dir.path()).unwrap();
         let text = s.recovered.clone().unwrap();
@@ -1695,6 +1831,7 @@ mod tests {
         );
         assert_eq!(saved_rels(dir.path()).scan("tiny").len(), 2);
         assert!(!dir.path().join("annotator/journal.jsonl").exists());
+        assert!(journal_files(dir.path()).is_empty());
     }
 
     #[test]
@@ -1719,7 +1856,10 @@ mod tests {
         // line, or in the middle of a line.
         let (dir, s) = open_tiny();
         drop(s);
-        let journal = dir.path().join("annotator/journal.jsonl");
+        // The journal of an instance killed before it wrote anything.
+        let journal = dir
+            .path()
+            .join("annotator/journal-4242-1700000000000-0.jsonl");
         fs::create_dir_all(journal.parent().unwrap()).unwrap();
         fs::write(&journal, b"").unwrap();
         AnnotatorState::open(dir.path()).unwrap();

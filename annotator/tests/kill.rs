@@ -97,9 +97,16 @@ fn killed_at_any_moment_loses_nothing_reported_saved() {
         let recovered = scene_triplets(dir.path());
         assert!(recovered.len() >= on_disk.len());
         assert_symmetric(&recovered);
+        // The killed instance's journal is recovered and removed; ours is empty.
+        let journals: Vec<String> = std::fs::read_dir(dir.path().join("annotator"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.starts_with("journal"))
+            .collect();
         assert!(
-            !dir.path().join("annotator/journal.jsonl").exists(),
-            "journal emptied once saved"
+            journals.is_empty(),
+            "journal emptied once saved: {journals:?}"
         );
+        drop(state);
     }
 }

@@ -331,8 +331,13 @@ fn start_says_what_it_recovered_from_the_journal() {
         added: vec![Triplet::from((2, 1, 30, "on".to_owned()))],
         removed: vec![],
     };
-    let mut journal = annotator::journal::Journal::new(dir.path().join("annotator/journal.jsonl"));
+    let mut journal = annotator::journal::Journal::new(
+        dir.path()
+            .join("annotator/journal-4242-1700000000000-0.jsonl"),
+    );
     journal.append(&edit).unwrap();
+    // Its writer is dead: the lock is released.
+    drop(journal);
     let mut h = harness(dir.path(), Some("tiny"));
     h.run();
     h.get_by_label("Recovered work");
