@@ -83,7 +83,7 @@ fn replica_pose() -> Pose {
 }
 
 /// Intrinsics of a 90 degree horizontal field of view, written out exactly: f = width / 2
-/// (`Intrinsics::from_hfov` gives 480.00000000000006 at 960 px, tan(pi / 4) rounding).
+/// (independent of `Intrinsics::from_hfov`, which the test below checks against it).
 fn hfov_90(width: u32, height: u32) -> Intrinsics {
     Intrinsics {
         width,
@@ -155,9 +155,8 @@ fn pixel_convention_at_960x540() {
     // (479, 269), (480, 269), (479, 270), (480, 270).
     let k = hfov_90(960, 540);
     assert_eq!((k.fx, k.fy, k.cx, k.cy), (480.0, 480.0, 480.0, 270.0));
-    // schema's from_hfov agrees up to tan(pi / 4) rounding.
-    let from_hfov = Intrinsics::from_hfov(960, 540, 90.0);
-    assert!((from_hfov.fx - 480.0).abs() < 1e-9 && from_hfov.cx == 480.0 && from_hfov.cy == 270.0);
+    // schema's from_hfov gives exactly the published values (tan(pi / 4) taken as 1).
+    assert_eq!(Intrinsics::from_hfov(960, 540, 90.0), k);
     let pose = replica_pose();
     let mut b = MeshBuilder::default();
     // Contains only the centre (479.5, 269.5).

@@ -303,30 +303,8 @@ fn intrinsics(args: &RenderArgs) -> Result<Intrinsics, RenderCommandError> {
             args.hfov
         )));
     }
-    Ok(published_intrinsics(args.width, args.height, args.hfov))
-}
-
-/// The pinhole of `extract_path.py`: `f = (width / 2) / tan(hfov / 2)`, principal point at the
-/// image centre. At 90 degrees `tan` is taken as exactly 1, as numpy's SIMD `tan` returns for
-/// `pi / 4` (the published `_info.txt` prints `480.0`; libm's `tan` gives `0.9999999999999999`
-/// and `480.00000000000006`).
-#[must_use]
-pub fn published_intrinsics(width: u32, height: u32, hfov_deg: f64) -> Intrinsics {
-    let half = hfov_deg / 2.0;
-    let tan_half = if half == 45.0 {
-        1.0
-    } else {
-        half.to_radians().tan()
-    };
-    let focal = (f64::from(width) / 2.0) / tan_half;
-    Intrinsics {
-        width,
-        height,
-        fx: focal,
-        fy: focal,
-        cx: f64::from(width) / 2.0,
-        cy: f64::from(height) / 2.0,
-    }
+    // The pinhole of `extract_path.py`; `from_hfov` gives the published `480.0` at 90 degrees.
+    Ok(Intrinsics::from_hfov(args.width, args.height, args.hfov))
 }
 
 /// Renders (or, with `--poses-only`, writes the poses of) the frames the arguments ask for.
