@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 pub mod cli;
 pub mod commands;
+pub mod plot;
 
 /// Runs one parsed command line. Returns the process exit code (1 when `validate` finds errors).
 ///
