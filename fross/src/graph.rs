@@ -36,6 +36,17 @@ pub enum WeightMode {
     Detections,
 }
 
+impl WeightMode {
+    /// The option's name on the command line and in `predictions.json`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Points => "points",
+            Self::Detections => "detections",
+        }
+    }
+}
+
 /// What happens when a node's only merge candidate sits in slot 0.
 ///
 /// The published code skips the merge: it tests its array of candidate slots for truth, and
@@ -50,6 +61,17 @@ pub enum LoneSlotZero {
     Published,
     /// A lone candidate in slot 0 is compared like any other.
     Fixed,
+}
+
+impl LoneSlotZero {
+    /// The option's name on the command line and in `predictions.json`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Published => "published",
+            Self::Fixed => "fixed",
+        }
+    }
 }
 
 /// The options of a FROSS run.

@@ -106,6 +106,17 @@ pub enum JacobianMode {
     Exact,
 }
 
+impl JacobianMode {
+    /// The option's name on the command line and in `predictions.json`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Published => "published",
+            Self::Exact => "exact",
+        }
+    }
+}
+
 /// How the sample points of a frame are shared out among its objects (fross-spec.md section 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SampleCountMode {
@@ -116,6 +127,17 @@ pub enum SampleCountMode {
     /// object order) are cut at the predicted counts `(floor(dx/50)+1) * (floor(dy/50)+1)`, which
     /// are too large when `dx` or `dy` is a multiple of 50, so points shift onto later objects.
     Published,
+}
+
+impl SampleCountMode {
+    /// The option's name on the command line and in `predictions.json`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Real => "real",
+            Self::Published => "published",
+        }
+    }
 }
 
 /// A lifted object: a class, a Gaussian and sample points, in world coordinates.

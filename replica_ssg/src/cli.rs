@@ -1,4 +1,8 @@
-//! The command line: one subcommand per job, each with its arguments in `commands/<name>.rs`.
+//! The command line: one subcommand per job, each with its raw arguments (`XArgs`) in
+//! `commands/<name>`; [`Command::run`] turns them into the command's validated `XConfig` and runs
+//! it.
+
+use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
@@ -35,4 +39,30 @@ pub enum Command {
     Eval(commands::eval::EvalArgs),
     /// The whole chain on a generated scene: synth, render, export, FROSS, evaluate, print the table.
     Demo(commands::demo::DemoArgs),
+}
+
+impl Command {
+    /// Validates the arguments into the command's configuration and runs it. Returns the
+    /// process exit code (1 when `validate` finds errors).
+    ///
+    /// # Errors
+    /// An argument that does not validate, or any failure of the command, with context naming
+    /// the file or scene involved.
+    pub fn run(self) -> anyhow::Result<ExitCode> {
+        use commands::{
+            demo, eval, export_2dsg, fross, instance_cloud, objects, render, synth, validate,
+        };
+        let done = |()| ExitCode::SUCCESS;
+        match self {
+            Self::Validate(args) => validate::run(&args.try_into()?),
+            Self::Synth(args) => synth::run(&args.try_into()?).map(done),
+            Self::Render(args) => render::run(&args.try_into()?).map(done),
+            Self::Objects(args) => objects::run(&args.try_into()?).map(done),
+            Self::InstanceCloud(args) => instance_cloud::run(&args.try_into()?).map(done),
+            Self::Export2dsg(args) => export_2dsg::run(&args.try_into()?).map(done),
+            Self::Fross(args) => fross::run(&args.try_into()?).map(done),
+            Self::Eval(args) => eval::run(&args.try_into()?).map(done),
+            Self::Demo(args) => demo::run(&args.try_into()?).map(done),
+        }
+    }
 }

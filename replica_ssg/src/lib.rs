@@ -6,26 +6,26 @@ use std::process::ExitCode;
 
 pub mod cli;
 pub mod commands;
+pub mod config;
 
 /// Runs one parsed command line. Returns the process exit code (1 when `validate` finds errors).
 ///
 /// # Errors
-/// Any failure of the command, with context naming the file or scene involved.
+/// An argument that does not validate, or any failure of the command, with context naming the
+/// file or scene involved.
 pub fn run(cli: cli::Cli) -> anyhow::Result<ExitCode> {
-    use cli::Command;
-    match cli.command {
-        Command::Validate(args) => commands::validate::run(&args),
-        Command::Synth(args) => commands::synth::run(&args).map(|()| ExitCode::SUCCESS),
-        Command::Render(args) => commands::render::run(&args).map(|()| ExitCode::SUCCESS),
-        Command::Objects(args) => commands::objects::run(&args).map(|()| ExitCode::SUCCESS),
-        Command::InstanceCloud(args) => {
-            commands::instance_cloud::run(&args).map(|()| ExitCode::SUCCESS)
-        }
-        Command::Export2dsg(args) => commands::export_2dsg::run(&args).map(|()| ExitCode::SUCCESS),
-        Command::Fross(args) => commands::fross::run(&args).map(|()| ExitCode::SUCCESS),
-        Command::Eval(args) => commands::eval::run(&args).map(|()| ExitCode::SUCCESS),
-        Command::Demo(args) => commands::demo::run(&args).map(|()| ExitCode::SUCCESS),
-    }
+    cli.command.run()
+}
+
+/// Whether `err` comes from writing to a closed pipe (`replica-ssg eval ... | head`): an
+/// `io::Error` of kind `BrokenPipe` anywhere in its chain.
+#[must_use]
+pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Sets up `tracing` output on stderr, filtered by `RUST_LOG` (default `info`).

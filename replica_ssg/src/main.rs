@@ -4,12 +4,16 @@ use std::process::ExitCode;
 
 use clap::Parser as _;
 
+/// The exit status of a Unix tool killed by SIGPIPE (128 + 13).
+const BROKEN_PIPE_EXIT: u8 = 141;
+
 fn main() -> ExitCode {
-    exit_quietly_on_broken_pipe();
     let cli = replica_ssg::cli::Cli::parse();
     replica_ssg::init_logging();
     match replica_ssg::run(cli) {
         Ok(code) => code,
+        // `replica-ssg eval ... | head` closes stdout early: exit quietly, as `cat` would.
+        Err(err) if replica_ssg::is_broken_pipe(&err) => ExitCode::from(BROKEN_PIPE_EXIT),
         Err(err) => {
             eprintln!("error: {}", error_chain(&err));
             ExitCode::FAILURE
@@ -31,22 +35,4 @@ fn error_chain(err: &anyhow::Error) -> String {
         }
     }
     text
-}
-
-/// `replica-ssg eval ... | head` closes stdout early; `print!` then panics. Exit like a Unix tool
-/// killed by SIGPIPE (status 141) instead of printing a panic message.
-fn exit_quietly_on_broken_pipe() {
-    let default_hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let message = info
-            .payload()
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| info.payload().downcast_ref::<&str>().copied())
-            .unwrap_or("");
-        if message.contains("failed printing to stdout") && message.contains("Broken pipe") {
-            std::process::exit(141);
-        }
-        default_hook(info);
-    }));
 }

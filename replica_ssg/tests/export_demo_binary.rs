@@ -71,7 +71,9 @@ fn demo_binary_reports_a_bad_size() {
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
-        stderr.contains("render") && stderr.contains("--width 0"),
+        stderr.contains("--width 0 --height 270: expected 1..=16384 pixels"),
         "{stderr}"
     );
+    // The configuration is checked before any stage runs: nothing was written.
+    assert!(!temp.path().join("demo").exists());
 }

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use clap::Parser;
 use replica_ssg::cli::{Cli, Command};
 use replica_ssg::commands::fross::{
-    self, FrossArgs, JacobianArg, LoneSlotZeroArg, SampleCountArg, SplitArg, WeightsArg,
+    self, FrossConfig, FrossInput, JacobianArg, LoneSlotZeroArg, SampleCountArg, WeightsArg,
 };
+use replica_ssg::config::SplitArg;
 use schema::predicted_2dsg::{Predicted2dsgFrame, PredictedBox, PredictedRelationship};
 
 fn fixture() -> PathBuf {
@@ -42,6 +43,9 @@ fn fross_flags_and_defaults() {
     assert_eq!(a.object_threshold, 0.7);
     assert_eq!(a.top_k_relationships, 10);
     assert!(!a.slam_poses);
+    // The defaults are the published settings.
+    let config = FrossConfig::try_from(a).expect("validates");
+    assert_eq!(config, FrossConfig::new("d", "p.json"));
     let cli = parse(&[
         "fross",
         "--dataset",
@@ -83,6 +87,34 @@ fn fross_flags_and_defaults() {
         )
     );
     assert_eq!((a.object_threshold, a.top_k_relationships), (0.5, 20));
+    let config = FrossConfig::try_from(a).expect("validates");
+    assert_eq!(
+        config.input,
+        FrossInput::Predictions(PathBuf::from("f.jsonl"))
+    );
+    assert_eq!(config.split, schema::Split::Validation);
+    assert_eq!(config.jacobian, ::fross::JacobianMode::Exact);
+    // A threshold that is not positive does not validate.
+    let cli = parse(&[
+        "fross",
+        "--dataset",
+        "d",
+        "--split",
+        "test",
+        "--gt-2dsg",
+        "--hellinger=-1",
+        "--out",
+        "p",
+    ])
+    .expect("parses");
+    let Command::Fross(a) = cli.command else {
+        panic!("expected fross");
+    };
+    let error = FrossConfig::try_from(a).expect_err("negative threshold");
+    assert_eq!(
+        error.to_string(),
+        "--hellinger: expected a positive number, found -1"
+    );
     // Exactly one input.
     assert!(parse(&["fross", "--dataset", "d", "--split", "test", "--out", "p"]).is_err());
     assert!(
@@ -135,22 +167,8 @@ fn eval_flags() {
     assert_eq!(a.predictions, PathBuf::from("p.json"));
 }
 
-fn gt_args(dataset: &Path) -> FrossArgs {
-    FrossArgs {
-        dataset: dataset.to_path_buf(),
-        split: SplitArg::Test,
-        gt_2dsg: true,
-        predictions: None,
-        slam_poses: false,
-        hellinger: 0.85,
-        jacobian: JacobianArg::Published,
-        weights: WeightsArg::Points,
-        sample_count: SampleCountArg::Real,
-        lone_slot_zero: LoneSlotZeroArg::Published,
-        object_threshold: 0.7,
-        top_k_relationships: 10,
-        out: PathBuf::from("unused.json"),
-    }
+fn gt_args(dataset: &Path) -> FrossConfig {
+    FrossConfig::new(dataset, "unused.json")
 }
 
 /// Writes the fixture's ground-truth 2D scene graphs as a predicted JSON Lines file: one-hot
@@ -232,8 +250,7 @@ fn predicted_input_with_one_hot_scores_equals_the_ground_truth_run() {
     write_predicted_2dsg(&jsonl);
     let (expected, _) = fross::compute(&gt_args(&fixture())).expect("gt run");
     let mut args = gt_args(&fixture());
-    args.gt_2dsg = false;
-    args.predictions = Some(jsonl);
+    args.input = FrossInput::Predictions(jsonl);
     // One-hot triplets all score 1: keep them all (no frame has 1000).
     args.top_k_relationships = 1000;
     let (predicted, summary) = fross::compute(&args).expect("predicted run");

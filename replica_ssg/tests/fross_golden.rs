@@ -5,10 +5,8 @@
 
 use std::path::PathBuf;
 
-use replica_ssg::commands::eval::{self, EvalArgs};
-use replica_ssg::commands::fross::{
-    self, FrossArgs, JacobianArg, LoneSlotZeroArg, SampleCountArg, SplitArg, WeightsArg,
-};
+use replica_ssg::commands::eval::{self, EvalConfig};
+use replica_ssg::commands::fross::{self, FrossConfig};
 use serde_json::Value;
 
 fn fixture() -> PathBuf {
@@ -21,21 +19,12 @@ fn reference(name: &str) -> Value {
     serde_json::from_str(&text).expect("reference JSON")
 }
 
-fn fross_args(hellinger: f64, out: PathBuf) -> FrossArgs {
-    FrossArgs {
-        dataset: fixture(),
-        split: SplitArg::Test,
-        gt_2dsg: true,
-        predictions: None,
-        slam_poses: false,
+/// The published code's settings, its sample-count bug included.
+fn fross_args(hellinger: f64, out: PathBuf) -> FrossConfig {
+    FrossConfig {
         hellinger,
-        jacobian: JacobianArg::Published,
-        weights: WeightsArg::Points,
-        sample_count: SampleCountArg::Published,
-        lone_slot_zero: LoneSlotZeroArg::Published,
-        object_threshold: 0.7,
-        top_k_relationships: 10,
-        out,
+        sample_count: ::fross::SampleCountMode::Published,
+        ..FrossConfig::new(fixture(), out)
     }
 }
 
@@ -139,11 +128,9 @@ fn check_predictions(hellinger: f64, reference_name: &str) -> PathBuf {
 }
 
 fn check_eval(predictions: PathBuf, reference_name: &str) {
-    let evaluation = eval::compute(&EvalArgs {
-        dataset: fixture(),
-        split: SplitArg::Test,
-        predictions,
+    let evaluation = eval::compute(&EvalConfig {
         json: true,
+        ..EvalConfig::new(fixture(), predictions)
     })
     .expect("eval runs on the fixture");
     let ours = eval::json_report(&evaluation);
@@ -231,7 +218,7 @@ fn the_fixed_slot_zero_rule_changes_the_fixture_result() {
     // Without the published quirk the first scene's table merges at frame 1 (Hellinger 0.59):
     // the reference cannot be reproduced, which is why `published` is the default.
     let mut args = fross_args(0.85, PathBuf::from("unused.json"));
-    args.lone_slot_zero = LoneSlotZeroArg::Fixed;
+    args.lone_slot_zero = ::fross::LoneSlotZero::Fixed;
     let (predictions, _) = fross::compute(&args).expect("fross runs");
     let room = &predictions.scenes[0];
     let reference = reference("fross_hell0.85.json");

@@ -3,29 +3,18 @@
 
 use std::path::PathBuf;
 
-use replica_ssg::commands::fross::{
-    FrossArgs, JacobianArg, LoneSlotZeroArg, SampleCountArg, SplitArg, WeightsArg, compute_with,
-};
+use replica_ssg::commands::fross::{FrossConfig, compute_with};
 
 fn fixture() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
 }
 
-fn args(hellinger: f64) -> FrossArgs {
-    FrossArgs {
-        dataset: fixture(),
-        split: SplitArg::Test,
-        gt_2dsg: true,
-        predictions: None,
-        slam_poses: false,
+/// The published code's settings, its sample-count bug included.
+fn args(hellinger: f64) -> FrossConfig {
+    FrossConfig {
         hellinger,
-        jacobian: JacobianArg::Published,
-        weights: WeightsArg::Points,
-        sample_count: SampleCountArg::Published,
-        lone_slot_zero: LoneSlotZeroArg::Published,
-        object_threshold: 0.7,
-        top_k_relationships: 10,
-        out: PathBuf::from("unused.json"),
+        sample_count: ::fross::SampleCountMode::Published,
+        ..FrossConfig::new(fixture(), "unused.json")
     }
 }
 

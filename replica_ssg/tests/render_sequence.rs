@@ -6,20 +6,14 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clap::Parser as _;
-use replica_ssg::commands::synth::{Scale, Split, SynthArgs};
+use replica_ssg::commands::render::RenderConfig;
+use replica_ssg::commands::synth::SynthConfig;
 
 const SCENE: &str = "render_synth";
 
 fn synth_root() -> tempfile::TempDir {
     let root = tempfile::tempdir().expect("temp dir");
-    replica_ssg::commands::synth::run(&SynthArgs {
-        out: root.path().to_path_buf(),
-        scene: SCENE.to_owned(),
-        seed: 7,
-        scale: Scale::Small,
-        split: Split::Test,
-    })
-    .expect("synth");
+    replica_ssg::commands::synth::run(&SynthConfig::new(root.path(), SCENE, 7)).expect("synth");
     root
 }
 
@@ -182,6 +176,7 @@ fn interrupted_and_resumed_equals_uninterrupted() {
     let replica_ssg::cli::Command::Render(args) = args.command else {
         panic!("render command");
     };
+    let args = RenderConfig::try_from(args).expect("validates");
     let summary = replica_ssg::commands::render::render(&args).expect("resume");
     assert_eq!(summary.skipped, 1, "only frame 0 was complete");
     assert_eq!(summary.rendered, 5);

@@ -388,12 +388,9 @@ fn annotation_files_merge_with_existing_ones() {
 #[test]
 fn fresh_root_gets_the_published_mapping_and_all_split_files() {
     let dir = tempfile::tempdir().unwrap();
-    let args = replica_ssg::commands::synth::SynthArgs {
-        out: dir.path().to_path_buf(),
-        scene: "val_scene".to_owned(),
-        seed: 9,
-        scale: replica_ssg::commands::synth::Scale::Small,
-        split: replica_ssg::commands::synth::Split::Val,
+    let args = replica_ssg::commands::synth::SynthConfig {
+        split: schema::splits::Split::Validation,
+        ..replica_ssg::commands::synth::SynthConfig::new(dir.path(), "val_scene", 9)
     };
     replica_ssg::commands::synth::run(&args).unwrap();
     let folder = dir.path().join("ReplicaSSG");
@@ -442,13 +439,7 @@ fn a_malformed_existing_file_leaves_the_root_untouched() {
         .iter()
         .map(|name| std::fs::read(folder.join(name)).unwrap())
         .collect();
-    let args = replica_ssg::commands::synth::SynthArgs {
-        out: dir.path().to_path_buf(),
-        scene: "second".to_owned(),
-        seed: 4,
-        scale: replica_ssg::commands::synth::Scale::Small,
-        split: replica_ssg::commands::synth::Split::Test,
-    };
+    let args = replica_ssg::commands::synth::SynthConfig::new(dir.path(), "second", 4);
     let error = replica_ssg::commands::synth::synthesize(&args)
         .unwrap_err()
         .to_string();
@@ -469,13 +460,7 @@ fn a_malformed_existing_file_leaves_the_root_untouched() {
 fn bad_scene_names_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     for name in ["", "a/b", "..", "x/../y"] {
-        let args = replica_ssg::commands::synth::SynthArgs {
-            out: dir.path().to_path_buf(),
-            scene: name.to_owned(),
-            seed: 0,
-            scale: replica_ssg::commands::synth::Scale::Small,
-            split: replica_ssg::commands::synth::Split::Test,
-        };
+        let args = replica_ssg::commands::synth::SynthConfig::new(dir.path(), name, 0);
         let error = replica_ssg::commands::synth::synthesize(&args).unwrap_err();
         assert!(error.to_string().contains("scene name"), "{error}");
     }

@@ -7,27 +7,20 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use replica_ssg::commands::render::{ColorMode, RenderArgs};
-use replica_ssg::commands::synth::{Scale, Split, SynthArgs};
+use replica_ssg::commands::render::{ColorMode, RenderConfig};
+use replica_ssg::commands::synth::SynthConfig;
 
 const SCENE: &str = "ptex_check";
 
 fn synth_and_render(root: &Path, color: ColorMode) {
-    replica_ssg::commands::synth::run(&SynthArgs {
-        out: root.to_path_buf(),
-        scene: SCENE.to_owned(),
-        seed: 21,
-        scale: Scale::Small,
-        split: Split::Test,
-    })
-    .expect("synth");
-    let mut args = RenderArgs::new(root, SCENE);
+    replica_ssg::commands::synth::run(&SynthConfig::new(root, SCENE, 21)).expect("synth");
+    let mut args = RenderConfig::new(root, SCENE);
     args.width = 240;
     args.height = 135;
     args.fps = 1.0;
     args.seconds = Some(8.0);
     args.color = color;
-    args.no_jitter = true;
+    args.jitter = false;
     replica_ssg::commands::render::run(&args).expect("render");
 }
 

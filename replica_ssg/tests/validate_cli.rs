@@ -72,3 +72,27 @@ fn validate_text_report_and_error_exit() {
     let text = String::from_utf8(output.stdout).unwrap();
     assert!(text.contains("unknown_predicate"), "{text}");
 }
+
+/// A reader that goes away (`replica-ssg validate --json ... | true`) ends the command like a
+/// Unix tool killed by SIGPIPE: status 141 and nothing on stderr.
+#[cfg(unix)]
+#[test]
+fn closed_stdout_exits_quietly_with_141() {
+    use std::os::unix::process::ExitStatusExt as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+        .args(["validate", "--json", "--dataset"])
+        .arg(data_dir())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before the command writes its report.
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(141), "{:?}", output.status.signal());
+    assert!(
+        output.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}

@@ -8,7 +8,8 @@
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
-use replica_ssg::commands::demo::{DemoArgs, run_demo};
+use replica_ssg::commands::demo::{DemoConfig, run_demo};
+use replica_ssg::commands::fross::DEFAULT_HELLINGER;
 use serde_json::Value;
 use workspace_tests::read_json;
 
@@ -119,15 +120,14 @@ fn ground_truth(root: &Path, scene: &str) -> GroundTruth {
 #[test]
 fn demo_chain_on_a_tiny_scene_meets_the_ground_truth_bounds() {
     let temp = tempfile::tempdir().expect("temp dir");
-    let args = DemoArgs {
-        scene: "tiny_room".to_owned(),
-        seed: 3,
-        width: 240,
-        height: 135,
-        fps: 4.0,
-        seconds: 15.0,
-        ..DemoArgs::new(temp.path())
-    };
+    let args = DemoConfig::with(
+        temp.path().to_path_buf(),
+        "tiny_room",
+        3,
+        (240, 135),
+        (4.0, 15.0),
+        DEFAULT_HELLINGER,
+    );
     let report = run_demo(&args, true).expect("demo chain");
     let root = temp.path();
     // Every stage wrote its file.

@@ -72,7 +72,8 @@ fn check_published_evaluation(hellinger: &str, reference_file: &str) {
         panic!("eval parsed as another command");
     };
     run_cli(&eval_line[1..]).expect("eval prints its table");
-    let evaluation = replica_ssg::commands::eval::compute(&eval_args).expect("eval");
+    let eval_config = replica_ssg::commands::eval::EvalConfig::try_from(eval_args).expect("valid");
+    let evaluation = replica_ssg::commands::eval::compute(&eval_config).expect("eval");
     let report = &evaluation.report;
 
     let reference = read_json(&fross_fixture().join(reference_file)).expect("reference");

@@ -7,20 +7,35 @@
 //! The defaults (480 x 270, 10 fps, 20 s: about 200 frames) take about 15 s in a release build
 //! on 2 CPU cores with Mesa's lavapipe (rendering about 19 frames/s), well under 3 minutes.
 
-use std::path::{Path, PathBuf};
+use std::io::Write as _;
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use clap::Parser as _;
 
-use super::eval::{EvalArgs, Evaluation};
+use super::eval::{EvalConfig, Evaluation};
 use super::export_2dsg::{Export2dsgOptions, Export2dsgSummary, export_2dsg};
-use super::fross::FrossArgs;
+use super::fross::{DEFAULT_HELLINGER, FrossConfig};
 use super::instance_cloud::{InstanceCloudSummary, write_instance_cloud};
 use super::objects::{ObjectsSummary, write_objects};
-use super::render::{RenderArgs, RenderSummary, render};
-use super::synth::{Scale, Split as SynthSplit, SynthArgs, synthesize};
-use crate::cli::{Cli, Command};
+use super::render::{RenderConfig, RenderSummary, render};
+use super::synth::{SynthConfig, synthesize};
+use crate::config::ConfigError;
+
+/// Default of `--out`.
+pub const DEFAULT_OUT: &str = "out/demo";
+/// Default of `--scene`.
+pub const DEFAULT_SCENE: &str = "demo_room";
+/// Default of `--seed`.
+pub const DEFAULT_SEED: u64 = 0;
+/// Default of `--width`, pixels.
+pub const DEFAULT_WIDTH: u32 = 480;
+/// Default of `--height`, pixels.
+pub const DEFAULT_HEIGHT: u32 = 270;
+/// Default of `--fps`.
+pub const DEFAULT_FPS: f64 = 10.0;
+/// Default of `--seconds`.
+pub const DEFAULT_SECONDS: f64 = 20.0;
 
 /// Arguments of `replica-ssg demo`.
 #[derive(Clone, Debug, clap::Args)]
@@ -28,45 +43,116 @@ pub struct DemoArgs {
     /// Dataset root to create (or extend): the scene goes to `DIR/data/<scene>/`, the 2D scene
     /// graphs to `DIR/2DSG/`, the predictions to `DIR/fross_test.json`. FROSS and the evaluation
     /// run over every scene of `DIR`'s test split.
-    #[arg(long, default_value = "out/demo")]
+    #[arg(long, default_value = DEFAULT_OUT)]
     pub out: PathBuf,
     /// Scene name.
-    #[arg(long, default_value = "demo_room")]
+    #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: String,
     /// Random seed of the generated room.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Image width in pixels.
-    #[arg(long, default_value_t = 480)]
+    #[arg(long, default_value_t = DEFAULT_WIDTH)]
     pub width: u32,
     /// Image height in pixels.
-    #[arg(long, default_value_t = 270)]
+    #[arg(long, default_value_t = DEFAULT_HEIGHT)]
     pub height: u32,
     /// Frames per second along the camera path.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = DEFAULT_FPS)]
     pub fps: f64,
     /// Length of the sequence in seconds.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = DEFAULT_SECONDS)]
     pub seconds: f64,
     /// FROSS's Hellinger merging threshold.
-    #[arg(long, default_value_t = 0.85)]
+    #[arg(long, default_value_t = DEFAULT_HELLINGER)]
     pub hellinger: f64,
 }
 
-impl DemoArgs {
+/// What `replica-ssg demo` runs: the configuration of every stage.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DemoConfig {
+    /// The generated scene and the dataset root it goes to.
+    pub synth: SynthConfig,
+    /// Rendering of its sequence.
+    pub render: RenderConfig,
+    /// FROSS on the ground-truth 2D scene graphs of the test split.
+    pub fross: FrossConfig,
+    /// Evaluation of FROSS's predictions.
+    pub eval: EvalConfig,
+}
+
+impl DemoConfig {
     /// The defaults of the command line, writing into `out`.
     #[must_use]
     pub fn new(out: impl Into<PathBuf>) -> Self {
+        Self::with(
+            out.into(),
+            DEFAULT_SCENE,
+            DEFAULT_SEED,
+            (DEFAULT_WIDTH, DEFAULT_HEIGHT),
+            (DEFAULT_FPS, DEFAULT_SECONDS),
+            DEFAULT_HELLINGER,
+        )
+    }
+
+    /// Scene `scene` from `seed` in `out`, rendered at `size` with `(fps, seconds)`, FROSS at
+    /// the Hellinger threshold `hellinger`.
+    #[must_use]
+    pub fn with(
+        out: PathBuf,
+        scene: &str,
+        seed: u64,
+        size: (u32, u32),
+        timing: (f64, f64),
+        hellinger: f64,
+    ) -> Self {
+        let predictions = out.join("fross_test.json");
         Self {
-            out: out.into(),
-            scene: "demo_room".to_owned(),
-            seed: 0,
-            width: 480,
-            height: 270,
-            fps: 10.0,
-            seconds: 20.0,
-            hellinger: 0.85,
+            synth: SynthConfig::new(&out, scene, seed),
+            render: RenderConfig {
+                width: size.0,
+                height: size.1,
+                fps: timing.0,
+                seconds: Some(timing.1),
+                overwrite: true,
+                ..RenderConfig::new(&out, scene)
+            },
+            fross: FrossConfig {
+                hellinger,
+                ..FrossConfig::new(&out, &predictions)
+            },
+            eval: EvalConfig::new(&out, predictions),
         }
+    }
+
+    /// The dataset root.
+    #[must_use]
+    pub fn dataset(&self) -> &std::path::Path {
+        &self.synth.out
+    }
+
+    /// The scene name.
+    #[must_use]
+    pub fn scene(&self) -> &str {
+        &self.synth.scene
+    }
+}
+
+impl TryFrom<DemoArgs> for DemoConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: DemoArgs) -> Result<Self, ConfigError> {
+        let config = Self::with(
+            args.out,
+            &args.scene,
+            args.seed,
+            (args.width, args.height),
+            (args.fps, args.seconds),
+            args.hellinger,
+        );
+        config.render.check()?;
+        config.fross.check()?;
+        Ok(config)
     }
 }
 
@@ -95,19 +181,6 @@ pub struct DemoReport {
     pub stage_seconds: Vec<(&'static str, f64)>,
 }
 
-/// Parses the arguments of one subcommand through the real command line, so that every option
-/// the demo does not set keeps the command line's default.
-fn subcommand(args: &[&str]) -> anyhow::Result<Command> {
-    let cli = Cli::try_parse_from(std::iter::once("replica-ssg").chain(args.iter().copied()))
-        .with_context(|| format!("demo: arguments {args:?}"))?;
-    Ok(cli.command)
-}
-
-fn path_arg(path: &Path) -> anyhow::Result<&str> {
-    path.to_str()
-        .with_context(|| format!("demo: the path {} is not UTF-8", path.display()))
-}
-
 /// Times one stage, prints its line, and records it.
 fn stage<T>(
     stages: &mut Vec<(&'static str, f64)>,
@@ -119,10 +192,13 @@ fn stage<T>(
     let (value, line) = body().with_context(|| format!("demo stage {name}"))?;
     let seconds = start.elapsed().as_secs_f64();
     if !quiet {
-        println!(
+        let mut out = crate::config::stdout();
+        writeln!(
+            out,
             "[{}/7] {name:<15} {line} ({seconds:.1} s)",
             stages.len() + 1
-        );
+        )
+        .and_then(|()| out.flush())?;
     }
     stages.push((name, seconds));
     Ok(value)
@@ -132,45 +208,29 @@ fn stage<T>(
 ///
 /// # Errors
 /// The first stage that fails, with its name and the file involved.
-pub fn run_demo(args: &DemoArgs, quiet: bool) -> anyhow::Result<DemoReport> {
-    let dataset = args.out.clone();
-    let root = path_arg(&dataset)?.to_owned();
+pub fn run_demo(config: &DemoConfig, quiet: bool) -> anyhow::Result<DemoReport> {
+    let dataset = config.dataset().to_path_buf();
+    let scene = config.scene();
     let mut stages = Vec::with_capacity(7);
 
-    let synth_args = SynthArgs {
-        out: dataset.clone(),
-        scene: args.scene.clone(),
-        seed: args.seed,
-        scale: Scale::Small,
-        split: SynthSplit::Test,
-    };
     let (synth_objects, synth_relationships) = stage(&mut stages, "synth", quiet, || {
-        let (scene, _) = synthesize(&synth_args)?;
-        let objects = scene.layout.objects.len();
-        let relationships = scene.relationships.len();
+        let (generated, _) = synthesize(&config.synth)?;
+        let objects = generated.layout.objects.len();
+        let relationships = generated.relationships.len();
         let line = format!(
-            "{}: {objects} objects, {relationships} relationships, {} faces",
-            args.scene,
-            scene.mesh.quads.len()
+            "{scene}: {objects} objects, {relationships} relationships, {} faces",
+            generated.mesh.quads.len()
         );
         Ok(((objects, relationships), line))
     })?;
 
-    let render_args = RenderArgs {
-        width: args.width,
-        height: args.height,
-        fps: args.fps,
-        seconds: Some(args.seconds),
-        overwrite: true,
-        ..RenderArgs::new(&dataset, &args.scene)
-    };
     let render_summary = stage(&mut stages, "render", quiet, || {
-        let summary = render(&render_args)?;
+        let summary = render(&config.render)?;
         let line = format!(
             "{} frames at {}x{} ({:.1} frames/s)",
             summary.rendered,
-            args.width,
-            args.height,
+            config.render.width,
+            config.render.height,
             summary.frames_per_second()
         );
         Ok((summary, line))
@@ -187,39 +247,21 @@ pub fn run_demo(args: &DemoArgs, quiet: bool) -> anyhow::Result<DemoReport> {
     })?;
 
     let objects = stage(&mut stages, "objects", quiet, || {
-        let summary = write_objects(&dataset, std::slice::from_ref(&args.scene))?;
+        let summary = write_objects(&dataset, &[scene.to_owned()])?;
         let ids: usize = summary.generated.iter().map(|(_, ids)| ids).sum();
         let line = format!("{ids} instance ids -> {}", summary.path.display());
         Ok((summary, line))
     })?;
 
     let instance_cloud = stage(&mut stages, "instance-cloud", quiet, || {
-        let summary = write_instance_cloud(&dataset, &args.scene)?;
+        let summary = write_instance_cloud(&dataset, scene)?;
         let line = format!("{} points, {} instances", summary.points, summary.instances);
         Ok((summary, line))
     })?;
 
-    let predictions = dataset.join("fross_test.json");
-    let predictions_arg = path_arg(&predictions)?.to_owned();
-    let hellinger = args.hellinger.to_string();
+    let predictions = config.fross.out.clone();
     stage(&mut stages, "fross", quiet, || {
-        let Command::Fross(fross_args) = subcommand(&[
-            "fross",
-            "--dataset",
-            &root,
-            "--split",
-            "test",
-            "--gt-2dsg",
-            "--hellinger",
-            &hellinger,
-            "--out",
-            &predictions_arg,
-        ])?
-        else {
-            anyhow::bail!("demo: `fross` parsed as another command");
-        };
-        let fross_args: FrossArgs = fross_args;
-        let (output, summary) = super::fross::compute(&fross_args)?;
+        let (output, summary) = super::fross::compute(&config.fross)?;
         output.write(&predictions)?;
         let merge_ms = if summary.merge_us.is_empty() {
             0.0
@@ -234,20 +276,7 @@ pub fn run_demo(args: &DemoArgs, quiet: bool) -> anyhow::Result<DemoReport> {
     })?;
 
     let evaluation = stage(&mut stages, "eval", quiet, || {
-        let Command::Eval(eval_args) = subcommand(&[
-            "eval",
-            "--dataset",
-            &root,
-            "--split",
-            "test",
-            "--predictions",
-            &predictions_arg,
-        ])?
-        else {
-            anyhow::bail!("demo: `eval` parsed as another command");
-        };
-        let eval_args: EvalArgs = eval_args;
-        let evaluation = super::eval::compute(&eval_args)?;
+        let evaluation = super::eval::compute(&config.eval)?;
         let line = format!(
             "{} ground-truth objects, {} relationships",
             evaluation.report.objects.len(),
@@ -273,17 +302,20 @@ pub fn run_demo(args: &DemoArgs, quiet: bool) -> anyhow::Result<DemoReport> {
 /// Runs the command: the chain, then the evaluation table.
 ///
 /// # Errors
-/// See [`run_demo`].
-pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
+/// See [`run_demo`]; a failure to write to stdout.
+pub fn run(config: &DemoConfig) -> anyhow::Result<()> {
     let start = Instant::now();
-    let report = run_demo(args, false)?;
-    println!();
-    print!("{}", super::eval::text_report(&report.evaluation));
-    println!(
+    let report = run_demo(config, false)?;
+    let mut out = crate::config::stdout();
+    writeln!(out)?;
+    write!(out, "{}", super::eval::text_report(&report.evaluation))?;
+    writeln!(
+        out,
         "demo: {:.1} s in total; dataset in {}, predictions in {}",
         start.elapsed().as_secs_f64(),
         report.dataset.display(),
         report.predictions.display()
-    );
+    )?;
+    out.flush()?;
     Ok(())
 }

@@ -5,12 +5,15 @@
 //! properties `x y z` (float), `red green blue` (uchar), `objectId` (ushort), numbers as numpy /
 //! plyfile print them (`%.18g` of the float widened to double; `schema::instance_cloud` writes it).
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
 use renderer::mesh::ReplicaQuadMesh;
 use schema::instance_cloud::{InstanceCloud, InstancePoint};
+
+use crate::config::ConfigError;
 
 /// Arguments of `replica-ssg instance-cloud`.
 #[derive(Debug, clap::Args)]
@@ -21,6 +24,26 @@ pub struct InstanceCloudArgs {
     /// The scene (a folder of `data/`).
     #[arg(long)]
     pub scene: String,
+}
+
+/// Which scene's evaluation cloud `replica-ssg instance-cloud` writes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InstanceCloudConfig {
+    /// Dataset root (with `data/<scene>/habitat/mesh_semantic.ply`).
+    pub dataset: PathBuf,
+    /// The scene (a folder of `data/`).
+    pub scene: String,
+}
+
+impl TryFrom<InstanceCloudArgs> for InstanceCloudConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: InstanceCloudArgs) -> Result<Self, ConfigError> {
+        Ok(Self {
+            dataset: args.dataset,
+            scene: args.scene,
+        })
+    }
 }
 
 /// What [`write_instance_cloud`] wrote.
@@ -98,15 +121,18 @@ pub fn write_instance_cloud(
 ///
 /// # Errors
 /// See [`write_instance_cloud`].
-pub fn run(args: &InstanceCloudArgs) -> anyhow::Result<()> {
+pub fn run(args: &InstanceCloudConfig) -> anyhow::Result<()> {
     let start = Instant::now();
     let summary = write_instance_cloud(&args.dataset, &args.scene)?;
-    println!(
+    let mut out = crate::config::stdout();
+    writeln!(
+        out,
         "instance-cloud: wrote {} ({} points, {} instances) in {:.2} s",
         summary.path.display(),
         summary.points,
         summary.instances,
         start.elapsed().as_secs_f64()
-    );
+    )?;
+    out.flush()?;
     Ok(())
 }

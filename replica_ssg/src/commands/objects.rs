@@ -6,12 +6,15 @@
 //!
 //! An existing `objects.json` is merged: scans of scenes that are not regenerated are kept.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
 use schema::info_semantic::InfoSemantic;
 use schema::objects::{ObjectsFile, ScanObjects};
+
+use crate::config::ConfigError;
 
 /// Arguments of `replica-ssg objects`.
 #[derive(Debug, clap::Args)]
@@ -23,6 +26,26 @@ pub struct ObjectsArgs {
     /// `habitat/info_semantic.json`.
     #[arg(long = "scene")]
     pub scenes: Vec<String>,
+}
+
+/// Which scenes' `objects.json` entries `replica-ssg objects` writes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ObjectsConfig {
+    /// Dataset root (with `data/<scene>/habitat/info_semantic.json`).
+    pub dataset: PathBuf,
+    /// Only these scenes; empty: every `data/<scene>` with an `habitat/info_semantic.json`.
+    pub scenes: Vec<String>,
+}
+
+impl TryFrom<ObjectsArgs> for ObjectsConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: ObjectsArgs) -> Result<Self, ConfigError> {
+        Ok(Self {
+            dataset: args.dataset,
+            scenes: args.scenes,
+        })
+    }
 }
 
 /// What [`write_objects`] did.
@@ -129,19 +152,26 @@ pub fn write_objects(dataset_root: &Path, scenes: &[String]) -> anyhow::Result<O
 ///
 /// # Errors
 /// See [`write_objects`].
-pub fn run(args: &ObjectsArgs) -> anyhow::Result<()> {
+pub fn run(args: &ObjectsConfig) -> anyhow::Result<()> {
     let start = Instant::now();
     let summary = write_objects(&args.dataset, &args.scenes)?;
+    let mut out = crate::config::stdout();
     for (scene, ids) in &summary.generated {
-        println!("  {scene}: {ids} instance ids");
+        writeln!(out, "  {scene}: {ids} instance ids")?;
     }
     if !summary.kept.is_empty() {
-        println!("  kept from the existing file: {}", summary.kept.join(", "));
+        writeln!(
+            out,
+            "  kept from the existing file: {}",
+            summary.kept.join(", ")
+        )?;
     }
-    println!(
+    writeln!(
+        out,
         "objects: wrote {} in {:.2} s",
         summary.path.display(),
         start.elapsed().as_secs_f64()
-    );
+    )?;
+    out.flush()?;
     Ok(())
 }

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use replica_ssg::commands::synth::{Scale, Split, SynthArgs};
+use replica_ssg::commands::synth::SynthConfig;
 
 /// The vertex block of `mesh.ply` / `mesh_semantic.ply` (replica-format.md 2.2/2.3).
 pub const VERTEX_PROPERTIES: &str = "property float x\nproperty float y\nproperty float z\n\
@@ -17,13 +17,7 @@ property uchar red\nproperty uchar green\nproperty uchar blue\n";
 
 /// Runs `synth` (small scale) into `root`.
 pub fn synth(root: &Path, scene: &str, seed: u64) {
-    let args = SynthArgs {
-        out: root.to_path_buf(),
-        scene: scene.to_owned(),
-        seed,
-        scale: Scale::Small,
-        split: Split::Test,
-    };
+    let args = SynthConfig::new(root, scene, seed);
     replica_ssg::commands::synth::run(&args).expect("synth runs");
 }
 

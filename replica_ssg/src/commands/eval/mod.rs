@@ -11,6 +11,7 @@
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
@@ -21,9 +22,9 @@ use fross::eval::{
 use schema::predictions::Predictions;
 use serde_json::{Value, json};
 
-use super::fross::SplitArg;
 use super::fross::inputs;
-use schema::{ClassMapping, DatasetLayout, ObjectsFile, RelationshipsFile};
+use crate::config::{ConfigError, SplitArg};
+use schema::{ClassMapping, DatasetLayout, ObjectsFile, RelationshipsFile, Split};
 
 /// Arguments of `replica-ssg eval`.
 #[derive(Debug, Clone, clap::Args)]
@@ -40,6 +41,45 @@ pub struct EvalArgs {
     /// Print the results as JSON (the published `evaluate.py` fields) instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What `replica-ssg eval` evaluates.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EvalConfig {
+    /// Dataset root (holds `data/`, `ReplicaSSG/`).
+    pub dataset: PathBuf,
+    /// The split to evaluate.
+    pub split: Split,
+    /// The predictions file written by `replica-ssg fross`.
+    pub predictions: PathBuf,
+    /// Print the results as JSON instead of tables.
+    pub json: bool,
+}
+
+impl EvalConfig {
+    /// Evaluates `predictions` on the test split of `dataset`, printing tables.
+    #[must_use]
+    pub fn new(dataset: impl Into<PathBuf>, predictions: impl Into<PathBuf>) -> Self {
+        Self {
+            dataset: dataset.into(),
+            split: Split::Test,
+            predictions: predictions.into(),
+            json: false,
+        }
+    }
+}
+
+impl TryFrom<EvalArgs> for EvalConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: EvalArgs) -> Result<Self, ConfigError> {
+        Ok(Self {
+            dataset: args.dataset,
+            split: args.split.into(),
+            predictions: args.predictions,
+            json: args.json,
+        })
+    }
 }
 
 /// An evaluation with the names to print it.
@@ -147,9 +187,9 @@ fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedSc
 ///
 /// # Errors
 /// Unreadable or inconsistent files, named with their place.
-pub fn compute(args: &EvalArgs) -> Result<Evaluation> {
+pub fn compute(args: &EvalConfig) -> Result<Evaluation> {
     let layout = DatasetLayout::new(&args.dataset);
-    let scenes = inputs::read_split(&layout, args.split.split())?;
+    let scenes = inputs::read_split(&layout, args.split)?;
     let mapping = inputs::read_mapping(&layout)?;
     let objects = inputs::read_objects(&layout)?;
     let relationships = inputs::read_relationships(&layout)?;
@@ -407,15 +447,18 @@ pub fn json_report(e: &Evaluation) -> Value {
 ///
 /// # Errors
 /// Unreadable or inconsistent files.
-pub fn run(args: &EvalArgs) -> Result<()> {
+pub fn run(args: &EvalConfig) -> Result<()> {
     let evaluation = compute(args)?;
+    let mut out = crate::config::stdout();
     if args.json {
-        println!(
+        writeln!(
+            out,
             "{}",
             serde_json::to_string_pretty(&json_report(&evaluation))?
-        );
+        )?;
     } else {
-        print!("{}", text_report(&evaluation));
+        write!(out, "{}", text_report(&evaluation))?;
     }
+    out.flush()?;
     Ok(())
 }

@@ -13,6 +13,7 @@
 mod pyjson;
 
 use std::collections::HashMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -26,6 +27,8 @@ use schema::splits::{SceneList, Split};
 use serde::Serialize;
 use serde::ser::SerializeMap as _;
 
+use crate::config::ConfigError;
+
 /// Arguments of `replica-ssg export-2dsg`.
 #[derive(Debug, clap::Args)]
 pub struct Export2dsgArgs {
@@ -34,9 +37,12 @@ pub struct Export2dsgArgs {
     pub dataset: PathBuf,
     /// Boxes whose area `w * h` in pixels (`w = x2 - x1`, `h = y2 - y1`) is below this are left
     /// out. The published export drops `w * h < 1`.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = DEFAULT_MIN_BOX_AREA)]
     pub min_box_area: f64,
 }
+
+/// Default of `--min-box-area`, pixels: the published export drops `w * h < 1`.
+pub const DEFAULT_MIN_BOX_AREA: f64 = 1.0;
 
 /// Options of [`export_2dsg`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,7 +53,37 @@ pub struct Export2dsgOptions {
 
 impl Default for Export2dsgOptions {
     fn default() -> Self {
-        Self { min_box_area: 1.0 }
+        Self {
+            min_box_area: DEFAULT_MIN_BOX_AREA,
+        }
+    }
+}
+
+/// What `replica-ssg export-2dsg` exports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Export2dsgConfig {
+    /// Dataset root (with `ReplicaSSG/` and `data/<scene>/sequence/`).
+    pub dataset: PathBuf,
+    /// How boxes are selected.
+    pub options: Export2dsgOptions,
+}
+
+impl TryFrom<Export2dsgArgs> for Export2dsgConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: Export2dsgArgs) -> Result<Self, ConfigError> {
+        if !args.min_box_area.is_finite() {
+            return Err(ConfigError::new(
+                format!("--min-box-area {}", args.min_box_area),
+                "a finite number of pixels",
+            ));
+        }
+        Ok(Self {
+            dataset: args.dataset,
+            options: Export2dsgOptions {
+                min_box_area: args.min_box_area,
+            },
+        })
     }
 }
 
@@ -422,53 +458,59 @@ fn write_python_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Export2
 /// Runs the command: exports the dataset and prints one line per split.
 ///
 /// # Errors
-/// See [`export_2dsg`].
-pub fn run(args: &Export2dsgArgs) -> anyhow::Result<()> {
+/// See [`export_2dsg`]; a failure to write to stdout.
+pub fn run(args: &Export2dsgConfig) -> anyhow::Result<()> {
     let start = Instant::now();
-    let summary = export_2dsg(
-        &args.dataset,
-        &Export2dsgOptions {
-            min_box_area: args.min_box_area,
-        },
-    )?;
-    print_summary(&summary);
-    println!(
+    let summary = export_2dsg(&args.dataset, &args.options)?;
+    let mut out = crate::config::stdout();
+    write_summary(&mut out, &summary)?;
+    writeln!(
+        out,
         "export-2dsg: wrote {} in {:.2} s",
         args.dataset.join("2DSG").display(),
         start.elapsed().as_secs_f64()
-    );
+    )?;
+    out.flush()?;
     Ok(())
 }
 
-/// Prints the per-split counts of an export, and what was left out.
-pub fn print_summary(summary: &Export2dsgSummary) {
+/// Writes the per-split counts of an export, and what was left out.
+///
+/// # Errors
+/// A failure of `out`.
+pub fn write_summary(out: &mut dyn Write, summary: &Export2dsgSummary) -> std::io::Result<()> {
     for split in Split::ALL {
         let counts = summary.split(split);
-        println!(
+        writeln!(
+            out,
             "  {:<5} {} scenes, {} images, {} boxes, {} relationships",
             split.short_name(),
             counts.scenes.len(),
             counts.images,
             counts.annotations,
             counts.relationships
-        );
+        )?;
     }
     if !summary.missing_scenes.is_empty() {
-        println!(
+        writeln!(
+            out,
             "  scenes in a split list without a data/ folder (skipped): {}",
             summary.missing_scenes.join(", ")
-        );
+        )?;
     }
     if !summary.unlisted_folders.is_empty() {
-        println!(
+        writeln!(
+            out,
             "  data/ folders in no split list (skipped): {}",
             summary.unlisted_folders.join(", ")
-        );
+        )?;
     }
     if summary.boxes_of_unlisted_ids > 0 {
-        println!(
+        writeln!(
+            out,
             "  {} boxes of ids missing from objects.json (skipped)",
             summary.boxes_of_unlisted_ids
-        );
+        )?;
     }
+    Ok(())
 }

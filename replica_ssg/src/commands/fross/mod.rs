@@ -10,6 +10,7 @@
 pub mod inputs;
 
 use std::collections::HashMap;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -25,6 +26,8 @@ use schema::predictions::{
 };
 use schema::{DatasetLayout, Intrinsics, Pose, Split};
 
+use crate::config::{ConfigError, SplitArg};
+
 /// Frames whose files are read in parallel before they are processed in order.
 const READ_BATCH: usize = 32;
 
@@ -32,63 +35,88 @@ const READ_BATCH: usize = 32;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum JacobianArg {
     /// The published implementation's `-x fx / z^2` with normalised `x`.
+    #[value(name = "published")]
     Published,
     /// The exact derivative `-x fx / z`.
+    #[value(name = "exact")]
     Exact,
+}
+
+impl From<JacobianArg> for JacobianMode {
+    fn from(arg: JacobianArg) -> Self {
+        match arg {
+            JacobianArg::Published => Self::Published,
+            JacobianArg::Exact => Self::Exact,
+        }
+    }
 }
 
 /// `--weights`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum WeightsArg {
     /// Number of sample points (the published code).
+    #[value(name = "points")]
     Points,
     /// Number of detections (the paper).
+    #[value(name = "detections")]
     Detections,
+}
+
+impl From<WeightsArg> for WeightMode {
+    fn from(arg: WeightsArg) -> Self {
+        match arg {
+            WeightsArg::Points => Self::Points,
+            WeightsArg::Detections => Self::Detections,
+        }
+    }
 }
 
 /// `--sample-count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SampleCountArg {
     /// The points each object actually produced.
+    #[value(name = "real")]
     Real,
     /// The published code's predicted counts (reproduces its known bug; matches its outputs).
+    #[value(name = "published")]
     Published,
+}
+
+impl From<SampleCountArg> for SampleCountMode {
+    fn from(arg: SampleCountArg) -> Self {
+        match arg {
+            SampleCountArg::Real => Self::Real,
+            SampleCountArg::Published => Self::Published,
+        }
+    }
 }
 
 /// `--lone-slot-zero`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum LoneSlotZeroArg {
     /// A node whose only candidate is in slot 0 does not merge (the published code's quirk).
+    #[value(name = "published")]
     Published,
     /// That candidate is compared like any other.
+    #[value(name = "fixed")]
     Fixed,
 }
 
-/// `--split`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum SplitArg {
-    /// `test_scans.txt`, `2DSG/test.json`.
-    Test,
-    /// `validation_scans.txt`, `2DSG/val.json`.
-    Val,
-}
-
-impl SplitArg {
-    /// The split's name in file names and `rel.json`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        self.split().short_name()
-    }
-
-    /// The split.
-    #[must_use]
-    pub fn split(self) -> Split {
-        match self {
-            Self::Test => Split::Test,
-            Self::Val => Split::Validation,
+impl From<LoneSlotZeroArg> for LoneSlotZero {
+    fn from(arg: LoneSlotZeroArg) -> Self {
+        match arg {
+            LoneSlotZeroArg::Published => Self::Published,
+            LoneSlotZeroArg::Fixed => Self::Fixed,
         }
     }
 }
+
+/// Default of `--hellinger` (the paper's threshold).
+pub const DEFAULT_HELLINGER: f64 = fross::graph::DEFAULT_HELLINGER_THRESHOLD;
+/// Default of `--object-threshold` (the published code's detection threshold).
+pub const DEFAULT_OBJECT_THRESHOLD: f64 = 0.7;
+/// Default of `--top-k-relationships` (the published code's per-frame relationship count).
+pub const DEFAULT_TOP_K_RELATIONSHIPS: usize = 10;
 
 /// Arguments of `replica-ssg fross`.
 #[derive(Debug, Clone, clap::Args)]
@@ -110,7 +138,7 @@ pub struct FrossArgs {
     #[arg(long)]
     pub slam_poses: bool,
     /// Hellinger distance threshold below which nodes merge.
-    #[arg(long, default_value_t = 0.85)]
+    #[arg(long, default_value_t = DEFAULT_HELLINGER)]
     pub hellinger: f64,
     /// Jacobian of the covariance lifting.
     #[arg(long, value_enum, default_value_t = JacobianArg::Published)]
@@ -127,14 +155,135 @@ pub struct FrossArgs {
     #[arg(long, value_enum, default_value_t = LoneSlotZeroArg::Published)]
     pub lone_slot_zero: LoneSlotZeroArg,
     /// Smallest class score of a predicted box that is kept (predicted input only).
-    #[arg(long, default_value_t = 0.7)]
+    #[arg(long, default_value_t = DEFAULT_OBJECT_THRESHOLD)]
     pub object_threshold: f64,
     /// Relationships kept per predicted frame, best first (predicted input only).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = DEFAULT_TOP_K_RELATIONSHIPS)]
     pub top_k_relationships: usize,
     /// The predictions file to write.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// Where the 2D scene graphs of a FROSS run come from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FrossInput {
+    /// The ground-truth 2D scene graphs `2DSG/<split>.json` and `2DSG/rel.json`.
+    Gt2dsg,
+    /// Predicted 2D scene graphs, a JSON Lines file (`schema::predicted_2dsg`).
+    Predictions(PathBuf),
+}
+
+/// What `replica-ssg fross` runs: the input, the split, the algorithm's options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrossConfig {
+    /// Dataset root (holds `data/`, `ReplicaSSG/`, `2DSG/`).
+    pub dataset: PathBuf,
+    /// The split to run.
+    pub split: Split,
+    /// The 2D scene graphs.
+    pub input: FrossInput,
+    /// Read poses from `frame-XXXXXX.slam.pose.txt` instead of `frame-XXXXXX.pose.txt`.
+    pub slam_poses: bool,
+    /// Hellinger distance threshold below which nodes merge (positive).
+    pub hellinger: f64,
+    /// Jacobian of the covariance lifting.
+    pub jacobian: JacobianMode,
+    /// Merge weights.
+    pub weights: WeightMode,
+    /// Sample point counts.
+    pub sample_count: SampleCountMode,
+    /// Whether a lone merge candidate in slot 0 counts.
+    pub lone_slot_zero: LoneSlotZero,
+    /// Smallest class score of a predicted box that is kept (predicted input only).
+    pub object_threshold: f64,
+    /// Relationships kept per predicted frame, best first (predicted input only).
+    pub top_k_relationships: usize,
+    /// The predictions file to write.
+    pub out: PathBuf,
+}
+
+impl FrossConfig {
+    /// The published settings on the ground-truth 2D scene graphs of the test split of
+    /// `dataset`, writing `out`.
+    #[must_use]
+    pub fn new(dataset: impl Into<PathBuf>, out: impl Into<PathBuf>) -> Self {
+        Self {
+            dataset: dataset.into(),
+            split: Split::Test,
+            input: FrossInput::Gt2dsg,
+            slam_poses: false,
+            hellinger: DEFAULT_HELLINGER,
+            jacobian: JacobianMode::Published,
+            weights: WeightMode::Points,
+            sample_count: SampleCountMode::Real,
+            lone_slot_zero: LoneSlotZero::Published,
+            object_threshold: DEFAULT_OBJECT_THRESHOLD,
+            top_k_relationships: DEFAULT_TOP_K_RELATIONSHIPS,
+            out: out.into(),
+        }
+    }
+
+    /// Checks the Hellinger threshold.
+    ///
+    /// # Errors
+    /// A threshold that is not a positive number.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        if self.hellinger.is_finite() && self.hellinger > 0.0 {
+            Ok(())
+        } else {
+            Err(ConfigError::new(
+                "--hellinger",
+                format!("a positive number, found {}", self.hellinger),
+            ))
+        }
+    }
+
+    /// The FROSS options this configuration selects, with `num_predicates` votes per edge.
+    #[must_use]
+    pub fn options(&self, num_predicates: usize) -> FrossOptions {
+        FrossOptions {
+            hellinger_threshold: self.hellinger,
+            jacobian: self.jacobian,
+            weights: self.weights,
+            sample_count: self.sample_count,
+            num_predicates,
+            lone_slot_zero: self.lone_slot_zero,
+        }
+    }
+}
+
+impl TryFrom<FrossArgs> for FrossConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: FrossArgs) -> Result<Self, ConfigError> {
+        let input = match (args.gt_2dsg, args.predictions) {
+            (false, Some(path)) => FrossInput::Predictions(path),
+            (true, None) => FrossInput::Gt2dsg,
+            _ => {
+                return Err(ConfigError::new(
+                    "--gt-2dsg / --predictions",
+                    "exactly one of them",
+                ));
+            }
+        };
+        let config = Self {
+            dataset: args.dataset,
+            split: args.split.into(),
+            input,
+            slam_poses: args.slam_poses,
+            hellinger: args.hellinger,
+            jacobian: args.jacobian.into(),
+            weights: args.weights.into(),
+            sample_count: args.sample_count.into(),
+            lone_slot_zero: args.lone_slot_zero.into(),
+            object_threshold: args.object_threshold,
+            top_k_relationships: args.top_k_relationships,
+            out: args.out,
+        };
+        config.check()?;
+        Ok(config)
+    }
 }
 
 /// Per-frame timings and counts of a run.
@@ -157,33 +306,6 @@ struct InputFrame {
     frame: u32,
     objects: Vec<FrameObject>,
     relationships: Vec<FrameRelationship>,
-}
-
-impl FrossArgs {
-    /// The FROSS options these arguments select, with `num_predicates` votes per edge.
-    #[must_use]
-    pub fn options(&self, num_predicates: usize) -> FrossOptions {
-        FrossOptions {
-            hellinger_threshold: self.hellinger,
-            jacobian: match self.jacobian {
-                JacobianArg::Published => JacobianMode::Published,
-                JacobianArg::Exact => JacobianMode::Exact,
-            },
-            weights: match self.weights {
-                WeightsArg::Points => WeightMode::Points,
-                WeightsArg::Detections => WeightMode::Detections,
-            },
-            sample_count: match self.sample_count {
-                SampleCountArg::Real => SampleCountMode::Real,
-                SampleCountArg::Published => SampleCountMode::Published,
-            },
-            num_predicates,
-            lone_slot_zero: match self.lone_slot_zero {
-                LoneSlotZeroArg::Published => LoneSlotZero::Published,
-                LoneSlotZeroArg::Fixed => LoneSlotZero::Fixed,
-            },
-        }
-    }
 }
 
 /// Converts a predicted frame: boxes kept by score, triplets ranked by
@@ -283,7 +405,7 @@ fn gt_frames(frames: &[inputs::GtFrame]) -> Vec<InputFrame> {
 /// `rel.json` is reported with its file, split, scene and frame (not as a FROSS error).
 fn check_gt_predicates(
     layout: &DatasetLayout,
-    split: SplitArg,
+    split: Split,
     scene: &str,
     frames: &[inputs::GtFrame],
     num_predicates: usize,
@@ -297,7 +419,7 @@ fn check_gt_predicates(
             bail!(
                 "{}: {}: relationship {r:?} of {scene} frame {}: expected a predicate index below {num_predicates} (the predicates of {})",
                 layout.rel_json().display(),
-                split.name(),
+                split.short_name(),
                 f.frame,
                 layout.mapping_json().display()
             );
@@ -421,7 +543,7 @@ pub fn scene_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions {
 ///
 /// # Errors
 /// Unreadable or inconsistent input files, named with their place.
-pub fn compute(args: &FrossArgs) -> Result<(Predictions, RunSummary)> {
+pub fn compute(args: &FrossConfig) -> Result<(Predictions, RunSummary)> {
     compute_with(args, &mut |_, _, _| {})
 }
 
@@ -431,22 +553,17 @@ pub fn compute(args: &FrossArgs) -> Result<(Predictions, RunSummary)> {
 /// # Errors
 /// Unreadable or inconsistent input files, named with their place.
 pub fn compute_with(
-    args: &FrossArgs,
+    args: &FrossConfig,
     on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
 ) -> Result<(Predictions, RunSummary)> {
     let layout = DatasetLayout::new(&args.dataset);
-    let split = args.split.name();
-    if !(args.hellinger.is_finite() && args.hellinger > 0.0) {
-        bail!(
-            "--hellinger: expected a positive number, found {}",
-            args.hellinger
-        );
-    }
-    let scenes = inputs::read_split(&layout, args.split.split())?;
+    let split = args.split.short_name();
+    args.check()?;
+    let scenes = inputs::read_split(&layout, args.split)?;
     let mapping = inputs::read_mapping(&layout)?;
     let (num_classes, num_predicates) = (mapping.vg_classes().len(), mapping.vg_predicates().len());
     let mut by_scene: HashMap<String, Vec<InputFrame>> = HashMap::new();
-    let input = if let Some(path) = &args.predictions {
+    let input = if let FrossInput::Predictions(path) = &args.input {
         let frames = predicted_2dsg::read(path, num_classes, num_predicates)?;
         for f in &frames {
             by_scene
@@ -463,7 +580,7 @@ pub fn compute_with(
         }
         "predictions"
     } else {
-        for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split.split())? {
+        for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split)? {
             check_gt_predicates(&layout, args.split, &scene, &frames, num_predicates)?;
             by_scene.insert(scene, gt_frames(&frames));
         }
@@ -510,10 +627,10 @@ pub fn compute_with(
         poses: if args.slam_poses { "slam" } else { "gt" }.to_owned(),
         options: PredictionOptions {
             hellinger_threshold: args.hellinger,
-            jacobian: format!("{:?}", args.jacobian).to_lowercase(),
-            weights: format!("{:?}", args.weights).to_lowercase(),
-            sample_count: format!("{:?}", args.sample_count).to_lowercase(),
-            lone_slot_zero: format!("{:?}", args.lone_slot_zero).to_lowercase(),
+            jacobian: args.jacobian.name().to_owned(),
+            weights: args.weights.name().to_owned(),
+            sample_count: args.sample_count.name().to_owned(),
+            lone_slot_zero: args.lone_slot_zero.name().to_owned(),
             object_threshold: args.object_threshold,
             top_k_relationships: args.top_k_relationships,
         },
@@ -565,10 +682,43 @@ pub fn summary_text(summary: &RunSummary) -> String {
 ///
 /// # Errors
 /// Unreadable or inconsistent input files, or an unwritable output.
-pub fn run(args: &FrossArgs) -> Result<()> {
+pub fn run(args: &FrossConfig) -> Result<()> {
     let (predictions, summary) = compute(args)?;
     predictions.write(&args.out)?;
-    print!("{}", summary_text(&summary));
-    println!("wrote {}", args.out.display());
+    let mut out = crate::config::stdout();
+    write!(out, "{}", summary_text(&summary))?;
+    writeln!(out, "wrote {}", args.out.display())?;
+    out.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::ValueEnum;
+
+    use super::*;
+
+    fn name<T: ValueEnum>(value: &T) -> String {
+        value
+            .to_possible_value()
+            .map(|v| v.get_name().to_owned())
+            .unwrap_or_default()
+    }
+
+    /// The command line's spellings are the ones `predictions.json` records.
+    #[test]
+    fn option_names_agree_with_the_predictions_file() {
+        for arg in JacobianArg::value_variants() {
+            assert_eq!(name(arg), JacobianMode::from(*arg).name());
+        }
+        for arg in WeightsArg::value_variants() {
+            assert_eq!(name(arg), WeightMode::from(*arg).name());
+        }
+        for arg in SampleCountArg::value_variants() {
+            assert_eq!(name(arg), SampleCountMode::from(*arg).name());
+        }
+        for arg in LoneSlotZeroArg::value_variants() {
+            assert_eq!(name(arg), LoneSlotZero::from(*arg).name());
+        }
+    }
 }

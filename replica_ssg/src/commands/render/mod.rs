@@ -13,6 +13,7 @@ pub mod encode;
 pub mod frames;
 mod pipeline;
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -27,8 +28,10 @@ use schema::trajectories::Trajectories;
 pub use boxes::instance_boxes;
 pub use frames::FrameRange;
 
+use crate::config::ConfigError;
+
 /// Where the colour image comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ColorMode {
     /// PTex textures when the scene has them (`textures/`, `habitat/sorted_faces.bin`), else the
     /// vertex colours of `mesh.ply`.
@@ -38,6 +41,42 @@ pub enum ColorMode {
     /// Vertex colours of `mesh.ply`.
     Vertex,
 }
+
+/// `--color`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColorArg {
+    /// PTex textures when the scene has them (`textures/`, `habitat/sorted_faces.bin`), else the
+    /// vertex colours of `mesh.ply`.
+    #[value(name = "auto")]
+    Auto,
+    /// PTex textures (an error when missing).
+    #[value(name = "ptex")]
+    Ptex,
+    /// Vertex colours of `mesh.ply`.
+    #[value(name = "vertex")]
+    Vertex,
+}
+
+impl From<ColorArg> for ColorMode {
+    fn from(color: ColorArg) -> Self {
+        match color {
+            ColorArg::Auto => Self::Auto,
+            ColorArg::Ptex => Self::Ptex,
+            ColorArg::Vertex => Self::Vertex,
+        }
+    }
+}
+
+/// Default of `--width` (the published sequences).
+pub const DEFAULT_WIDTH: u32 = 960;
+/// Default of `--height` (the published sequences).
+pub const DEFAULT_HEIGHT: u32 = 540;
+/// Default of `--hfov`, degrees (the published sequences).
+pub const DEFAULT_HFOV: f64 = 90.0;
+/// Default of `--fps` (the published sequences).
+pub const DEFAULT_FPS: f64 = 60.0;
+/// Largest `--width` and `--height`, pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
 
 /// Arguments of `replica-ssg render`.
 #[derive(Clone, Debug, clap::Args)]
@@ -50,16 +89,16 @@ pub struct RenderArgs {
     #[arg(long)]
     pub scene: String,
     /// Image width in pixels.
-    #[arg(long, default_value_t = 960)]
+    #[arg(long, default_value_t = DEFAULT_WIDTH)]
     pub width: u32,
     /// Image height in pixels.
-    #[arg(long, default_value_t = 540)]
+    #[arg(long, default_value_t = DEFAULT_HEIGHT)]
     pub height: u32,
     /// Horizontal field of view in degrees.
-    #[arg(long, default_value_t = 90.0)]
+    #[arg(long, default_value_t = DEFAULT_HFOV)]
     pub hfov: f64,
     /// Frames per second of the frame budget.
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = DEFAULT_FPS)]
     pub fps: f64,
     /// Sequence length in seconds [default: 60, 150 for apartment_0, as published].
     #[arg(long)]
@@ -79,8 +118,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub overwrite: bool,
     /// Colour source.
-    #[arg(long, value_enum, default_value_t = ColorMode::Auto)]
-    pub color: ColorMode,
+    #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
+    pub color: ColorArg,
     /// Encoding and writing threads [default: number of cores].
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -92,7 +131,42 @@ pub struct RenderArgs {
     pub trajectories: Option<PathBuf>,
 }
 
-impl RenderArgs {
+/// What `replica-ssg render` renders and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderConfig {
+    /// Dataset root, or a folder holding the annotation files directly.
+    pub dataset: PathBuf,
+    /// Scene name (`data/<scene>/`, a key of `trajectories.json`).
+    pub scene: String,
+    /// Image width in pixels, `1..=MAX_IMAGE_SIDE`.
+    pub width: u32,
+    /// Image height in pixels, `1..=MAX_IMAGE_SIDE`.
+    pub height: u32,
+    /// Horizontal field of view in degrees, in (0, 180).
+    pub hfov: f64,
+    /// Frames per second of the frame budget.
+    pub fps: f64,
+    /// Sequence length in seconds; `None`: the published length of the scene.
+    pub seconds: Option<f64>,
+    /// The frames to render (the end is clamped to the sequence).
+    pub frames: FrameRange,
+    /// Write `_info.txt` and every `pose.txt` only.
+    pub poses_only: bool,
+    /// The Perlin jitter of the published camera path.
+    pub jitter: bool,
+    /// Render complete frames again and accept a folder written with other settings.
+    pub overwrite: bool,
+    /// Colour source.
+    pub color: ColorMode,
+    /// Encoding and writing threads; `None`: the number of cores.
+    pub jobs: Option<usize>,
+    /// Render and read back every frame but write no image.
+    pub discard: bool,
+    /// Keyframes file; `None`: the dataset's `ReplicaSSG/trajectories.json`.
+    pub trajectories: Option<PathBuf>,
+}
+
+impl RenderConfig {
     /// The published settings (960 x 540, 90 degrees, 60 fps, 60 s or 150 s for apartment_0,
     /// jitter on, every frame) for `scene` of the dataset at `dataset`.
     #[must_use]
@@ -100,20 +174,80 @@ impl RenderArgs {
         Self {
             dataset: dataset.into(),
             scene: scene.to_owned(),
-            width: 960,
-            height: 540,
-            hfov: 90.0,
-            fps: 60.0,
+            width: DEFAULT_WIDTH,
+            height: DEFAULT_HEIGHT,
+            hfov: DEFAULT_HFOV,
+            fps: DEFAULT_FPS,
             seconds: None,
-            frames: None,
+            frames: FrameRange::ALL,
             poses_only: false,
-            no_jitter: false,
+            jitter: true,
             overwrite: false,
             color: ColorMode::Auto,
             jobs: None,
             discard: false,
             trajectories: None,
         }
+    }
+
+    /// Checks the scene name, the image size and the field of view.
+    ///
+    /// # Errors
+    /// The first argument that is out of range.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        if self.scene.is_empty() || self.scene.contains(['/', '\\']) || self.scene.contains("..") {
+            return Err(ConfigError::new(
+                format!("--scene {:?}", self.scene),
+                "a scene folder name",
+            ));
+        }
+        let side = 1..=MAX_IMAGE_SIDE;
+        if !side.contains(&self.width) || !side.contains(&self.height) {
+            return Err(ConfigError::new(
+                format!("--width {} --height {}", self.width, self.height),
+                format!("1..={MAX_IMAGE_SIDE} pixels"),
+            ));
+        }
+        if !(self.hfov > 0.0 && self.hfov < 180.0) {
+            return Err(ConfigError::new(
+                format!("--hfov {}", self.hfov),
+                "degrees in (0, 180)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The pinhole of `extract_path.py` for these settings; `from_hfov` gives the published
+    /// `480.0` at 90 degrees.
+    #[must_use]
+    pub fn intrinsics(&self) -> Intrinsics {
+        Intrinsics::from_hfov(self.width, self.height, self.hfov)
+    }
+}
+
+impl TryFrom<RenderArgs> for RenderConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: RenderArgs) -> Result<Self, ConfigError> {
+        let config = Self {
+            dataset: args.dataset,
+            scene: args.scene,
+            width: args.width,
+            height: args.height,
+            hfov: args.hfov,
+            fps: args.fps,
+            seconds: args.seconds,
+            frames: args.frames.unwrap_or(FrameRange::ALL),
+            poses_only: args.poses_only,
+            jitter: !args.no_jitter,
+            overwrite: args.overwrite,
+            color: args.color.into(),
+            jobs: args.jobs,
+            discard: args.discard,
+            trajectories: args.trajectories,
+        };
+        config.check()?;
+        Ok(config)
     }
 }
 
@@ -144,8 +278,11 @@ pub enum RenderCommandError {
         source: renderer::trajectory::TrajectoryError,
     },
     /// A bad argument.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The frame range selects no frame of the sequence.
     #[error("{0}")]
-    Argument(String),
+    Frames(String),
     /// The sequence folder holds frames rendered with other settings.
     #[error(
         "{path:?} was written with other settings (size, field of view or frame count); \
@@ -238,7 +375,7 @@ impl RenderSummary {
 
 /// The keyframes of `scene` and the file they came from.
 fn load_keyframes(
-    args: &RenderArgs,
+    args: &RenderConfig,
     layout: &DatasetLayout,
 ) -> Result<(Vec<Keyframe>, PathBuf), RenderCommandError> {
     let path = args
@@ -273,7 +410,7 @@ fn load_keyframes(
 ///
 /// # Errors
 /// [`RenderCommandError`] for a missing scene or unusable keyframes.
-pub fn plan_poses(args: &RenderArgs) -> Result<SequencePoses, RenderCommandError> {
+pub fn plan_poses(args: &RenderConfig) -> Result<SequencePoses, RenderCommandError> {
     let layout = DatasetLayout::detect(&args.dataset);
     let (keyframes, path) = load_keyframes(args, &layout)?;
     let options = TrajectoryOptions {
@@ -281,7 +418,7 @@ pub fn plan_poses(args: &RenderArgs) -> Result<SequencePoses, RenderCommandError
         seconds: args
             .seconds
             .unwrap_or_else(|| published_seconds(&args.scene)),
-        jitter: !args.no_jitter,
+        jitter: args.jitter,
     };
     sequence_poses(&keyframes, &options).map_err(|source| RenderCommandError::Trajectory {
         scene: args.scene.clone(),
@@ -290,35 +427,13 @@ pub fn plan_poses(args: &RenderArgs) -> Result<SequencePoses, RenderCommandError
     })
 }
 
-fn intrinsics(args: &RenderArgs) -> Result<Intrinsics, RenderCommandError> {
-    if args.width == 0 || args.height == 0 || args.width > 16384 || args.height > 16384 {
-        return Err(RenderCommandError::Argument(format!(
-            "--width {} --height {}: expected 1..=16384 pixels",
-            args.width, args.height
-        )));
-    }
-    if !(args.hfov > 0.0 && args.hfov < 180.0) {
-        return Err(RenderCommandError::Argument(format!(
-            "--hfov {}: expected degrees in (0, 180)",
-            args.hfov
-        )));
-    }
-    // The pinhole of `extract_path.py`; `from_hfov` gives the published `480.0` at 90 degrees.
-    Ok(Intrinsics::from_hfov(args.width, args.height, args.hfov))
-}
-
 /// Renders (or, with `--poses-only`, writes the poses of) the frames the arguments ask for.
 ///
 /// # Errors
 /// [`RenderCommandError`] naming the file, scene or frame involved.
-pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
-    if args.scene.is_empty() || args.scene.contains(['/', '\\']) || args.scene.contains("..") {
-        return Err(RenderCommandError::Argument(format!(
-            "--scene {:?}: expected a scene folder name",
-            args.scene
-        )));
-    }
-    let intrinsics = intrinsics(args)?;
+pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> {
+    args.check()?;
+    let intrinsics = args.intrinsics();
     let poses = plan_poses(args)?;
     let layout = DatasetLayout::detect(&args.dataset);
     let dir = layout.sequence_dir(&args.scene);
@@ -337,9 +452,8 @@ pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
     encode::write_atomic(&dir, SequenceInfo::FILE_NAME, info_text.as_bytes())?;
     let range = args
         .frames
-        .unwrap_or(FrameRange::ALL)
         .resolve(poses.num_frames)
-        .map_err(RenderCommandError::Argument)?;
+        .map_err(RenderCommandError::Frames)?;
     let removed = encode::remove_stale_partials(&dir, &range);
     if removed > 0 {
         tracing::info!("removed {removed} temporary files left by an interrupted run");
@@ -413,12 +527,14 @@ pub fn render(args: &RenderArgs) -> Result<RenderSummary, RenderCommandError> {
 ///
 /// # Errors
 /// Any [`RenderCommandError`].
-pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+pub fn run(args: &RenderConfig) -> anyhow::Result<()> {
     let summary = render(args)?;
+    let mut out = crate::config::stdout();
     let layout = DatasetLayout::detect(&args.dataset);
     let dir = layout.sequence_dir(&args.scene);
     if args.poses_only {
-        println!(
+        writeln!(
+            out,
             "{}: wrote _info.txt ({} frames) and {} pose.txt files (frames {}..{}) to {}",
             args.scene,
             summary.num_frames,
@@ -426,9 +542,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             summary.selected.start,
             summary.selected.end,
             dir.display()
-        );
+        )?;
     } else {
-        println!(
+        writeln!(
+            out,
             "{}: frames {}..{} of {}: rendered {}, skipped {} complete; {:.1} s, {:.2} frames/s \
              (render thread waited {:.1} s for the GPU, {:.1} s for the writers; encoding took \
              {:.1} ms per frame on one thread){}",
@@ -452,7 +569,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             } else {
                 ""
             }
-        );
+        )?;
     }
+    out.flush()?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 //! of the geometry, a keyframe path that sees every annotated object from several sides).
 //!
 //! The same seed gives the same bytes. Programmatic use: [`generate`] builds a [`SynthScene`] in
-//! memory, [`write()`] writes it into a dataset root; [`synthesize`] does both from [`SynthArgs`].
+//! memory, [`write()`] writes it into a dataset root; [`synthesize`] does both from a [`SynthConfig`].
 //!
 //! Class ids are Replica's: the 1-based position of the class name in Replica's 101-name class
 //! list, which is the key order of the published mapping's `Replica2VisualGenome`
@@ -39,9 +39,12 @@ pub use relations::SynthRelationship;
 pub use write::{WrittenFiles, published_mapping};
 
 use schema::mapping::ClassMapping;
+use schema::splits::Split;
+
+use crate::config::SplitArg;
 
 /// How finely the scene is tessellated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scale {
     /// A few thousand quads (cells of 0.2 m): quick to render on a CPU driver.
     Small,
@@ -49,42 +52,95 @@ pub enum Scale {
     Replica,
 }
 
-/// Which split file lists a new scene.
+/// `--scale`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Split {
-    /// `test_scans.txt`.
-    Test,
-    /// `validation_scans.txt`.
-    Val,
+pub enum ScaleArg {
+    /// A few thousand quads (cells of 0.2 m): quick to render on a CPU driver.
+    #[value(name = "small")]
+    Small,
+    /// At least 1,000,000 quads, like a real Replica scene (for benchmarks).
+    #[value(name = "replica")]
+    Replica,
 }
 
-impl From<Split> for schema::splits::Split {
-    fn from(split: Split) -> Self {
-        match split {
-            Split::Test => Self::Test,
-            Split::Val => Self::Validation,
+impl From<ScaleArg> for Scale {
+    fn from(scale: ScaleArg) -> Self {
+        match scale {
+            ScaleArg::Small => Self::Small,
+            ScaleArg::Replica => Self::Replica,
         }
     }
 }
+
+/// Default of `--out`.
+pub const DEFAULT_OUT: &str = "out";
+/// Default of `--scene`.
+pub const DEFAULT_SCENE: &str = "synth_0";
+/// Default of `--seed`.
+pub const DEFAULT_SEED: u64 = 0;
 
 /// Arguments of `replica-ssg synth`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct SynthArgs {
     /// Dataset root: the scene goes to `ROOT/data/NAME/`, its annotations to `ROOT/ReplicaSSG/`.
-    #[arg(long, visible_alias = "dataset", default_value = "out")]
+    #[arg(long, visible_alias = "dataset", default_value = DEFAULT_OUT)]
     pub out: PathBuf,
     /// Scene name.
-    #[arg(long, default_value = "synth_0")]
+    #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: String,
     /// Random seed: the same seed gives the same bytes.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Tessellation: `small` (a few thousand quads) or `replica` (at least 1,000,000 quads).
-    #[arg(long, value_enum, default_value_t = Scale::Small)]
+    #[arg(long, value_enum, default_value_t = ScaleArg::Small)]
+    pub scale: ScaleArg,
+    /// Split file that lists the scene, unless a split already lists it.
+    #[arg(long, value_enum, default_value_t = SplitArg::Test)]
+    pub split: SplitArg,
+}
+
+/// What `replica-ssg synth` generates and where.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SynthConfig {
+    /// Dataset root: the scene goes to `ROOT/data/NAME/`, its annotations to `ROOT/ReplicaSSG/`.
+    pub out: PathBuf,
+    /// Scene name (a folder name).
+    pub scene: String,
+    /// Random seed: the same seed gives the same bytes.
+    pub seed: u64,
+    /// Tessellation.
     pub scale: Scale,
     /// Split file that lists the scene, unless a split already lists it.
-    #[arg(long, value_enum, default_value_t = Split::Test)]
     pub split: Split,
+}
+
+impl SynthConfig {
+    /// A small scene `scene` from `seed` into `out`, listed in the test split.
+    #[must_use]
+    pub fn new(out: impl Into<PathBuf>, scene: &str, seed: u64) -> Self {
+        Self {
+            out: out.into(),
+            scene: scene.to_owned(),
+            seed,
+            scale: Scale::Small,
+            split: Split::Test,
+        }
+    }
+}
+
+impl TryFrom<SynthArgs> for SynthConfig {
+    type Error = SynthError;
+
+    fn try_from(args: SynthArgs) -> Result<Self, SynthError> {
+        check_scene_name(&args.scene)?;
+        Ok(Self {
+            out: args.out,
+            scene: args.scene,
+            seed: args.seed,
+            scale: args.scale.into(),
+            split: args.split.into(),
+        })
+    }
 }
 
 /// Errors of scene generation and writing.
@@ -239,7 +295,7 @@ pub fn write(root: &Path, scene: &SynthScene, split: Split) -> Result<WrittenFil
     let existing = write::ExistingAnnotations::read(root)?;
     let mut files = WrittenFiles::default();
     write::write_scene_folder(root, scene, &mut files)?;
-    write::merge_annotations(existing, scene, split.into(), &mut files)?;
+    write::merge_annotations(existing, scene, split, &mut files)?;
     Ok(files)
 }
 
@@ -247,7 +303,7 @@ pub fn write(root: &Path, scene: &SynthScene, split: Split) -> Result<WrittenFil
 ///
 /// # Errors
 /// [`SynthError`] naming the file that could not be written or read.
-pub fn synthesize(args: &SynthArgs) -> Result<(SynthScene, WrittenFiles), SynthError> {
+pub fn synthesize(args: &SynthConfig) -> Result<(SynthScene, WrittenFiles), SynthError> {
     check_scene_name(&args.scene)?;
     let mapping_path = args
         .out
@@ -267,7 +323,7 @@ pub fn synthesize(args: &SynthArgs) -> Result<(SynthScene, WrittenFiles), SynthE
 ///
 /// # Errors
 /// Any failure of [`synthesize`], with the scene named.
-pub fn run(args: &SynthArgs) -> anyhow::Result<()> {
+pub fn run(args: &SynthConfig) -> anyhow::Result<()> {
     use anyhow::Context as _;
     let (scene, files) = synthesize(args)
         .with_context(|| format!("synthesize scene {:?} into {:?}", args.scene, args.out))?;

@@ -26,10 +26,15 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use schema::DatasetLayout;
 
+use crate::config::ConfigError;
+
 pub use checks::{
     DatasetAnnotations, Finding, FindingKind, SceneSummary, Severity, ValidationReport,
     build_report, check_annotations, load_annotations, validate,
 };
+
+/// Default of `--max-per-kind`.
+pub const DEFAULT_MAX_PER_KIND: usize = 20;
 
 /// Arguments of `replica-ssg validate`.
 #[derive(Debug, clap::Args)]
@@ -43,11 +48,50 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub json: bool,
     /// Text report: show at most this many findings of one kind per scene (0: all).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = DEFAULT_MAX_PER_KIND)]
     pub max_per_kind: usize,
     /// Exit with 1 on warnings too.
     #[arg(long)]
     pub deny_warnings: bool,
+}
+
+/// What `replica-ssg validate` checks and how it reports.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ValidateConfig {
+    /// Dataset root, or a folder holding the annotation files directly.
+    pub dataset: PathBuf,
+    /// Print every finding as JSON instead of the text report.
+    pub json: bool,
+    /// Text report: at most this many findings of one kind per scene (0: all).
+    pub max_per_kind: usize,
+    /// Exit with 1 on warnings too.
+    pub deny_warnings: bool,
+}
+
+impl ValidateConfig {
+    /// The defaults for the dataset at `dataset`.
+    #[must_use]
+    pub fn new(dataset: impl Into<PathBuf>) -> Self {
+        Self {
+            dataset: dataset.into(),
+            json: false,
+            max_per_kind: DEFAULT_MAX_PER_KIND,
+            deny_warnings: false,
+        }
+    }
+}
+
+impl TryFrom<ValidateArgs> for ValidateConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: ValidateArgs) -> Result<Self, ConfigError> {
+        Ok(Self {
+            dataset: args.dataset,
+            json: args.json,
+            max_per_kind: args.max_per_kind,
+            deny_warnings: args.deny_warnings,
+        })
+    }
 }
 
 /// Runs the command: prints the report on stdout; exit code 1 when errors are found (or
@@ -55,7 +99,7 @@ pub struct ValidateArgs {
 ///
 /// # Errors
 /// When the dataset folder does not exist or stdout cannot be written.
-pub fn run(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: &ValidateConfig) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
         args.dataset.is_dir(),
         "dataset folder {} does not exist",
@@ -71,9 +115,9 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
     } else {
         format_report(&report, args.max_per_kind)
     };
-    std::io::stdout()
-        .lock()
-        .write_all(text.as_bytes())
+    let mut out = crate::config::stdout();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
         .context("write the report to stdout")?;
     let failed = report.has_errors() || (args.deny_warnings && report.num_warnings > 0);
     Ok(if failed {

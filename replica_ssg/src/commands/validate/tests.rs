@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use schema::DatasetLayout;
 
 use super::checks::{FindingKind, ValidationReport, validate};
-use super::{ValidateArgs, format_report, run};
+use super::{ValidateArgs, ValidateConfig, format_report, run};
 
 fn write(root: &Path, relative: &str, text: &str) {
     let path = root.join(relative);
@@ -271,11 +271,10 @@ fn published_annotations() {
 
 #[test]
 fn exit_codes() {
-    let args = |dataset: PathBuf, deny_warnings: bool| ValidateArgs {
-        dataset,
+    let args = |dataset: PathBuf, deny_warnings: bool| ValidateConfig {
         json: true,
-        max_per_kind: 20,
         deny_warnings,
+        ..ValidateConfig::new(dataset)
     };
     let ok = std::process::ExitCode::SUCCESS;
     let failure = std::process::ExitCode::FAILURE;
