@@ -5,78 +5,12 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use egui::{Key, KeyboardShortcut, Modifiers};
-use schema::Pose;
 
-use crate::camera::FlyCamera;
-use crate::panels;
-use crate::state::AnnotatorState;
-use crate::viewport::{FrameSource, HFOV_DEG, Highlight, Viewport};
+use annotator_model::AnnotatorState;
+use annotator_model::camera::FlyCamera;
 
-/// The right panel's tabs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Tab {
-    /// Relationship editor and table.
-    #[default]
-    Relationships,
-    /// Geometric suggestions and coverage.
-    Suggestions,
-    /// Class mapping.
-    Mapping,
-    /// Camera path keyframes.
-    Keyframes,
-    /// Inverse rules.
-    Rules,
-}
-
-/// Playback of the interpolated camera path.
-#[derive(Clone, Debug)]
-pub struct Preview {
-    /// Poses, one per frame.
-    pub poses: Vec<Pose>,
-    /// Next pose to show.
-    pub index: usize,
-    /// Poses advanced per displayed frame.
-    pub step: usize,
-}
-
-/// UI-only state (search texts, focus requests, the camera).
-#[derive(Debug, Default)]
-pub struct UiState {
-    /// Objects panel search.
-    pub object_search: String,
-    /// Show only objects without relationships.
-    pub only_unrelated: bool,
-    /// Predicate search text.
-    pub predicate_search: String,
-    /// Highlighted row of the predicate list.
-    pub predicate_cursor: usize,
-    /// Give the predicate field keyboard focus next frame.
-    pub focus_predicate: bool,
-    /// Give the object search field focus next frame.
-    pub focus_object_search: bool,
-    /// The `subject predicate object` command line.
-    pub command: String,
-    /// Relationship table filter.
-    pub relationship_filter: String,
-    /// Right panel tab.
-    pub tab: Tab,
-    /// Mapping panel search.
-    pub mapping_search: String,
-    /// Replica class whose Visual Genome class is being chosen.
-    pub mapping_editing: Option<String>,
-    /// Search in the 150 classes.
-    pub vg_search: String,
-    /// Help overlay shown.
-    pub show_help: bool,
-    /// Camera path preview.
-    pub preview: Option<Preview>,
-    /// Selected suggestion row.
-    pub suggestion_cursor: usize,
-    /// Path typed on the error screen.
-    pub dataset_text: String,
-    /// Show only relationships of the selected object.
-    pub only_selected_relationships: bool,
-}
+use crate::panels::{self, Preview, Tab, UiState};
+use crate::viewport::{HFOV_DEG, Highlight, SourceFactory, Viewport};
 
 /// Which screen is shown.
 #[derive(Debug)]
@@ -88,9 +22,6 @@ pub enum Screen {
     /// Annotate the open scene.
     Annotate,
 }
-
-/// Builds a renderer for a scene of a dataset (the app calls it on every scene change).
-pub type SourceFactory = Box<dyn FnMut(&Path, &str) -> Result<Box<dyn FrameSource>, String>>;
 
 /// The annotator application.
 pub struct AnnotatorApp {
@@ -154,7 +85,7 @@ impl AnnotatorApp {
             }
             Err(e) => {
                 self.state = None;
-                self.screen = Screen::Error(format!("{e}"));
+                self.screen = Screen::Error(annotator_model::error_chain(&e));
             }
         }
     }
@@ -165,11 +96,11 @@ impl AnnotatorApp {
             return;
         };
         if let Err(e) = state.open_scene(scene) {
-            self.screen = Screen::Error(e.to_string());
+            self.screen = Screen::Error(annotator_model::error_chain(&e));
             return;
         }
         self.screen = Screen::Annotate;
-        let root = state.paths.root.clone();
+        let root = state.root().to_owned();
         let source = match self.factory.as_mut() {
             Some(f) => f(&root, scene),
             None => Err("no renderer in this build".into()),
@@ -181,8 +112,12 @@ impl AnnotatorApp {
         self.viewport.max_render_width = self.max_render_width;
         self.ui.preview = None;
         // Start at the first keyframe, else looking at the scene's boxes from outside.
-        if let Some(k) = state.keyframes().first() {
-            self.camera = FlyCamera::from_pose(&k.to_pose());
+        let first_keyframe = state
+            .keyframes()
+            .first()
+            .and_then(renderer::trajectory::pose_from_keyframe);
+        if let Some(pose) = first_keyframe {
+            self.camera = FlyCamera::from_pose(&pose);
         } else if let Some(scene) = &state.scene
             && !scene.boxes.is_empty()
         {
@@ -261,7 +196,7 @@ impl AnnotatorApp {
             if self.ui.show_help {
                 self.ui.show_help = false;
             } else if let Some(s) = self.state.as_mut() {
-                s.draft = crate::state::Draft::default();
+                s.draft = annotator_model::state::Draft::default();
                 s.selected = None;
             }
         }

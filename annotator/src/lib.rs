@@ -1,22 +1,18 @@
 //! The ReplicaSSG annotator: label relationships of a scene in 3D, edit the Replica to Visual
 //! Genome class mapping and record camera paths, without ever losing work.
 //!
-//! `state` (with `rules`, `history`, `journal`, `suggestions`, `camera`, `files`) holds no egui
-//! types and is unit-tested; `app` implements `eframe::App`; `panels` hold the UI functions;
-//! `viewport` renders the scene through `renderer` and picks objects.
+//! This crate is the egui/eframe UI only. Everything the annotator knows and does lives in the
+//! egui-free crate [`annotator_model`] (state, rules, undo/redo, journal, saving through
+//! `schema`, suggestions, camera). Here: `app` implements `eframe::App` (screens, shortcuts,
+//! layout), `panels` hold the UI functions and the UI-only state they share
+//! ([`panels::UiState`]), `viewport` renders the scene through `renderer` and picks objects.
+//! Imports go one way: `app` -> `panels` -> `viewport` -> `annotator_model`.
 #![warn(missing_docs)]
 
 pub mod app;
-pub mod camera;
-pub mod files;
-pub mod history;
-pub mod journal;
 pub mod panels;
-pub mod rules;
-pub mod state;
-pub mod suggestions;
-pub mod testing;
 pub mod viewport;
 
+pub use annotator_model as model;
+pub use annotator_model::AnnotatorState;
 pub use app::AnnotatorApp;
-pub use state::AnnotatorState;

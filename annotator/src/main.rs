@@ -41,7 +41,7 @@ fn run() -> anyhow::Result<()> {
             .scene
             .as_deref()
             .context("--evaluate-suggestions needs --scene")?;
-        let report = annotator::state::evaluate_suggestions(&args.dataset, scene)
+        let report = annotator::model::state::evaluate_suggestions(&args.dataset, scene)
             .with_context(|| format!("evaluate suggestions on {scene:?}"))?;
         println!("{report}");
         return Ok(());

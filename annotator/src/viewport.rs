@@ -4,7 +4,6 @@
 //! object under the cursor from the frame's instance ids.
 
 use std::collections::BTreeMap;
-#[cfg(feature = "gpu")]
 use std::path::Path;
 use std::time::Instant;
 
@@ -12,9 +11,9 @@ use egui::{Color32, ColorImage, Pos2, Rect, Sense, Stroke, TextureHandle, Textur
 use renderer::RenderedFrame;
 use schema::{Intrinsics, Pose};
 
-use crate::files::Obb;
-use crate::state::AnnotatorState;
-use crate::suggestions::MeshSurfaces;
+use annotator_model::AnnotatorState;
+use annotator_model::suggestions::MeshSurfaces;
+use schema::info_semantic::WorldBox;
 
 /// Horizontal field of view of the view, as ReplicaSSG renders (degrees).
 pub const HFOV_DEG: f64 = 90.0;
@@ -58,6 +57,9 @@ impl ViewMode {
     pub const ALL: [Self; 4] = [Self::Color, Self::Depth, Self::Instances, Self::Boxes];
 }
 
+/// Builds a renderer for a scene of a dataset (the app calls it on every scene change).
+pub type SourceFactory = Box<dyn FnMut(&Path, &str) -> Result<Box<dyn FrameSource>, String>>;
+
 /// Something that renders the open scene from a pose.
 pub trait FrameSource {
     /// Renders RGB, depth and instance ids.
@@ -72,83 +74,13 @@ pub trait FrameSource {
     /// What renders (adapter name), for the status bar.
     fn describe(&self) -> String;
     /// Per-instance boxes from the mesh extents (for objects without an oriented box).
-    fn instance_boxes(&self) -> BTreeMap<u32, Obb> {
+    fn instance_boxes(&self) -> BTreeMap<u32, WorldBox> {
         BTreeMap::new()
     }
     /// Per-instance horizontal surfaces of the mesh (for the suggestions).
     fn instance_surfaces(&self) -> MeshSurfaces {
         MeshSurfaces::new()
     }
-}
-
-/// Cosine of the largest tilt of a "horizontal" surface (about 25 degrees).
-const HORIZONTAL_COS: f32 = 0.9;
-
-/// The nearly horizontal triangles of every instance (id 0 left out): facing up or down by
-/// their geometric normal, oriented like the vertex normals.
-#[must_use]
-pub fn mesh_surfaces(mesh: &renderer::CpuMesh) -> MeshSurfaces {
-    let mut out = MeshSurfaces::new();
-    for (tri, &id) in mesh.triangles.iter().zip(&mesh.triangle_instance_ids) {
-        if id == 0 {
-            continue;
-        }
-        let (Some(&a), Some(&b), Some(&c)) = (
-            mesh.positions.get(tri[0] as usize),
-            mesh.positions.get(tri[1] as usize),
-            mesh.positions.get(tri[2] as usize),
-        ) else {
-            continue;
-        };
-        let mut n = (b - a).cross(c - a);
-        let len = n.length();
-        if len <= f32::EPSILON {
-            continue;
-        }
-        n /= len;
-        let vertex_normal: glam::Vec3 = tri
-            .iter()
-            .filter_map(|&v| mesh.normals.get(v as usize))
-            .copied()
-            .sum();
-        if vertex_normal.dot(n) < 0.0 {
-            n = -n;
-        }
-        if n.z.abs() < HORIZONTAL_COS {
-            continue;
-        }
-        let t = [a.as_dvec3(), b.as_dvec3(), c.as_dvec3()];
-        let s = out.entry(id).or_default();
-        if n.z > 0.0 {
-            s.up.push(t);
-        } else {
-            s.down.push(t);
-        }
-    }
-    out
-}
-
-/// World-axis-aligned extents of every instance of a mesh (id 0 left out).
-#[must_use]
-pub fn mesh_instance_boxes(mesh: &renderer::CpuMesh) -> BTreeMap<u32, Obb> {
-    let mut bounds: BTreeMap<u32, (glam::Vec3, glam::Vec3)> = BTreeMap::new();
-    for (tri, &id) in mesh.triangles.iter().zip(&mesh.triangle_instance_ids) {
-        if id == 0 {
-            continue;
-        }
-        for &v in tri {
-            let Some(&p) = mesh.positions.get(v as usize) else {
-                continue;
-            };
-            let e = bounds.entry(id).or_insert((p, p));
-            e.0 = e.0.min(p);
-            e.1 = e.1.max(p);
-        }
-    }
-    bounds
-        .into_iter()
-        .map(|(id, (min, max))| (id, Obb::axis_aligned(min.as_dvec3(), max.as_dvec3())))
-        .collect()
 }
 
 /// The scene rendered by `renderer::gpu` (its own headless device; frames are read back and
@@ -158,7 +90,7 @@ pub struct GpuSource {
     ctx: renderer::gpu::GpuContext,
     scene: renderer::gpu::SceneGpu,
     frames: Option<renderer::gpu::FrameRenderer>,
-    boxes: BTreeMap<u32, Obb>,
+    boxes: BTreeMap<u32, WorldBox>,
     surfaces: MeshSurfaces,
     adapter: String,
 }
@@ -181,38 +113,36 @@ impl GpuSource {
     /// A message naming the file or the GPU problem.
     pub fn load(root: &Path, scene: &str, device: SharedDevice) -> Result<Self, String> {
         use renderer::gpu::{ColorSource, GpuContext, SceneGpu};
-        let paths = crate::files::DatasetPaths {
-            root: root.to_owned(),
-        };
-        let semantic = renderer::mesh::load_replica_ply(&paths.mesh_semantic(scene))
-            .map_err(|e| e.to_string())?;
-        let color_path = paths.mesh(scene);
+        let layout = schema::DatasetLayout::new(root);
+        let semantic = renderer::mesh::load_replica_ply(&layout.mesh_semantic_ply(scene))
+            .map_err(|e| annotator_model::error_chain(&e))?;
+        let color_path = layout.mesh_ply(scene);
         let color = if color_path.exists() {
-            Some(renderer::mesh::load_replica_ply(&color_path).map_err(|e| e.to_string())?)
+            Some(renderer::mesh::load_replica_ply(&color_path).map_err(|e| annotator_model::error_chain(&e))?)
         } else {
             None
         };
-        let scene_dir = paths.scene_dir(scene);
+        let scene_dir = layout.scene_dir(scene);
         let ptex = match &color {
             Some(c) if renderer::ptex::PtexScene::is_available(&scene_dir) => {
-                Some(renderer::ptex::PtexScene::load(&scene_dir, c).map_err(|e| e.to_string())?)
+                Some(renderer::ptex::PtexScene::load(&scene_dir, c).map_err(|e| annotator_model::error_chain(&e))?)
             }
             _ => None,
         };
         let ctx = match device {
             Some((device, queue, info)) => GpuContext::from_device(device, queue, info),
-            None => GpuContext::new_headless().map_err(|e| e.to_string())?,
+            None => GpuContext::new_headless().map_err(|e| annotator_model::error_chain(&e))?,
         };
         let source = match (&ptex, &color) {
             (Some(p), _) => ColorSource::Ptex(p),
             (None, Some(c)) => ColorSource::VertexColors(c),
             (None, None) => ColorSource::VertexColors(&semantic),
         };
-        let scene_gpu = SceneGpu::upload(&ctx, &semantic, source).map_err(|e| e.to_string())?;
+        let scene_gpu = SceneGpu::upload(&ctx, &semantic, source).map_err(|e| annotator_model::error_chain(&e))?;
         Ok(Self {
             adapter: ctx.adapter_name().to_owned(),
-            boxes: mesh_instance_boxes(&semantic),
-            surfaces: mesh_surfaces(&semantic),
+            boxes: annotator_model::suggestions::mesh_instance_boxes(&semantic),
+            surfaces: annotator_model::suggestions::mesh_surfaces(&semantic),
             ctx,
             scene: scene_gpu,
             frames: None,
@@ -234,7 +164,7 @@ impl FrameSource for GpuSource {
             .as_ref()
             .is_some_and(|f| f.width() == w && f.height() == h);
         if !fits {
-            self.frames = Some(FrameRenderer::new(&self.ctx, w, h).map_err(|e| e.to_string())?);
+            self.frames = Some(FrameRenderer::new(&self.ctx, w, h).map_err(|e| annotator_model::error_chain(&e))?);
         }
         let Some(frames) = self.frames.as_mut() else {
             return Err("no frame renderer".into());
@@ -242,14 +172,14 @@ impl FrameSource for GpuSource {
         let view = CameraView::with_habitat_clip(*intrinsics, *world_from_camera);
         frames
             .render(&self.ctx, &self.scene, &view, Outputs::ALL)
-            .map_err(|e| e.to_string())
+            .map_err(|e| annotator_model::error_chain(&e))
     }
 
     fn describe(&self) -> String {
         self.adapter.clone()
     }
 
-    fn instance_boxes(&self) -> BTreeMap<u32, Obb> {
+    fn instance_boxes(&self) -> BTreeMap<u32, WorldBox> {
         self.boxes.clone()
     }
 
@@ -293,9 +223,9 @@ pub fn measure_fps(
         3.0
     };
     let intrinsics = Intrinsics::from_hfov(width, height, HFOV_DEG);
-    let mut camera = crate::camera::FlyCamera {
+    let mut camera = annotator_model::camera::FlyCamera {
         position: center + glam::DVec3::new(radius, 0.0, 0.3),
-        ..crate::camera::FlyCamera::default()
+        ..annotator_model::camera::FlyCamera::default()
     };
     // One warm-up frame (pipelines, targets).
     source.render(&camera.pose(), &intrinsics)?;
@@ -333,7 +263,7 @@ pub fn measure_fps(
 #[must_use]
 pub fn gpu_factory(
     render_state: Option<&eframe::egui_wgpu::RenderState>,
-) -> Option<crate::app::SourceFactory> {
+) -> Option<SourceFactory> {
     let shared: SharedDevice =
         render_state.map(|rs| (rs.device.clone(), rs.queue.clone(), rs.adapter.get_info()));
     Some(Box::new(move |root: &std::path::Path, scene: &str| {
@@ -346,7 +276,7 @@ pub fn gpu_factory(
 #[must_use]
 pub fn gpu_factory(
     _render_state: Option<&eframe::egui_wgpu::RenderState>,
-) -> Option<crate::app::SourceFactory> {
+) -> Option<SourceFactory> {
     None
 }
 
@@ -683,10 +613,10 @@ impl Viewport {
         // subject's box centre to the object's.
         let selected = state.selected;
         for t in state.scene_relationships() {
-            if selected.is_some_and(|id| t.subject != id && t.object != id) {
+            if selected.is_some_and(|id| t.subject.0 != id && t.object.0 != id) {
                 continue;
             }
-            let (Some(a), Some(b)) = (find(t.subject), find(t.object)) else {
+            let (Some(a), Some(b)) = (find(t.subject.0), find(t.object.0)) else {
                 continue;
             };
             let centre = |b: &Box2d| to_screen(b.x1 + (b.x2 - b.x1) / 2, b.y1 + (b.y2 - b.y1) / 2);

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use annotator::AnnotatorApp;
-use annotator::camera::{FlyCamera, project};
+use annotator::model::camera::{FlyCamera, project};
 use annotator::viewport::{ViewMode, gpu_factory};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
@@ -21,8 +21,8 @@ fn tiny() -> tempfile::TempDir {
             .join("../replica_ssg/data/replica_to_visual_genome.json"),
     )
     .unwrap();
-    annotator::testing::write_tiny_dataset(dir.path(), &mapping).unwrap();
-    annotator::testing::write_tiny_meshes(dir.path(), "tiny").unwrap();
+    annotator::model::testing::write_tiny_dataset(dir.path(), &mapping).unwrap();
+    annotator::model::testing::write_tiny_meshes(dir.path(), "tiny").unwrap();
     dir
 }
 
@@ -119,7 +119,7 @@ fn clicking_in_the_view_picks_the_object_under_the_cursor() {
         .unwrap()
         .scene_relationships()
         .iter()
-        .map(annotator::files::Triplet::text)
+        .map(schema::Relationship::text)
         .collect();
     assert_eq!(rels, vec!["2 on 1"]);
     // The background is the floor (id 0), and missing geometry reads 0 too.

@@ -9,7 +9,7 @@ use std::io::{BufRead as _, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-use annotator::files::{self, RelationshipsDoc};
+use schema::RelationshipsFile;
 
 fn dataset() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
@@ -18,7 +18,7 @@ fn dataset() -> tempfile::TempDir {
             .join("../replica_ssg/data/replica_to_visual_genome.json"),
     )
     .unwrap();
-    annotator::testing::write_tiny_dataset(dir.path(), &mapping).unwrap();
+    annotator::model::testing::write_tiny_dataset(dir.path(), &mapping).unwrap();
     // 40 chairs: 780 possible pairs.
     let objects: Vec<String> = (0..40)
         .map(|i| {
@@ -37,11 +37,10 @@ fn dataset() -> tempfile::TempDir {
 }
 
 fn scene_triplets(root: &Path) -> Vec<(u32, u32, String)> {
-    let (doc, _): (RelationshipsDoc, _) =
-        files::read_json(&root.join("ReplicaSSG/relationships.json")).unwrap();
-    doc.scan("tiny")
+    let doc = RelationshipsFile::read(&root.join("ReplicaSSG/relationships.json")).unwrap();
+    doc.relationships_of("tiny")
         .iter()
-        .map(|t| (t.subject, t.object, t.predicate.clone()))
+        .map(|t| (t.subject.0, t.object.0, t.predicate.clone()))
         .collect()
 }
 

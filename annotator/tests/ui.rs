@@ -8,7 +8,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use annotator::AnnotatorApp;
-use annotator::files::{self, MappingDoc, RelationshipsDoc, Triplet};
+use annotator::model::rules::vg_class_of;
+use schema::{ClassMapping, Relationship, RelationshipsFile, Trajectories};
 use egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -23,7 +24,7 @@ fn mapping_bytes() -> Vec<u8> {
 
 fn tiny() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    annotator::testing::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
+    annotator::model::testing::write_tiny_dataset(dir.path(), &mapping_bytes()).unwrap();
     dir
 }
 
@@ -35,9 +36,21 @@ fn harness(root: &Path, scene: Option<&str>) -> Harness<'static, AnnotatorApp> {
 }
 
 fn saved(root: &Path) -> Vec<String> {
-    let (doc, _): (RelationshipsDoc, _) =
-        files::read_json(&root.join("ReplicaSSG/relationships.json")).unwrap();
-    doc.scan("tiny").iter().map(Triplet::text).collect()
+    let doc = RelationshipsFile::read(&root.join("ReplicaSSG/relationships.json")).unwrap();
+    doc.relationships_of("tiny")
+        .iter()
+        .map(Relationship::text)
+        .collect()
+}
+
+/// A relationship from its four file fields.
+fn triplet(subject: u32, object: u32, index: usize, predicate: &str) -> Relationship {
+    Relationship {
+        subject: schema::InstanceId(subject),
+        object: schema::InstanceId(object),
+        predicate_index: schema::PredicateIndex(index),
+        predicate: predicate.to_owned(),
+    }
 }
 
 /// Whether some widget's label contains `text`.
@@ -52,7 +65,7 @@ fn rels(h: &Harness<'_, AnnotatorApp>) -> Vec<String> {
         .unwrap()
         .scene_relationships()
         .iter()
-        .map(Triplet::text)
+        .map(Relationship::text)
         .collect()
 }
 
@@ -220,10 +233,9 @@ fn mapping_edit_is_saved() {
     h.run();
     h.get_by(|n| n.label().is_some_and(|l| l == "sink")).click();
     h.run();
-    let (m, _): (MappingDoc, _) =
-        files::read_json(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
-    assert_eq!(m.vg_class("bathtub"), Some("sink"));
-    assert_eq!(m.vg_classes.len(), 150);
+    let m = ClassMapping::read(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
+    assert_eq!(vg_class_of(&m, "bathtub"), Some("sink"));
+    assert_eq!(m.vg_classes().len(), 150);
     // Object 4 (bathtub) can now take part in relationships.
     assert_eq!(h.state().state.as_ref().unwrap().vg_class(4), Some("sink"));
 }
@@ -242,17 +254,14 @@ fn keyframes_are_added_with_k_and_saved_in_the_habitat_convention() {
     h.run();
     h.key_press(Key::K);
     h.run();
-    let doc: files::TrajectoriesDoc =
-        files::read_json(&dir.path().join("ReplicaSSG/trajectories.json"))
-            .unwrap()
-            .0;
-    let k = files::keyframes_of(&doc, "tiny", Path::new("t")).unwrap();
+    let doc = Trajectories::read(&dir.path().join("ReplicaSSG/trajectories.json")).unwrap();
+    let k = doc.keyframes_of("tiny");
     assert_eq!(k.len(), 2);
     // Habitat frame: p_h = (x, z, -y) of the Replica camera centre.
-    assert!((k[0].translation[0] - pose.translation.x).abs() < 1e-9);
-    assert!((k[0].translation[1] - pose.translation.z).abs() < 1e-9);
-    assert!((k[0].translation[2] + pose.translation.y).abs() < 1e-9);
-    let [w, x, y, z] = k[0].rotation;
+    assert!((k[0].translation.x - pose.translation.x).abs() < 1e-9);
+    assert!((k[0].translation.y - pose.translation.z).abs() < 1e-9);
+    assert!((k[0].translation.z + pose.translation.y).abs() < 1e-9);
+    let [w, x, y, z] = k[0].rotation_wxyz();
     assert!((w * w + x * x + y * y + z * z - 1.0).abs() < 1e-9);
     assert_ne!(k[0].translation, k[1].translation, "W moved the camera");
     // Reorder, jump and delete from the panel.
@@ -281,15 +290,13 @@ fn file_changed_on_disk_is_not_overwritten_and_can_be_merged() {
     add_through_ui(&mut h, 2, "on", 1);
     // Another annotator writes the file.
     let path: PathBuf = dir.path().join("ReplicaSSG/relationships.json");
-    let mut other: RelationshipsDoc = files::read_json(&path).unwrap().0;
-    other
-        .scan_mut("tiny")
-        .push(Triplet::from((3, 1, 28, "near".to_owned())));
-    fs::write(&path, files::to_python_json(&other)).unwrap();
+    let mut other = RelationshipsFile::read(&path).unwrap();
+    other.scan_mut("tiny").push(triplet(3, 1, 28, "near"));
+    fs::write(&path, other.to_json_string()).unwrap();
     add_through_ui(&mut h, 2, "near", 3);
     h.get_by_label("relationships.json changed on disk");
     assert_eq!(
-        files::read_json::<RelationshipsDoc>(&path).unwrap().0,
+        RelationshipsFile::read(&path).unwrap(),
         other,
         "not overwritten"
     );
@@ -326,12 +333,12 @@ fn suggestions_are_accepted_and_rejected_with_one_key() {
 fn start_says_what_it_recovered_from_the_journal() {
     let dir = tiny();
     // A crash after the journal line, before the save.
-    let edit = annotator::history::Edit::Relationships {
+    let edit = annotator::model::history::Edit::Relationships {
         scan: "tiny".into(),
-        added: vec![Triplet::from((2, 1, 30, "on".to_owned()))],
+        added: vec![triplet(2, 1, 30, "on")],
         removed: vec![],
     };
-    let mut journal = annotator::journal::Journal::new(
+    let mut journal = annotator::model::journal::Journal::new(
         dir.path()
             .join("annotator/journal-4242-1700000000000-0.jsonl"),
     );
@@ -371,7 +378,7 @@ fn help_overlay_and_error_screen() {
     .unwrap();
     let mut h = harness(dir.path(), None);
     h.run();
-    h.get_by_label_contains("malformed JSON at line 1");
+    h.get_by_label_contains("invalid JSON at line 1");
 }
 
 #[test]
@@ -389,9 +396,8 @@ fn mapping_choice_can_be_made_with_the_keyboard() {
     h.run();
     h.key_press(Key::Enter);
     h.run();
-    let (m, _): (MappingDoc, _) =
-        files::read_json(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
-    assert_eq!(m.vg_class("bathtub"), Some("sink"));
+    let m = ClassMapping::read(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
+    assert_eq!(vg_class_of(&m, "bathtub"), Some("sink"));
     assert!(h.query_by_label("Search Visual Genome classes").is_none());
 }
 

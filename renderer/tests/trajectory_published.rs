@@ -3,7 +3,8 @@
 
 use glam::DVec3;
 use renderer::trajectory::{
-    Keyframe, Trajectory, TrajectoryOptions, frame_budget, pose_from_habitat, sequence_poses,
+    Keyframe, Trajectory, TrajectoryOptions, frame_budget, pose_from_keyframe,
+    sequence_poses,
 };
 use sha2::Digest as _;
 
@@ -38,10 +39,7 @@ fn real_trajectories() -> Vec<(String, Vec<Keyframe>)> {
                         .iter()
                         .map(|v| v.as_f64().expect("f"))
                         .collect();
-                    Keyframe {
-                        translation: DVec3::new(t[0], t[1], t[2]),
-                        rotation_wxyz: [r[0], r[1], r[2], r[3]],
-                    }
+                    Keyframe::from_arrays([t[0], t[1], t[2]], [r[0], r[1], r[2], r[3]])
                 })
                 .collect();
             (scene.clone(), keyframes)
@@ -244,7 +242,7 @@ fn poses_at_keyframe_times_are_the_keyframes() {
         let trajectory = Trajectory::new(keyframes, &options).expect("valid");
         for (k, &t) in keyframes.iter().zip(trajectory.knot_times()) {
             let ours = trajectory.pose_at(t as f64);
-            let expected = pose_from_habitat(&k.habitat_pose()).expect("unit quaternion");
+            let expected = pose_from_keyframe(k).expect("unit quaternion");
             assert!(
                 (ours.translation - expected.translation).length() < 1e-12,
                 "{scene} t={t}"
@@ -260,6 +258,6 @@ fn poses_at_keyframe_times_are_the_keyframes() {
     let (scene, keyframes) = &scenes[0];
     let trajectory =
         Trajectory::new(keyframes, &TrajectoryOptions::published(scene)).expect("valid");
-    let first = pose_from_habitat(&keyframes[0].habitat_pose()).expect("unit");
+    let first = pose_from_keyframe(&keyframes[0]).expect("unit");
     assert!((trajectory.pose_at(0.0).translation - first.translation).length() < 1e-12);
 }

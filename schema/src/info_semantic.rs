@@ -45,20 +45,68 @@ pub struct WorldBox {
 impl OrientedBbox {
     /// The box in the Replica world frame as habitat interprets it: box-to-world is
     /// `R * (p + translation)`, so the centre is `R * (center + translation)`, the half-extents
-    /// are `sizes / 2` and the orientation is `R`. `None` when the quaternion has no usable
-    /// length (zero or not finite); a non-unit quaternion is normalised first.
+    /// are `sizes / 2` and the orientation is `R`. The quaternion is normalised first; a zero
+    /// quaternion is the identity rotation, as in habitat-sim v0.2.2 (`ReplicaSemanticScene.cpp`
+    /// builds the box transform from Eigen's `normalized()`, which leaves a zero quaternion
+    /// unchanged, and Eigen's rotation matrix of the zero quaternion is the identity; see
+    /// docs/replica-format.md section 3.1). `None` only when a component is not finite.
     #[must_use]
     pub fn world_box(&self) -> Option<WorldBox> {
         let length = self.rotation.length();
-        if !length.is_finite() || length < 1e-12 {
+        if !length.is_finite() {
             return None;
         }
-        let world_from_box = DMat3::from_quat(self.rotation / length);
+        let rotation = if length > 0.0 {
+            self.rotation / length
+        } else {
+            DQuat::IDENTITY
+        };
+        let world_from_box = DMat3::from_quat(rotation);
         Some(WorldBox {
             center: world_from_box * (self.abb_center + self.translation),
-            half_extents: self.abb_sizes * 0.5,
+            half_extents: self.abb_sizes.abs() * 0.5,
             world_from_box,
         })
+    }
+}
+
+impl WorldBox {
+    /// A box aligned with the world axes spanning `min` to `max`.
+    #[must_use]
+    pub fn axis_aligned(min: DVec3, max: DVec3) -> Self {
+        Self {
+            center: (min + max) * 0.5,
+            half_extents: (max - min).abs() * 0.5,
+            world_from_box: DMat3::IDENTITY,
+        }
+    }
+
+    /// The 8 corners in the world; corner `i` takes the maximum along box axis `k` when bit `k`
+    /// of `i` is set.
+    #[must_use]
+    pub fn corners(&self) -> [DVec3; 8] {
+        std::array::from_fn(|i| {
+            let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+            let s = DVec3::new(sign(1), sign(2), sign(4));
+            self.center + self.world_from_box * (s * self.half_extents)
+        })
+    }
+
+    /// World-axis-aligned bounds `(min, max)` of the corners.
+    #[must_use]
+    pub fn aabb(&self) -> (DVec3, DVec3) {
+        let corners = self.corners();
+        corners[1..]
+            .iter()
+            .fold((corners[0], corners[0]), |(min, max), c| {
+                (min.min(*c), max.max(*c))
+            })
+    }
+
+    /// Volume in cubic metres.
+    #[must_use]
+    pub fn volume(&self) -> f64 {
+        8.0 * self.half_extents.x * self.half_extents.y * self.half_extents.z
     }
 }
 
@@ -268,6 +316,56 @@ mod tests {
         assert!((world.half_extents - DVec3::new(0.15, 0.11, 0.02)).length() < 1e-12);
         assert_eq!(info.label_of(2), Some(13));
         assert_eq!(info.label_of(3), None);
+    }
+
+    #[test]
+    fn zero_quaternion_is_the_identity_as_in_habitat() {
+        // habitat-sim v0.2.2: Eigen's normalized() keeps the zero quaternion, whose rotation
+        // matrix is the identity; so the box is axis-aligned at center + translation.
+        let text = EXAMPLE.replace(
+            "[0.0, 0.0, 0.3826834323650898, 0.9238795325112867]",
+            "[0.0, 0.0, 0.0, 0.0]",
+        );
+        let info = InfoSemantic::from_json_str(&text, Path::new("info_semantic.json")).unwrap();
+        let world = info.objects[0].oriented_bbox.world_box().unwrap();
+        assert_eq!(world.world_from_box, DMat3::IDENTITY);
+        assert!((world.center - DVec3::new(1.22, 0.35, -0.55)).length() < 1e-12);
+        // A non-unit quaternion is normalised: 2 x (the 45 degree one) is the same box.
+        let doubled = EXAMPLE.replace(
+            "[0.0, 0.0, 0.3826834323650898, 0.9238795325112867]",
+            "[0.0, 0.0, 0.7653668647301796, 1.8477590650225735]",
+        );
+        let info2 = InfoSemantic::from_json_str(&doubled, Path::new("i.json")).unwrap();
+        let a = info2.objects[0].oriented_bbox.world_box().unwrap();
+        let b = InfoSemantic::from_json_str(EXAMPLE, Path::new("i.json")).unwrap().objects[0]
+            .oriented_bbox
+            .world_box()
+            .unwrap();
+        assert!((a.center - b.center).length() < 1e-12);
+        let mut bad = info.objects[0].oriented_bbox;
+        bad.rotation.x = f64::NAN;
+        assert!(bad.world_box().is_none());
+    }
+
+    #[test]
+    fn box_corners_and_bounds() {
+        // 90 degrees about z maps the box x axis to world y: a 2 x 1 x 0.5 box at the origin
+        // spans 1 x 2 x 0.5 in the world (computed by hand).
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let b = OrientedBbox {
+            abb_center: DVec3::new(0.5, 0.0, 0.0),
+            abb_sizes: DVec3::new(2.0, 1.0, 0.5),
+            rotation: DQuat::from_xyzw(0.0, 0.0, s, s),
+            translation: DVec3::new(0.5, 0.0, 0.0),
+        }
+        .world_box()
+        .unwrap();
+        assert!((b.center - DVec3::new(0.0, 1.0, 0.0)).length() < 1e-12);
+        let (min, max) = b.aabb();
+        assert!((max - min - DVec3::new(1.0, 2.0, 0.5)).length() < 1e-12);
+        assert!((b.volume() - 1.0).abs() < 1e-12);
+        let a = WorldBox::axis_aligned(DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0));
+        assert_eq!(a.aabb(), (DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0)));
     }
 
     #[test]

@@ -258,7 +258,8 @@ impl DatasetLayout {
         self.two_d_sg_dir().join("rel.json")
     }
 
-    /// The scene folders under `data/`, sorted by name; empty when `data/` does not exist.
+    /// The scene folders under `data/` (symbolic links to folders included), sorted by name;
+    /// empty when `data/` does not exist.
     ///
     /// # Errors
     /// [`SchemaError::Read`] when `data/` exists but cannot be listed.
@@ -274,7 +275,8 @@ impl DatasetLayout {
         let mut scenes = Vec::new();
         for entry in std::fs::read_dir(&data).map_err(read_error)? {
             let entry = entry.map_err(read_error)?;
-            if entry.file_type().map_err(read_error)?.is_dir()
+            // `Path::is_dir` follows symbolic links: a scene linked into `data/` counts.
+            if entry.path().is_dir()
                 && let Some(name) = entry.file_name().to_str()
             {
                 scenes.push(name.to_owned());

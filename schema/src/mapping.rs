@@ -17,7 +17,10 @@ pub const UNKNOWN_CLASS: &str = "unknown";
 pub struct ClassIndex(pub usize);
 
 /// Index of a predicate in `VisualGenome_rel`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(transparent)]
 pub struct PredicateIndex(pub usize);
 
 /// What the mapping says about a Replica class.
@@ -194,6 +197,15 @@ impl ClassMapping {
         }
     }
 
+    /// The value `Replica2VisualGenome` holds for `replica_class` (`"unknown"` included), `None`
+    /// when the class is not a key.
+    #[must_use]
+    pub fn vg_value(&self, replica_class: &str) -> Option<&str> {
+        self.replica_index
+            .get(replica_class)
+            .map(|&position| self.replica_to_vg[position].1.as_str())
+    }
+
     /// Whether `replica_class` is a key of `Replica2VisualGenome`.
     #[must_use]
     pub fn contains_replica_class(&self, replica_class: &str) -> bool {
@@ -237,6 +249,21 @@ impl ClassMapping {
             self.replica_to_vg
                 .push((replica_class.to_owned(), vg_class.to_owned()));
         }
+    }
+
+    /// Removes a Replica class from `Replica2VisualGenome` (the others keep their order).
+    /// Returns whether it was there.
+    pub fn remove_replica_class(&mut self, replica_class: &str) -> bool {
+        let Some(position) = self.replica_index.remove(replica_class) else {
+            return false;
+        };
+        self.replica_to_vg.remove(position);
+        for index in self.replica_index.values_mut() {
+            if *index > position {
+                *index -= 1;
+            }
+        }
+        true
     }
 }
 
@@ -314,5 +341,14 @@ mod tests {
         mapping.set_vg_class("sofa", "chair");
         assert_eq!(mapping.vg_class_of("bin"), Some((ClassIndex(0), "table")));
         assert_eq!(mapping.replica_to_vg().last().unwrap().0, "sofa");
+        assert_eq!(mapping.vg_value("bin"), Some("table"));
+        assert!(mapping.remove_replica_class("chair"));
+        assert!(!mapping.remove_replica_class("chair"));
+        assert_eq!(mapping.vg_value("chair"), None);
+        // The classes after the removed one are still found (their positions moved up).
+        assert_eq!(mapping.vg_value("sofa"), Some("chair"));
+        assert_eq!(mapping.vg_value("odd"), Some("zzz"));
+        let order: Vec<&str> = mapping.replica_to_vg().iter().map(|(r, _)| r.as_str()).collect();
+        assert_eq!(order, ["bin", "odd", "sofa"]);
     }
 }

@@ -2,12 +2,11 @@
 //! path with the renderer's trajectory code; saved to `trajectories.json` (habitat frame,
 //! rotation `w, x, y, z`).
 
-use schema::Pose;
+use annotator_model::AnnotatorState;
+use annotator_model::camera::FlyCamera;
+use schema::{Keyframe, Pose};
 
-use super::Action;
-use crate::camera::FlyCamera;
-use crate::files::Keyframe;
-use crate::state::AnnotatorState;
+use super::action::Action;
 
 /// Poses of the interpolated path through `keyframes` (smooth, no jitter), as the published
 /// sequences are budgeted (60 fps, 60 s, 150 s for apartment_0).
@@ -19,15 +18,9 @@ pub fn path_poses(
     keyframes: &[Keyframe],
     samples: usize,
 ) -> Result<Vec<Pose>, String> {
-    let keys: Vec<renderer::trajectory::Keyframe> = keyframes
-        .iter()
-        .map(|k| renderer::trajectory::Keyframe {
-            translation: glam::DVec3::from_array(k.translation),
-            rotation_wxyz: k.rotation,
-        })
-        .collect();
     let options = renderer::trajectory::TrajectoryOptions::published(scene);
-    renderer::trajectory::interpolate(&keys, &options, samples).map_err(|e| e.to_string())
+    renderer::trajectory::interpolate(keyframes, &options, samples)
+        .map_err(|e| annotator_model::error_chain(&e))
 }
 
 /// The keyframes panel.
@@ -64,7 +57,7 @@ pub fn keyframes_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, camera: &FlyC
                 .num_columns(2)
                 .show(ui, |ui| {
                     for (i, k) in keyframes.iter().enumerate() {
-                        let [x, y, z] = k.translation;
+                        let [x, y, z] = k.translation.to_array();
                         ui.label(format!("#{i}  ({x:.2}, {y:.2}, {z:.2})"));
                         ui.horizontal(|ui| {
                             if ui
@@ -72,7 +65,14 @@ pub fn keyframes_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, camera: &FlyC
                                 .on_hover_text("jump to this keyframe")
                                 .clicked()
                             {
-                                action = Action::JumpTo(k.to_pose());
+                                match renderer::trajectory::pose_from_keyframe(k) {
+                                    Some(pose) => action = Action::JumpTo(pose),
+                                    None => {
+                                        state.message = Some(Err(format!(
+                                            "keyframe {i} has a zero rotation quaternion"
+                                        )));
+                                    }
+                                }
                             }
                             if ui
                                 .add_enabled(i > 0, egui::Button::new("Up").small())
@@ -115,20 +115,14 @@ mod tests {
 
     #[test]
     fn preview_path_runs_from_the_first_keyframe_to_the_last() {
-        let a = Keyframe {
-            translation: [0.0, 1.5, 0.0],
-            rotation: [1.0, 0.0, 0.0, 0.0],
-        };
+        let a = Keyframe::from_arrays([0.0, 1.5, 0.0], [1.0, 0.0, 0.0, 0.0]);
         // 90 degrees about habitat y: (w, x, y, z) = (cos 45, 0, sin 45, 0).
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        let b = Keyframe {
-            translation: [2.0, 1.5, -1.0],
-            rotation: [h, 0.0, h, 0.0],
-        };
+        let b = Keyframe::from_arrays([2.0, 1.5, -1.0], [h, 0.0, h, 0.0]);
         let poses = path_poses("synth_0", &[a, b], 11).unwrap();
         assert_eq!(poses.len(), 11);
         for (pose, k) in [(poses[0], a), (poses[10], b)] {
-            let expected = k.to_pose();
+            let expected = renderer::trajectory::pose_from_keyframe(&k).unwrap();
             assert!((pose.translation - expected.translation).length() < 1e-9);
             assert!(pose.rotation.abs_diff_eq(expected.rotation, 1e-9));
         }

@@ -1,8 +1,8 @@
 //! The class mapping editor: every Replica class of the scene, its Visual Genome class (a
 //! searchable choice among the 150, or unknown) and how many objects it covers.
 
-use crate::app::UiState;
-use crate::state::AnnotatorState;
+use super::ui_state::UiState;
+use annotator_model::AnnotatorState;
 
 /// The mapping panel.
 pub fn mapping_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, ui_state: &mut UiState) {
@@ -25,7 +25,7 @@ pub fn mapping_ui(ui: &mut egui::Ui, state: &mut AnnotatorState, ui_state: &mut 
         }
         let vg_search = ui_state.vg_search.trim().to_lowercase();
         let mut choices: Vec<String> = std::iter::once("unknown".to_owned())
-            .chain(state.mapping.vg_classes.iter().cloned())
+            .chain(state.docs.mapping.vg_classes().iter().cloned())
             .filter(|c| vg_search.is_empty() || c.contains(&vg_search))
             .collect();
         choices.sort_by_key(|c| !c.starts_with(&vg_search));

@@ -8,30 +8,14 @@ pub mod picker;
 pub mod relations;
 pub mod status;
 pub mod suggestions;
+mod action;
+mod ui_state;
 
-use schema::Pose;
+use annotator_model::AnnotatorState;
+use annotator_model::camera::FlyCamera;
 
-use crate::app::{Tab, UiState};
-use crate::camera::FlyCamera;
-use crate::state::AnnotatorState;
-
-/// Something a panel asks the app to do (camera and screen changes live in the app).
-#[derive(Clone, Debug, Default)]
-pub enum Action {
-    /// Nothing.
-    #[default]
-    None,
-    /// Open another scene.
-    OpenScene(String),
-    /// Show the scene picker.
-    ShowPicker,
-    /// Move the camera to look at an object.
-    LookAt(u32),
-    /// Put the camera at a pose.
-    JumpTo(Pose),
-    /// Play these poses.
-    Preview(Vec<Pose>),
-}
+pub use action::Action;
+pub use ui_state::{Preview, Tab, UiState};
 
 /// The right panel: tabs for relationships, suggestions, mapping, keyframes and rules.
 pub fn tools_ui(

@@ -1,13 +1,13 @@
 //! The objects panel: searchable list, filter for objects without relationships, review
 //! coverage (objects and nearby pairs nobody has looked at).
 
-use super::Action;
-use crate::app::UiState;
-use crate::state::AnnotatorState;
+use super::action::Action;
+use super::ui_state::UiState;
+use annotator_model::AnnotatorState;
 
 /// Whether an object row matches the search text (id, Replica or Visual Genome class).
 #[must_use]
-pub fn row_matches(row: &crate::state::ObjectRow, search: &str) -> bool {
+pub fn row_matches(row: &annotator_model::state::ObjectRow, search: &str) -> bool {
     let search = search.trim().to_lowercase();
     search.is_empty()
         || row.id.to_string() == search

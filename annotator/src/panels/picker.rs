@@ -1,6 +1,6 @@
 //! The error screen and the scene picker.
 
-use crate::state::AnnotatorState;
+use annotator_model::AnnotatorState;
 
 /// The error screen: what went wrong, and a field to open another dataset root. Returns the
 /// path to open when the user asks.
@@ -28,7 +28,7 @@ pub fn scene_picker_ui(ui: &mut egui::Ui, state: &AnnotatorState) -> Option<Stri
     let mut chosen = None;
     egui::CentralPanel::default().show(ui, |ui| {
         ui.heading("Choose a scene");
-        ui.label(format!("Dataset: {}", state.paths.root.display()));
+        ui.label(format!("Dataset: {}", state.root().display()));
         if let Some(r) = &state.recovered {
             ui.colored_label(egui::Color32::from_rgb(255, 200, 80), r);
         }
@@ -40,13 +40,8 @@ pub fn scene_picker_ui(ui: &mut egui::Ui, state: &AnnotatorState) -> Option<Stri
         }
         egui::ScrollArea::vertical().show(ui, |ui| {
             for scene in &state.scenes {
-                let n = state.relationships.scan(scene).len();
-                let k = crate::files::keyframes_of(
-                    &state.trajectories,
-                    scene,
-                    &state.paths.trajectories(),
-                )
-                .map_or(0, |k| k.len());
+                let n = state.docs.relationships.relationships_of(scene).len();
+                let k = state.docs.trajectories.keyframes_of(scene).len();
                 if ui
                     .button(format!("{scene}  ({n} relationships, {k} keyframes)"))
                     .clicked()

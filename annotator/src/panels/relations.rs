@@ -4,21 +4,22 @@
 
 use egui::Key;
 
-use super::Action;
-use crate::app::UiState;
-use crate::rules;
-use crate::state::{AnnotatorState, Draft};
+use super::action::Action;
+use super::ui_state::UiState;
+use annotator_model::rules;
+use annotator_model::state::{AnnotatorState, Draft};
 
 /// The predicates matching `search`, most used first: exact match, then prefix matches, then
 /// substring matches.
 #[must_use]
 pub fn matching_predicates(state: &AnnotatorState, search: &str) -> Vec<(String, usize)> {
     let all_triplets = state
+        .docs
         .relationships
         .scans
         .iter()
         .flat_map(|s| s.relationships.iter());
-    let ordered = rules::predicates_by_use(&state.mapping, all_triplets);
+    let ordered = rules::predicates_by_use(&state.docs.mapping, all_triplets);
     let search = search.trim().to_lowercase();
     if search.is_empty() {
         return ordered
@@ -242,16 +243,16 @@ fn table_ui(
                     for t in &rels {
                         if ui_state.only_selected_relationships
                             && let Some(sel) = state.selected
-                            && t.subject != sel
-                            && t.object != sel
+                            && t.subject.0 != sel
+                            && t.object.0 != sel
                         {
                             continue;
                         }
                         let words = format!(
                             "{} {} {}",
-                            state.vg_class(t.subject).unwrap_or("?"),
+                            state.vg_class(t.subject.0).unwrap_or("?"),
                             t.predicate,
-                            state.vg_class(t.object).unwrap_or("?")
+                            state.vg_class(t.object.0).unwrap_or("?")
                         );
                         if !filter.is_empty()
                             && !t.text().contains(&filter)
@@ -261,12 +262,12 @@ fn table_ui(
                         }
                         let r = ui.selectable_label(false, t.text()).on_hover_text(&words);
                         if r.clicked() {
-                            state.selected = Some(t.subject);
-                            state.draft.subject = Some(t.subject);
-                            state.draft.object = Some(t.object);
+                            state.selected = Some(t.subject.0);
+                            state.draft.subject = Some(t.subject.0);
+                            state.draft.object = Some(t.object.0);
                         }
                         if r.double_clicked() {
-                            *action = Action::LookAt(t.subject);
+                            *action = Action::LookAt(t.subject.0);
                         }
                         ui.weak(words);
                         ui.horizontal(|ui| {
@@ -287,9 +288,9 @@ fn table_ui(
     if let Some(t) = edit {
         ui_state.predicate_search.clone_from(&t.predicate);
         state.draft = Draft {
-            subject: Some(t.subject),
+            subject: Some(t.subject.0),
             predicate: Some(t.predicate.clone()),
-            object: Some(t.object),
+            object: Some(t.object.0),
             editing: Some(t),
         };
     }

@@ -1,9 +1,10 @@
 //! Top bar, status bar (what is saved), the changed-on-disk dialog and the recovery notice.
 
-use super::Action;
-use crate::app::UiState;
-use crate::camera::FlyCamera;
-use crate::state::{AnnotatorState, Resolution};
+use super::action::Action;
+use super::ui_state::UiState;
+use annotator_model::camera::FlyCamera;
+use annotator_model::AnnotatorState;
+use annotator_model::storage::Resolution;
 use crate::viewport::{ViewMode, Viewport};
 
 /// The top bar: scene switcher, view mode, undo/redo, help.
@@ -103,7 +104,7 @@ pub fn status_bar_ui(
 
 /// The changed-on-disk dialog: reload, merge, or overwrite explicitly.
 pub fn conflict_ui(ctx: &egui::Context, state: &mut AnnotatorState) {
-    let Some(conflict) = &state.conflict else {
+    let Some(conflict) = &state.storage.conflict else {
         return;
     };
     let name = conflict.kind.file_name();

@@ -1,9 +1,9 @@
 //! The suggestions queue: geometric proposals with their reasons; accept (Y), reject (N), or
 //! mark the pair "considered: no relationship" (C).
 
-use super::Action;
-use crate::app::UiState;
-use crate::state::AnnotatorState;
+use super::action::Action;
+use super::ui_state::UiState;
+use annotator_model::AnnotatorState;
 
 /// The suggestions panel.
 pub fn suggestions_ui(

@@ -49,8 +49,8 @@ fn norm3(v: DVec3) -> f64 {
 #[must_use]
 pub fn segment_length(a: &Keyframe, b: &Keyframe) -> f64 {
     let translation = norm3(b.translation - a.translation);
-    let [w0, x0, y0, z0] = a.rotation_wxyz;
-    let [w1, x1, y1, z1] = b.rotation_wxyz;
+    let [w0, x0, y0, z0] = a.rotation_wxyz();
+    let [w1, x1, y1, z1] = b.rotation_wxyz();
     let dot = w0 * w1 + x0 * x1 + y0 * y1 + z0 * z1;
     let angle = 2.0 * dot.abs().clamp(-1.0, 1.0).acos();
     1.0 * translation + 0.5 * angle
@@ -74,7 +74,7 @@ pub fn frame_budget(
         });
     }
     for (index, k) in keyframes.iter().enumerate() {
-        if !k.translation.is_finite() || k.rotation_wxyz.iter().any(|v| !v.is_finite()) {
+        if !k.translation.is_finite() || k.rotation_wxyz().iter().any(|v| !v.is_finite()) {
             return Err(TrajectoryError::NonFinite { index });
         }
     }
@@ -128,10 +128,7 @@ mod tests {
 
     #[test]
     fn budget_rounds_half_to_even_and_raises_zero() {
-        let k = |x: f64| Keyframe {
-            translation: DVec3::new(x, 0.0, 0.0),
-            rotation_wxyz: [1.0, 0.0, 0.0, 0.0],
-        };
+        let k = |x: f64| Keyframe::from_arrays([x, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]);
         // Lengths 1, 1, 2 of 4 with 10 frames: 2.5 -> 2, 2.5 -> 2, 5 -> 5.
         let frames = frame_budget(&[k(0.0), k(1.0), k(2.0), k(4.0)], 10).expect("valid");
         assert_eq!(frames, vec![2, 2, 5]);
@@ -143,10 +140,7 @@ mod tests {
 
     #[test]
     fn zero_and_overflowing_paths_are_told_apart() {
-        let k = |x: f64| Keyframe {
-            translation: DVec3::new(x, 0.0, 0.0),
-            rotation_wxyz: [1.0, 0.0, 0.0, 0.0],
-        };
+        let k = |x: f64| Keyframe::from_arrays([x, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]);
         assert!(matches!(
             frame_budget(&[k(2.0), k(2.0), k(2.0)], 10),
             Err(TrajectoryError::ZeroLengthPath)

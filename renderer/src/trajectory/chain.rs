@@ -4,7 +4,7 @@
 //! `H = [[1,0,0],[0,0,1],[0,-1,0]]` (Replica to habitat) and `F = diag(1, -1, -1)`.
 
 use glam::{DMat3, DMat4, DQuat, DVec3};
-use schema::Pose;
+use schema::{Keyframe, Pose};
 
 /// A camera pose in habitat-sim's world (y up): the camera centre and the camera-to-world
 /// rotation of a camera looking along its local -z with +y up. What `trajectories.json` stores
@@ -24,6 +24,20 @@ pub const HABITAT_FROM_REPLICA: DMat3 = DMat3::from_cols(
     DVec3::new(0.0, 0.0, -1.0),
     DVec3::new(0.0, 1.0, 0.0),
 );
+
+/// `H p`: habitat coordinates of a Replica-world point, `(x, z, -y)` (written out, so that
+/// signs of zero are kept as a product with `H` would not).
+#[must_use]
+pub fn habitat_from_replica(point: DVec3) -> DVec3 {
+    DVec3::new(point.x, point.z, -point.y)
+}
+
+/// `H^T p`: Replica coordinates of a habitat-world point, `(x, -z, y)` (inverse of
+/// [`habitat_from_replica`]).
+#[must_use]
+pub fn replica_from_habitat(point: DVec3) -> DVec3 {
+    DVec3::new(point.x, -point.z, point.y)
+}
 
 /// `F = diag(1, -1, -1)`: habitat/OpenGL camera axes to OpenCV camera axes (a half turn about x).
 pub const GL_FROM_CV_CAMERA: DMat3 = DMat3::from_diagonal(DVec3::new(1.0, -1.0, -1.0));
@@ -78,6 +92,35 @@ pub fn habitat_from_pose(pose: &Pose) -> HabitatPose {
     HabitatPose {
         position: HABITAT_FROM_REPLICA * pose.translation,
         rotation: DQuat::from_mat3(&r_q),
+    }
+}
+
+impl From<Keyframe> for HabitatPose {
+    fn from(keyframe: Keyframe) -> Self {
+        Self {
+            position: keyframe.translation,
+            rotation: keyframe.rotation,
+        }
+    }
+}
+
+/// The `pose.txt` transform of a keyframe of `trajectories.json`, in float64
+/// ([`pose_from_habitat`]). Returns `None` for a zero rotation quaternion.
+#[must_use]
+pub fn pose_from_keyframe(keyframe: &Keyframe) -> Option<Pose> {
+    pose_from_habitat(&HabitatPose::from(*keyframe))
+}
+
+/// The keyframe of a `pose.txt` transform (inverse of [`pose_from_keyframe`]), its rotation
+/// normalised and with `w >= 0`, the one sign convention the keyframes written by this workspace
+/// follow.
+#[must_use]
+pub fn keyframe_from_pose(pose: &Pose) -> Keyframe {
+    let habitat = habitat_from_pose(pose);
+    let q = habitat.rotation.normalize();
+    Keyframe {
+        translation: habitat.position,
+        rotation: if q.w < 0.0 { -q } else { q },
     }
 }
 
@@ -169,5 +212,33 @@ mod tests {
         let back = habitat_from_pose(&pose);
         assert!(back.rotation.abs_diff_eq(DQuat::IDENTITY, 1e-15));
         assert_eq!(back.position, DVec3::new(1.0, 2.0, 3.0));
+    }
+
+    #[test]
+    fn keyframe_round_trip_and_sign() {
+        // replica-format.md 5.3 again through the keyframe form: t_pose = (p_x, -p_z, p_y).
+        let k = Keyframe::from_arrays([1.0, 2.0, 3.0], [1.0, 0.0, 0.0, 0.0]);
+        let pose = pose_from_keyframe(&k).expect("unit quaternion");
+        assert_eq!(pose.translation, DVec3::new(1.0, -3.0, 2.0));
+        // A turn about habitat y and x; -q is the same rotation and comes back with w >= 0.
+        let q = DQuat::from_rotation_y(0.7) * DQuat::from_rotation_x(-0.2);
+        for rotation in [q, -q] {
+            let k = Keyframe {
+                translation: DVec3::new(0.5, 1.5, -2.0),
+                rotation,
+            };
+            let back = keyframe_from_pose(&pose_from_keyframe(&k).expect("unit"));
+            assert!(back.rotation.abs_diff_eq(q, 1e-12), "{back:?}");
+            assert!((back.translation - k.translation).length() < 1e-12);
+        }
+        let zero = Keyframe {
+            translation: DVec3::ZERO,
+            rotation: DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0),
+        };
+        assert!(pose_from_keyframe(&zero).is_none());
+        // The point conversions are H and H^T (replica-format.md 5.1: p_h = (x, z, -y)).
+        let p = DVec3::new(0.25, -1.5, 2.0);
+        assert_eq!(habitat_from_replica(p), HABITAT_FROM_REPLICA * p);
+        assert_eq!(replica_from_habitat(habitat_from_replica(p)), p);
     }
 }

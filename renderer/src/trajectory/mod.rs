@@ -8,7 +8,9 @@
 //! 4. Jitter: [`pnoise1`] Perlin noise, 0.01 m on the habitat position axes and 0.003 rad as a
 //!    world-frame rotation vector (left-multiplied), frequency 0.025 per frame.
 //! 5. The habitat-to-Replica/OpenCV chain gives `pose.txt`: [`pose_from_habitat`] in float64,
-//!    [`published_pose`] bit for bit as the published float32 chain.
+//!    [`published_pose`] bit for bit as the published float32 chain; [`pose_from_keyframe`] and
+//!    [`keyframe_from_pose`] are the one habitat/Replica conversion of keyframes (the annotator
+//!    records keyframes with it; `synth` places them with [`habitat_from_replica`]).
 
 mod budget;
 mod chain;
@@ -21,8 +23,9 @@ use schema::Pose;
 
 pub use budget::{frame_budget, knot_times, segment_length};
 pub use chain::{
-    GL_FROM_CV_CAMERA, HABITAT_FROM_REPLICA, HabitatPose, habitat_from_pose, pose_from_habitat,
-    published_pose, rotation_matrix,
+    GL_FROM_CV_CAMERA, HABITAT_FROM_REPLICA, HabitatPose, habitat_from_pose, habitat_from_replica,
+    keyframe_from_pose, pose_from_habitat, pose_from_keyframe, published_pose,
+    replica_from_habitat, rotation_matrix,
 };
 pub use cubic_spline::CubicSpline;
 pub use perlin::{PNOISE1_DEFAULT_REPEAT, pnoise1, pnoise1_f32};
@@ -86,32 +89,9 @@ pub enum TrajectoryError {
     },
 }
 
-/// One keyframe of `trajectories.json`: the colour camera's pose in habitat's world (y up).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Keyframe {
-    /// Camera centre, metres, habitat world.
-    pub translation: DVec3,
-    /// Camera-to-world rotation as stored in the file: `[w, x, y, z]`.
-    pub rotation_wxyz: [f64; 4],
-}
-
-impl Keyframe {
-    /// The rotation as a glam quaternion (x, y, z, w order inside).
-    #[must_use]
-    pub fn rotation(&self) -> DQuat {
-        let [w, x, y, z] = self.rotation_wxyz;
-        DQuat::from_xyzw(x, y, z, w)
-    }
-
-    /// The keyframe as a habitat pose.
-    #[must_use]
-    pub fn habitat_pose(&self) -> HabitatPose {
-        HabitatPose {
-            position: self.translation,
-            rotation: self.rotation(),
-        }
-    }
-}
+/// One keyframe of `trajectories.json` (the colour camera's pose in habitat's world, y up):
+/// schema's type, the one keyframe type of the workspace.
+pub use schema::Keyframe;
 
 /// How a sequence is timed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -208,7 +188,7 @@ impl Trajectory {
         let knot_times = knot_times(&frames_per_keyframe);
         let times: Vec<f64> = knot_times.iter().map(|&t| t as f64).collect();
         let positions: Vec<DVec3> = keyframes.iter().map(|k| k.translation).collect();
-        let rotations: Vec<DQuat> = keyframes.iter().map(Keyframe::rotation).collect();
+        let rotations: Vec<DQuat> = keyframes.iter().map(|k| k.rotation).collect();
         Ok(Self {
             positions: CubicSpline::new(&times, &positions)?,
             rotations: RotationSpline::new(&times, &rotations)?,

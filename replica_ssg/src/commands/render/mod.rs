@@ -258,15 +258,7 @@ fn load_keyframes(
             available: available.join(", "),
         });
     };
-    let keyframes = scene
-        .keyframes
-        .iter()
-        .map(|k| Keyframe {
-            translation: k.translation,
-            rotation_wxyz: [k.rotation.w, k.rotation.x, k.rotation.y, k.rotation.z],
-        })
-        .collect();
-    Ok((keyframes, path))
+    Ok((scene.keyframes.clone(), path))
 }
 
 /// The sequence's poses for these arguments.

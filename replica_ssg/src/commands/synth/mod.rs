@@ -34,7 +34,6 @@ use rand_chacha::ChaCha8Rng;
 
 pub use geometry::QuadMesh;
 pub use layout::{Layout, SynthObject};
-pub use path::SynthKeyframe;
 pub use relations::SynthRelationship;
 pub use write::{WrittenFiles, published_mapping};
 
@@ -144,7 +143,7 @@ pub struct SynthScene {
     /// Relationships (with the annotator's inverses), true of the geometry.
     pub relationships: Vec<SynthRelationship>,
     /// Camera keyframes, habitat world frame.
-    pub keyframes: Vec<SynthKeyframe>,
+    pub keyframes: Vec<schema::Keyframe>,
     /// PTex sub-meshes: face indices of each `sorted_faces.bin` block.
     pub ptex_blocks: Vec<Vec<u32>>,
     /// `splitSize` of `textures/parameters.json`, metres.

@@ -8,39 +8,10 @@
 use glam::{DQuat, DVec3};
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
+use renderer::trajectory::{habitat_from_replica, replica_from_habitat};
+use schema::Keyframe;
 
 use super::layout::{Layout, OrientedBox};
-
-/// One camera keyframe in habitat-sim's world frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SynthKeyframe {
-    /// Camera centre, habitat world (y up), metres. Values are float32 widened to f64, like the
-    /// published file.
-    pub translation: [f64; 3],
-    /// Camera-to-world rotation `w, x, y, z` (float32 widened to f64).
-    pub rotation: [f64; 4],
-}
-
-impl SynthKeyframe {
-    /// The camera centre as a vector (habitat world).
-    #[must_use]
-    pub fn position(&self) -> DVec3 {
-        DVec3::from_array(self.translation)
-    }
-
-    /// The camera-to-world rotation.
-    #[must_use]
-    pub fn quaternion(&self) -> DQuat {
-        let [w, x, y, z] = self.rotation;
-        DQuat::from_xyzw(x, y, z, w)
-    }
-}
-
-/// Habitat coordinates of a Replica-world point (the -90 degree turn about x).
-#[must_use]
-pub fn habitat_from_replica(point: DVec3) -> DVec3 {
-    DVec3::new(point.x, point.z, -point.y)
-}
 
 /// Fewest keyframes that see each annotated object.
 pub const MIN_VIEWS: usize = 3;
@@ -84,20 +55,14 @@ fn round_f32(value: f64) -> f64 {
     f64::from(narrow)
 }
 
-fn make_keyframe(position: DVec3, yaw_rad: f64, pitch_rad: f64) -> SynthKeyframe {
+fn make_keyframe(position: DVec3, yaw_rad: f64, pitch_rad: f64) -> Keyframe {
     let q = camera_rotation(yaw_rad, pitch_rad).normalize();
     // One sign convention for every keyframe: w >= 0.
     let q = if q.w < 0.0 { -q } else { q };
-    SynthKeyframe {
-        translation: position.to_array().map(round_f32),
-        rotation: [q.w, q.x, q.y, q.z].map(round_f32),
-    }
-}
-
-/// Replica coordinates of a habitat-world point (inverse of [`habitat_from_replica`]).
-#[must_use]
-pub fn replica_from_habitat(point: DVec3) -> DVec3 {
-    DVec3::new(point.x, -point.z, point.y)
+    Keyframe::from_arrays(
+        position.to_array().map(round_f32),
+        [q.w, q.x, q.y, q.z].map(round_f32),
+    )
 }
 
 /// A target to look at: an object's centre (which must be inside the view frustum) and the
@@ -331,13 +296,13 @@ fn best_view(
     coverage: &Coverage,
     position: DVec3,
     previous_yaw: Option<f64>,
-) -> (f64, SynthKeyframe) {
-    let mut best: Option<(f64, SynthKeyframe)> = None;
+) -> (f64, Keyframe) {
+    let mut best: Option<(f64, Keyframe)> = None;
     for yaw_step in 0..36 {
         let yaw = f64::from(yaw_step) * 10_f64.to_radians();
         for pitch_deg in PITCHES_DEG {
             let candidate = make_keyframe(position, yaw, pitch_deg.to_radians());
-            let (at, rotation) = (candidate.position(), candidate.quaternion());
+            let (at, rotation) = (candidate.translation, candidate.rotation);
             let mut value = score(targets, visible, coverage, at, rotation);
             value -= 0.002 * pitch_deg.abs();
             if let Some(previous) = previous_yaw {
@@ -355,16 +320,16 @@ fn best_view(
 }
 
 /// The yaw of a keyframe (rotation about habitat +y), radians.
-fn yaw_of(keyframe: &SynthKeyframe) -> f64 {
-    let forward = keyframe.quaternion() * DVec3::NEG_Z;
+fn yaw_of(keyframe: &Keyframe) -> f64 {
+    let forward = keyframe.rotation * DVec3::NEG_Z;
     (-forward.x).atan2(-forward.z)
 }
 
 /// Records what a keyframe sees.
-fn record(targets: &[Target], visible: &[bool], coverage: &mut Coverage, keyframe: &SynthKeyframe) {
+fn record(targets: &[Target], visible: &[bool], coverage: &mut Coverage, keyframe: &Keyframe) {
     for (index, target) in targets.iter().enumerate() {
-        if visible[index] && sees(keyframe.position(), keyframe.quaternion(), target.center) {
-            let azimuth = Coverage::azimuth(target.center, keyframe.position());
+        if visible[index] && sees(keyframe.translation, keyframe.rotation, target.center) {
+            let azimuth = Coverage::azimuth(target.center, keyframe.translation);
             coverage.add(index, azimuth);
         }
     }
@@ -383,7 +348,7 @@ pub fn plan_keyframes(
     layout: &Layout,
     targets: &[Target],
     rng: &mut ChaCha8Rng,
-) -> Vec<SynthKeyframe> {
+) -> Vec<Keyframe> {
     let occluders = Occluders::new(layout);
     let centre_x = layout.length_m / 2.0;
     let centre_y = layout.width_m / 2.0;
@@ -407,7 +372,7 @@ pub fn plan_keyframes(
         spreads_rad: vec![0.0; targets.len()],
     };
     // (loop parameter, keyframe), in loop order.
-    let mut planned: Vec<(f64, SynthKeyframe)> = Vec::new();
+    let mut planned: Vec<(f64, Keyframe)> = Vec::new();
     let loop_step = std::f64::consts::TAU / LOOP_KEYFRAMES as f64;
     let mut previous_yaw = None;
     for k in 0..LOOP_KEYFRAMES {
@@ -433,13 +398,13 @@ pub fn plan_keyframes(
             .enumerate()
             .any(|(index, target)| target.required && !coverage.satisfied(index))
     {
-        let mut best: Option<(f64, usize, SynthKeyframe)> = None;
+        let mut best: Option<(f64, usize, Keyframe)> = None;
         for (slot, (_, position, visible)) in fill_positions.iter().enumerate() {
             for yaw_step in 0..36 {
                 let yaw = f64::from(yaw_step) * 10_f64.to_radians();
                 for pitch_deg in PITCHES_DEG {
                     let candidate = make_keyframe(*position, yaw, pitch_deg.to_radians());
-                    let (at, rotation) = (candidate.position(), candidate.quaternion());
+                    let (at, rotation) = (candidate.translation, candidate.rotation);
                     let value = improvement(targets, visible, &coverage, at, rotation)
                         + 0.01 * score(targets, visible, &coverage, at, rotation);
                     if best

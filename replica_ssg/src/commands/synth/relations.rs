@@ -95,13 +95,11 @@ impl Collector {
         }
     }
 
-    /// Adds a triplet and the inverse the annotator derived from it.
+    /// Adds a triplet and the inverse the annotator derived from it
+    /// (`schema::relationships::INVERSE_RULES`).
     fn add_with_inverse(&mut self, subject: u16, object: u16, predicate: &'static str) {
-        self.add(subject, object, predicate);
-        match predicate {
-            "near" => self.add(object, subject, "near"),
-            "above" => self.add(object, subject, "under"),
-            _ => {}
+        for (s, p, o) in schema::relationships::with_inverses(subject, predicate, object) {
+            self.add(s, o, p);
         }
     }
 

@@ -12,7 +12,7 @@ use schema::mapping::ClassMapping;
 use schema::objects::{InstanceId, ObjectsFile, ScanObjects};
 use schema::relationships::{Relationship, RelationshipsFile, ScanRelationships};
 use schema::splits::{SceneList, Split};
-use schema::trajectories::{Keyframe, Trajectories};
+use schema::trajectories::Trajectories;
 use serde_json::json;
 
 use super::SynthError;
@@ -349,15 +349,7 @@ pub fn merge_annotations(
     files.paths.push(relationships_path);
 
     let trajectories_path = layout.trajectories_json();
-    let keyframes = scene
-        .keyframes
-        .iter()
-        .map(|k| Keyframe {
-            translation: k.position(),
-            rotation: k.quaternion(),
-        })
-        .collect();
-    trajectories.set_scene(&scene.name, keyframes);
+    trajectories.set_scene(&scene.name, scene.keyframes.clone());
     trajectories.write(&trajectories_path)?;
     files.paths.push(trajectories_path);
 

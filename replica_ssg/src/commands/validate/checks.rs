@@ -700,12 +700,10 @@ fn check_scene_relationships(
             ));
         }
     }
-    // The published annotator's inverses: near is symmetric, above adds (o, s, under).
+    // The published annotator's inverses (schema::relationships::INVERSE_RULES).
     for (index, relationship) in relationships.iter().enumerate() {
-        let inverse = match relationship.predicate.as_str() {
-            "near" => "near",
-            "above" => "under",
-            _ => continue,
+        let Some(inverse) = schema::relationships::inverse_of(&relationship.predicate) else {
+            continue;
         };
         if relationship.subject == relationship.object {
             continue;

@@ -21,11 +21,12 @@ use crate::history::Edit;
 #[derive(Debug, thiserror::Error)]
 pub enum JournalError {
     /// Reading, appending or truncating failed.
-    #[error("journal {path:?}: {source}")]
+    #[error("journal {path:?}")]
     Io {
         /// The journal file.
         path: PathBuf,
         /// The IO error.
+        #[source]
         source: std::io::Error,
     },
 }

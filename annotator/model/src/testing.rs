@@ -4,16 +4,24 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::files::{self, FileError};
+use schema::SchemaError;
 
 /// Writes a tiny dataset (two scenes) into `root`, for tests and the demo: the published class
 /// mapping, `objects.json`, an empty `relationships.json`, `info_semantic.json` with boxes.
 ///
 /// # Errors
 /// When a file cannot be written.
-pub fn write_tiny_dataset(root: &Path, mapping_json: &[u8]) -> Result<(), FileError> {
+pub fn write_tiny_dataset(root: &Path, mapping_json: &[u8]) -> Result<(), SchemaError> {
     let ssg = root.join("ReplicaSSG");
-    let write = |path: PathBuf, bytes: &[u8]| files::write_atomic(&path, bytes);
+    let write = |path: PathBuf, bytes: &[u8]| {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|source| SchemaError::Write {
+                path: path.clone(),
+                source,
+            })?;
+        }
+        schema::io::write_atomic(&path, bytes)
+    };
     write(ssg.join("replica_to_visual_genome.json"), mapping_json)?;
     // Scene "tiny": 0 void, 1 table, 2 book on it, 3 chair beside it, 4 wall (no VG class).
     let objects = r#"{"scans": [{"scan": "tiny", "objects": [

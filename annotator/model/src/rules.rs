@@ -1,11 +1,22 @@
 //! The published labeller's rules for a new relationship, and its inverse rules (`near` both
-//! ways, `above` adds `under`), as a configurable table.
+//! ways, `above` adds `under`: [`schema::relationships::INVERSE_RULES`]) as a configurable table.
 
 use std::collections::BTreeMap;
 
+use schema::mapping::ClassLookup;
+use schema::{ClassMapping, InstanceId, Relationship};
 use serde::{Deserialize, Serialize};
 
-use crate::files::{MappingDoc, Triplet};
+/// The Visual Genome class the mapping gives `replica_class`: `None` when the class is not in
+/// the mapping or maps to `"unknown"`. A name outside `VisualGenome_list` counts (the published
+/// labeller only refused `"unknown"`; the annotator itself only writes the 150 classes).
+#[must_use]
+pub fn vg_class_of<'a>(mapping: &'a ClassMapping, replica_class: &str) -> Option<&'a str> {
+    match mapping.lookup(replica_class) {
+        ClassLookup::Class(_, name) | ClassLookup::NotInVisualGenome(name) => Some(name),
+        ClassLookup::Missing | ClassLookup::Unknown => None,
+    }
+}
 
 /// Why a relationship was refused.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -62,20 +73,24 @@ pub struct RuleSet {
 }
 
 impl Default for RuleSet {
-    /// The published labeller's two rules, on, and the converse of the second one, off.
+    /// The published labeller's rules ([`schema::relationships::INVERSE_RULES`]), on, and the
+    /// converse of each asymmetric one (`under` adds `above`), off.
     fn default() -> Self {
         let rule = |p: &str, i: &str, enabled| InverseRule {
             predicate: p.to_owned(),
             inverse: i.to_owned(),
             enabled,
         };
-        Self {
-            inverses: vec![
-                rule("near", "near", true),
-                rule("above", "under", true),
-                rule("under", "above", false),
-            ],
-        }
+        let published = schema::relationships::INVERSE_RULES;
+        let mut inverses: Vec<InverseRule> =
+            published.iter().map(|(p, i)| rule(p, i, true)).collect();
+        inverses.extend(
+            published
+                .iter()
+                .filter(|(p, i)| p != i)
+                .map(|(p, i)| rule(i, p, false)),
+        );
+        Self { inverses }
     }
 }
 
@@ -97,7 +112,7 @@ pub struct SceneFacts<'a> {
     /// Number of instance ids of the scene.
     pub num_ids: usize,
     /// The class mapping (and the predicate list).
-    pub mapping: &'a MappingDoc,
+    pub mapping: &'a ClassMapping,
 }
 
 impl SceneFacts<'_> {
@@ -117,7 +132,7 @@ impl SceneFacts<'_> {
             return Err(outside);
         }
         let class = self.labels.get(&id).map_or("unknown", String::as_str);
-        if self.mapping.vg_class(class).is_none() {
+        if vg_class_of(self.mapping, class).is_none() {
             return Err(RuleError::NoVgClass {
                 id,
                 class: class.to_owned(),
@@ -136,11 +151,11 @@ impl SceneFacts<'_> {
 pub fn new_relationship(
     facts: &SceneFacts<'_>,
     rules: &RuleSet,
-    existing: &[Triplet],
+    existing: &[Relationship],
     subject: i64,
     predicate: &str,
     object: i64,
-) -> Result<Vec<Triplet>, RuleError> {
+) -> Result<Vec<Relationship>, RuleError> {
     let Some(predicate_index) = facts.mapping.predicate_index(predicate) else {
         return Err(RuleError::UnknownPredicate(predicate.to_owned()));
     };
@@ -149,9 +164,9 @@ pub fn new_relationship(
     if subject == object {
         return Err(RuleError::SelfRelation(subject));
     }
-    let primary = Triplet {
-        subject,
-        object,
+    let primary = Relationship {
+        subject: InstanceId(subject),
+        object: InstanceId(object),
         predicate_index,
         predicate: predicate.to_owned(),
     };
@@ -162,9 +177,9 @@ pub fn new_relationship(
     if let Some(inverse) = rules.inverse_of(predicate)
         && let Some(inverse_index) = facts.mapping.predicate_index(inverse)
     {
-        let derived = Triplet {
-            subject: object,
-            object: subject,
+        let derived = Relationship {
+            subject: InstanceId(object),
+            object: InstanceId(subject),
             predicate_index: inverse_index,
             predicate: inverse.to_owned(),
         };
@@ -178,7 +193,11 @@ pub fn new_relationship(
 /// The triplets deleting `target` removes: itself and, when an enabled rule derives one from
 /// it, its inverse (if present), so that a deletion never leaves a one-way `near`.
 #[must_use]
-pub fn deletion(rules: &RuleSet, existing: &[Triplet], target: &Triplet) -> Vec<Triplet> {
+pub fn deletion(
+    rules: &RuleSet,
+    existing: &[Relationship],
+    target: &Relationship,
+) -> Vec<Relationship> {
     let mut out = vec![target.clone()];
     let partner = rules.inverse_of(&target.predicate).and_then(|inverse| {
         existing.iter().find(|t| {
@@ -214,15 +233,15 @@ pub fn parse_triplet_text(text: &str) -> Result<(i64, String, i64), RuleError> {
 /// `VisualGenome_rel` order.
 #[must_use]
 pub fn predicates_by_use<'a>(
-    mapping: &'a MappingDoc,
-    all: impl Iterator<Item = &'a Triplet>,
+    mapping: &'a ClassMapping,
+    all: impl Iterator<Item = &'a Relationship>,
 ) -> Vec<(&'a str, usize)> {
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     for t in all {
         *counts.entry(t.predicate.as_str()).or_default() += 1;
     }
     let mut out: Vec<(usize, &str, usize)> = mapping
-        .vg_predicates
+        .vg_predicates()
         .iter()
         .enumerate()
         .map(|(i, p)| (i, p.as_str(), counts.get(p.as_str()).copied().unwrap_or(0)))
@@ -235,10 +254,20 @@ pub fn predicates_by_use<'a>(
 pub(crate) mod tests {
     use super::*;
 
-    pub(crate) fn mapping() -> MappingDoc {
+    pub(crate) fn mapping() -> ClassMapping {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../replica_ssg/data/replica_to_visual_genome.json");
-        crate::files::read_json(&path).unwrap().0
+            .join("../../replica_ssg/data/replica_to_visual_genome.json");
+        ClassMapping::read(&path).unwrap()
+    }
+
+    /// A relationship from its four file fields.
+    pub(crate) fn rel(subject: u32, object: u32, index: usize, predicate: &str) -> Relationship {
+        Relationship {
+            subject: InstanceId(subject),
+            object: InstanceId(object),
+            predicate_index: schema::PredicateIndex(index),
+            predicate: predicate.to_owned(),
+        }
     }
 
     fn labels() -> BTreeMap<u32, String> {
@@ -282,7 +311,7 @@ pub(crate) mod tests {
         ));
         let added = new_relationship(&facts, &r, &[], 2, "on", 1).unwrap();
         // "on" is index 30 of VisualGenome_rel; no inverse rule.
-        assert_eq!(added, vec![Triplet::from((2, 1, 30, "on".to_owned()))]);
+        assert_eq!(added, vec![rel(2, 1, 30, "on")]);
         assert_eq!(
             new_relationship(&facts, &r, &added, 2, "on", 1),
             Err(RuleError::Duplicate("2 on 1".into()))
@@ -303,19 +332,19 @@ pub(crate) mod tests {
         assert_eq!(
             new_relationship(&facts, &r, &[], 2, "near", 1).unwrap(),
             vec![
-                Triplet::from((2, 1, 28, "near".to_owned())),
-                Triplet::from((1, 2, 28, "near".to_owned()))
+                rel(2, 1, 28, "near"),
+                rel(1, 2, 28, "near")
             ]
         );
         assert_eq!(
             new_relationship(&facts, &r, &[], 2, "above", 1).unwrap(),
             vec![
-                Triplet::from((2, 1, 0, "above".to_owned())),
-                Triplet::from((1, 2, 42, "under".to_owned()))
+                rel(2, 1, 0, "above"),
+                rel(1, 2, 42, "under")
             ]
         );
         // The derived inverse is not duplicated when it exists already.
-        let existing = vec![Triplet::from((1, 2, 42, "under".to_owned()))];
+        let existing = vec![rel(1, 2, 42, "under")];
         assert_eq!(
             new_relationship(&facts, &r, &existing, 2, "above", 1)
                 .unwrap()
@@ -341,9 +370,9 @@ pub(crate) mod tests {
     #[test]
     fn deletion_takes_the_inverse_along() {
         let r = RuleSet::default();
-        let a = Triplet::from((2, 1, 28, "near".to_owned()));
-        let b = Triplet::from((1, 2, 28, "near".to_owned()));
-        let c = Triplet::from((2, 1, 30, "on".to_owned()));
+        let a = rel(2, 1, 28, "near");
+        let b = rel(1, 2, 28, "near");
+        let c = rel(2, 1, 30, "on");
         let all = vec![a.clone(), c.clone(), b.clone()];
         assert_eq!(deletion(&r, &all, &a), vec![a.clone(), b]);
         assert_eq!(deletion(&r, &all, &c), vec![c]);
@@ -364,9 +393,9 @@ pub(crate) mod tests {
     fn most_used_first() {
         let m = mapping();
         let t = [
-            Triplet::from((1, 2, 30, "on".into())),
-            Triplet::from((1, 3, 30, "on".into())),
-            Triplet::from((1, 2, 28, "near".into())),
+            rel(1, 2, 30, "on"),
+            rel(1, 3, 30, "on"),
+            rel(1, 2, 28, "near"),
         ];
         let order = predicates_by_use(&m, t.iter());
         assert_eq!(order[0], ("on", 2));

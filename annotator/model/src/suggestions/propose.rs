@@ -16,7 +16,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use glam::{DVec2, DVec3};
 
-use crate::files::Obb;
+use schema::info_semantic::WorldBox;
 
 /// Distances of the rules, in metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,7 +118,7 @@ impl Suggestion {
 #[derive(Clone, Debug)]
 struct Shape {
     id: u32,
-    obb: Obb,
+    obb: WorldBox,
     min: DVec3,
     max: DVec3,
     hull: Vec<DVec2>,
@@ -181,7 +181,7 @@ fn inside_hull(hull: &[DVec2], p: DVec2) -> bool {
 }
 
 impl Shape {
-    fn new(id: u32, obb: Obb) -> Self {
+    fn new(id: u32, obb: WorldBox) -> Self {
         let (min, max) = obb.aabb();
         let hull = convex_hull(obb.corners().iter().map(|c| c.truncate()).collect());
         let area_m2 = polygon_area(&hull);
@@ -204,7 +204,7 @@ impl Shape {
     }
 
     fn contains_grown(&self, p: DVec3, margin_m: f64) -> bool {
-        let local = self.obb.rotation.transpose() * (p - self.obb.center);
+        let local = self.obb.world_from_box.transpose() * (p - self.obb.center);
         let h = self.obb.half_extents + DVec3::splat(margin_m);
         local.x.abs() <= h.x && local.y.abs() <= h.y && local.z.abs() <= h.z
     }
@@ -225,7 +225,7 @@ fn height_words(gap_m: f64) -> String {
 /// Pairs of objects whose boxes are closer than `max_gap_m`, smaller id first, sorted.
 #[must_use]
 pub fn nearby_pairs(
-    boxes: &BTreeMap<u32, Obb>,
+    boxes: &BTreeMap<u32, WorldBox>,
     eligible: &BTreeSet<u32>,
     max_gap_m: f64,
 ) -> Vec<[u32; 2]> {
@@ -249,7 +249,7 @@ pub fn nearby_pairs(
 /// `name` gives the word used for an id in the reasons. Sorted by subject, then object.
 #[must_use]
 pub fn suggest(
-    boxes: &BTreeMap<u32, Obb>,
+    boxes: &BTreeMap<u32, WorldBox>,
     surfaces: &MeshSurfaces,
     eligible: &BTreeSet<u32>,
     name: &dyn Fn(u32) -> String,
@@ -385,11 +385,11 @@ pub fn suggest(
 mod tests {
     use super::*;
 
-    fn aabb(min: [f64; 3], max: [f64; 3]) -> Obb {
-        Obb::axis_aligned(DVec3::from_array(min), DVec3::from_array(max))
+    fn aabb(min: [f64; 3], max: [f64; 3]) -> WorldBox {
+        WorldBox::axis_aligned(DVec3::from_array(min), DVec3::from_array(max))
     }
 
-    fn setup() -> (BTreeMap<u32, Obb>, BTreeSet<u32>) {
+    fn setup() -> (BTreeMap<u32, WorldBox>, BTreeSet<u32>) {
         let mut boxes = BTreeMap::new();
         boxes.insert(1, aabb([0.0, 0.0, 0.0], [1.2, 0.8, 0.75])); // table
         boxes.insert(2, aabb([0.5, 0.3, 0.76], [0.58, 0.38, 0.86])); // cup, 1 cm above the top
@@ -434,10 +434,10 @@ mod tests {
         // A long thin shelf rotated 45 degrees about z; a point near the AABB corner but outside
         // the rotated outline is not "on" it.
         let r = glam::DMat3::from_rotation_z(std::f64::consts::FRAC_PI_4);
-        let shelf = Obb {
+        let shelf = WorldBox {
             center: DVec3::new(0.0, 0.0, 0.5),
             half_extents: DVec3::new(1.0, 0.1, 0.5),
-            rotation: r,
+            world_from_box: r,
         };
         let mut boxes = BTreeMap::new();
         boxes.insert(1, shelf);

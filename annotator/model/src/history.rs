@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::files::{Keyframe, Triplet};
+use schema::{Keyframe, Relationship};
 
 /// One user-level change, applied and undone as a whole (a relationship with its inverse, a
 /// deletion with its partner, an edit replacing one triplet by another).
@@ -18,9 +18,9 @@ pub enum Edit {
         /// Scene name.
         scan: String,
         /// Triplets that become present.
-        added: Vec<Triplet>,
+        added: Vec<Relationship>,
         /// Triplets that become absent.
-        removed: Vec<Triplet>,
+        removed: Vec<Relationship>,
     },
     /// One class mapping entry changed (`None` = not in the map).
     Mapping {
@@ -117,7 +117,7 @@ impl Edit {
     /// A one-line description for the status bar and the history list.
     #[must_use]
     pub fn describe(&self) -> String {
-        let list = |ts: &[Triplet]| ts.iter().map(Triplet::text).collect::<Vec<_>>().join(", ");
+        let list = |ts: &[Relationship]| ts.iter().map(Relationship::text).collect::<Vec<_>>().join(", ");
         match self {
             Self::Relationships { added, removed, .. } => {
                 match (added.is_empty(), removed.is_empty()) {
@@ -237,7 +237,7 @@ mod tests {
 
     #[test]
     fn inverse_swaps_added_and_removed() {
-        let t = Triplet::from((1, 2, 28, "near".to_owned()));
+        let t = crate::rules::tests::rel(1, 2, 28, "near");
         let e = Edit::Relationships {
             scan: "s".into(),
             added: vec![t.clone()],

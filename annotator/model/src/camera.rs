@@ -165,13 +165,11 @@ mod tests {
         assert!((p.rotation.y_axis - DVec3::new(0.0, 0.0, -1.0)).length() < 1e-12);
         assert!((p.rotation.z_axis - DVec3::X).length() < 1e-12);
         // A habitat keyframe with identity rotation looks along Replica +y (spec 5.3).
-        let k = crate::files::Keyframe {
-            translation: [0.0; 3],
-            rotation: [1.0, 0.0, 0.0, 0.0],
-        };
-        let from_k = FlyCamera::from_pose(&k.to_pose());
+        let k = schema::Keyframe::from_arrays([0.0; 3], [1.0, 0.0, 0.0, 0.0]);
+        let k_pose = renderer::trajectory::pose_from_keyframe(&k).unwrap();
+        let from_k = FlyCamera::from_pose(&k_pose);
         assert!((from_k.yaw_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        assert!((from_k.pose().rotation - k.to_pose().rotation).abs_diff_eq(DMat3::ZERO, 1e-12));
+        assert!((from_k.pose().rotation - k_pose.rotation).abs_diff_eq(DMat3::ZERO, 1e-12));
     }
 
     #[test]
