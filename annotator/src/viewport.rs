@@ -295,30 +295,22 @@ pub struct Box2d {
     pub y2: u32,
 }
 
-/// Per-instance 2D boxes of an instance image (id 0 left out), sorted by id.
+/// Per-instance 2D boxes of an instance image (id 0 left out), sorted by id
+/// ([`RenderedFrame::instance_boxes`]).
 #[must_use]
 pub fn instance_boxes(frame: &RenderedFrame) -> Vec<Box2d> {
-    let max_id = frame.instance_ids.iter().copied().max().unwrap_or(0) as usize;
-    let mut boxes: Vec<Option<Box2d>> = vec![None; max_id + 1];
-    let width = frame.width.max(1) as usize;
-    for (i, &id) in frame.instance_ids.iter().enumerate() {
-        if id == 0 {
-            continue;
-        }
-        let (x, y) = ((i % width) as u32, (i / width) as u32);
-        let b = boxes[id as usize].get_or_insert(Box2d {
-            id,
-            x1: x,
-            y1: y,
-            x2: x,
-            y2: y,
-        });
-        b.x1 = b.x1.min(x);
-        b.x2 = b.x2.max(x);
-        b.y1 = b.y1.min(y);
-        b.y2 = b.y2.max(y);
-    }
-    boxes.into_iter().flatten().collect()
+    frame
+        .instance_boxes()
+        .into_iter()
+        .filter(|b| b.id.0 != 0)
+        .map(|b| Box2d {
+            id: b.id.0,
+            x1: b.x1,
+            y1: b.y1,
+            x2: b.x2,
+            y2: b.y2,
+        })
+        .collect()
 }
 
 /// A stable, well-spread colour per instance id.

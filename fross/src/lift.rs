@@ -242,9 +242,7 @@ pub fn pseudo_inverse_2x3(a: &[[f64; 3]; 2]) -> [[f64; 2]; 3] {
 /// `R ((u - cx)/fx z, (v - cy)/fy z, z) + t`.
 #[must_use]
 pub fn back_project(intrinsics: &Intrinsics, pose: &Pose, u: f64, v: f64, z: f64) -> DVec3 {
-    let x = (u - intrinsics.cx) / intrinsics.fx;
-    let y = (v - intrinsics.cy) / intrinsics.fy;
-    pose.rotation * DVec3::new(x * z, y * z, z) + pose.translation
+    pose.transform_point(intrinsics.unproject(u, v, z))
 }
 
 /// Lifts one object with depth `z > 0` at its centre: mean and covariance (no points).
@@ -258,9 +256,8 @@ pub fn lift_gaussian(
 ) -> Gaussian {
     let u = object.center_u as f64;
     let v = object.center_v as f64;
-    let x = (u - intrinsics.cx) / intrinsics.fx;
-    let y = (v - intrinsics.cy) / intrinsics.fy;
-    let mean = pose.rotation * DVec3::new(x * z, y * z, z) + pose.translation;
+    let glam::DVec2 { x, y } = intrinsics.normalized(u, v);
+    let mean = pose.transform_point(intrinsics.unproject(u, v, z));
     let camera = camera_covariance(
         intrinsics,
         x,

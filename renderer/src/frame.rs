@@ -14,3 +14,12 @@ pub struct RenderedFrame {
     /// Instance id per pixel; 0 where nothing was hit.
     pub instance_ids: Vec<u32>,
 }
+
+impl RenderedFrame {
+    /// The box of every instance id in [`Self::instance_ids`], 0 included, in ascending id order
+    /// ([`crate::boxes::instance_boxes`]).
+    #[must_use]
+    pub fn instance_boxes(&self) -> Vec<schema::sequence::InstanceBox> {
+        crate::boxes::instance_boxes(&self.instance_ids, self.width)
+    }
+}

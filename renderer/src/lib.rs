@@ -2,6 +2,7 @@
 //! instance images (wgpu, behind the default `gpu` feature).
 #![warn(missing_docs)]
 
+pub mod boxes;
 pub mod frame;
 #[cfg(feature = "gpu")]
 pub mod gpu;

@@ -30,7 +30,7 @@ pub const ADJACENCY_ROTATION_SHIFT: u32 = 30;
 #[derive(Debug, thiserror::Error)]
 pub enum PtexError {
     /// A file could not be read.
-    #[error("cannot read {path:?}: {source}")]
+    #[error("cannot read {path:?}")]
     Io {
         /// The file.
         path: PathBuf,

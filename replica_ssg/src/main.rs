@@ -15,24 +15,8 @@ fn main() -> ExitCode {
         // `replica-ssg eval ... | head` closes stdout early: exit quietly, as `cat` would.
         Err(err) if replica_ssg::is_broken_pipe(&err) => ExitCode::from(BROKEN_PIPE_EXIT),
         Err(err) => {
-            eprintln!("error: {}", error_chain(&err));
+            eprintln!("error: {}", schema::error::display_chain(err.as_ref()));
             ExitCode::FAILURE
         }
     }
-}
-
-/// The error and its causes joined by `: `, leaving out a cause whose text the message before it
-/// already contains (library errors put their source in their own message).
-fn error_chain(err: &anyhow::Error) -> String {
-    let mut text = String::new();
-    for cause in err.chain() {
-        let message = cause.to_string();
-        if !text.contains(&message) {
-            if !text.is_empty() {
-                text.push_str(": ");
-            }
-            text.push_str(&message);
-        }
-    }
-    text
 }

@@ -1,6 +1,6 @@
 //! Camera intrinsics and poses shared by every crate.
 
-use glam::{DMat3, DMat4, DVec3};
+use glam::{DMat3, DMat4, DVec2, DVec3};
 
 /// Pinhole intrinsics in continuous pixel coordinates: pixel `k` spans `[k, k + 1]`, so at
 /// 960 x 540 and a 90 degree horizontal field of view `fx = fy = 480`, `cx = 480`, `cy = 270`.
@@ -40,6 +40,29 @@ impl Intrinsics {
             cx: f64::from(width) / 2.0,
             cy: f64::from(height) / 2.0,
         }
+    }
+
+    /// Normalised image coordinates of the continuous pixel position `(u, v)`:
+    /// `((u - cx) / fx, (v - cy) / fy)`.
+    #[must_use]
+    pub fn normalized(&self, u: f64, v: f64) -> DVec2 {
+        DVec2::new((u - self.cx) / self.fx, (v - self.cy) / self.fy)
+    }
+
+    /// The camera-frame point (OpenCV axes) seen at pixel position `(u, v)` at depth `z`:
+    /// `((u - cx) / fx * z, (v - cy) / fy * z, z)`.
+    #[must_use]
+    pub fn unproject(&self, u: f64, v: f64, z: f64) -> DVec3 {
+        let n = self.normalized(u, v);
+        DVec3::new(n.x * z, n.y * z, z)
+    }
+
+    /// The continuous pixel position of a camera-frame point (OpenCV axes, `z > 0` in front):
+    /// `(fx x / z + cx, fy y / z + cy)`.
+    #[must_use]
+    pub fn project(&self, point_in_camera: DVec3) -> DVec2 {
+        let p = point_in_camera;
+        DVec2::new(self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy)
     }
 }
 
@@ -82,6 +105,16 @@ impl Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn project_inverts_unproject() {
+        // 960 x 540 at 90 degrees: fx = fy = 480, cx = 480, cy = 270 (hand computation).
+        let k = Intrinsics::from_hfov(960, 540, 90.0);
+        let p = k.unproject(720.0, 30.0, 2.0);
+        assert_eq!(p, DVec3::new(1.0, -1.0, 2.0));
+        assert_eq!(k.project(p), DVec2::new(720.0, 30.0));
+        assert_eq!(k.normalized(480.0, 270.0), DVec2::ZERO);
+    }
 
     #[test]
     fn published_intrinsics_are_exact() {

@@ -5,14 +5,16 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde_json::{Map, Value};
+use serde::Serialize;
+use serde::ser::SerializeMap as _;
+use serde_json::Value;
 
 use crate::error::Result;
 use crate::io::{self, JsonNode, JsonStyle};
 use crate::splits::Split;
 
 /// One entry of `images`.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct CocoImage {
     /// Image id, running over all scenes of the split in sorted scene order, from 0.
     pub id: u64,
@@ -25,7 +27,7 @@ pub struct CocoImage {
 }
 
 /// One entry of `annotations`: a box from `bb.txt`.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct CocoAnnotation {
     /// Annotation id, running over the split from 0.
     pub id: u64,
@@ -42,7 +44,7 @@ pub struct CocoAnnotation {
 }
 
 /// One entry of `categories`.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct CocoCategory {
     /// Visual Genome class index + 1.
     pub id: u32,
@@ -51,7 +53,7 @@ pub struct CocoCategory {
 }
 
 /// A COCO detection file.
-#[derive(Clone, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Debug, PartialEq, Eq, Default, Serialize)]
 pub struct CocoFile {
     /// `images`, in file order.
     pub images: Vec<CocoImage>,
@@ -144,73 +146,19 @@ impl CocoFile {
             .collect()
     }
 
-    /// The JSON document.
-    #[must_use]
-    pub fn to_json(&self) -> Value {
-        let images = self
-            .images
-            .iter()
-            .map(|image| {
-                let mut entry = Map::new();
-                entry.insert("id".to_owned(), Value::from(image.id));
-                entry.insert(
-                    "file_name".to_owned(),
-                    Value::String(image.file_name.clone()),
-                );
-                entry.insert("width".to_owned(), Value::from(image.width));
-                entry.insert("height".to_owned(), Value::from(image.height));
-                Value::Object(entry)
-            })
-            .collect();
-        let annotations = self
-            .annotations
-            .iter()
-            .map(|annotation| {
-                let mut entry = Map::new();
-                entry.insert("id".to_owned(), Value::from(annotation.id));
-                entry.insert(
-                    "category_id".to_owned(),
-                    Value::from(annotation.category_id),
-                );
-                entry.insert("iscrowd".to_owned(), Value::from(annotation.iscrowd));
-                entry.insert("image_id".to_owned(), Value::from(annotation.image_id));
-                entry.insert("area".to_owned(), Value::from(annotation.area));
-                entry.insert(
-                    "bbox".to_owned(),
-                    Value::Array(annotation.bbox.iter().map(|&v| Value::from(v)).collect()),
-                );
-                Value::Object(entry)
-            })
-            .collect();
-        let categories = self
-            .categories
-            .iter()
-            .map(|category| {
-                let mut entry = Map::new();
-                entry.insert("id".to_owned(), Value::from(category.id));
-                entry.insert("name".to_owned(), Value::String(category.name.clone()));
-                Value::Object(entry)
-            })
-            .collect();
-        let mut root = Map::new();
-        root.insert("images".to_owned(), Value::Array(images));
-        root.insert("annotations".to_owned(), Value::Array(annotations));
-        root.insert("categories".to_owned(), Value::Array(categories));
-        Value::Object(root)
-    }
-
     /// The file's text as `boxes2coco.py` writes it (one line, no trailing newline).
     #[must_use]
     pub fn to_json_string(&self) -> String {
-        io::to_python_json(&self.to_json(), JsonStyle::Compact)
+        io::to_python_json(self, JsonStyle::Compact)
     }
 
-    /// Writes the file atomically.
+    /// Streams the file atomically (not synced to disk: the 2D scene graphs can be exported
+    /// again), byte-identical to `boxes2coco.py`.
     ///
     /// # Errors
     /// [`crate::error::SchemaError::Write`].
     pub fn write(&self, path: &Path) -> Result<()> {
-        io::write_atomic(path, self.to_json_string().as_bytes())
+        io::write_python_json_fast(path, self, JsonStyle::Compact)
     }
 }
 
@@ -325,55 +273,65 @@ impl RelFile {
         Self::from_json_str(&io::read_text(path)?, path)
     }
 
-    /// The JSON document (image keys in ascending id order).
-    #[must_use]
-    pub fn to_json(&self) -> Value {
-        let split = |relationships: &SplitRelationships| {
-            let mut map = Map::new();
-            for (image_id, triplets) in relationships {
-                let list = triplets
-                    .iter()
-                    .map(|t| {
-                        Value::Array(vec![
-                            Value::from(t.subject),
-                            Value::from(t.object),
-                            Value::from(t.predicate_index),
-                        ])
-                    })
-                    .collect();
-                map.insert(image_id.to_string(), Value::Array(list));
-            }
-            Value::Object(map)
-        };
-        let mut root = Map::new();
-        root.insert("train".to_owned(), split(&self.train));
-        root.insert("val".to_owned(), split(&self.val));
-        root.insert("test".to_owned(), split(&self.test));
-        root.insert(
-            "rel_categories".to_owned(),
-            Value::Array(
-                self.rel_categories
-                    .iter()
-                    .cloned()
-                    .map(Value::String)
-                    .collect(),
-            ),
-        );
-        Value::Object(root)
-    }
-
     /// The file's text as `boxes2coco.py` writes it (one line, no trailing newline).
     #[must_use]
     pub fn to_json_string(&self) -> String {
-        io::to_python_json(&self.to_json(), JsonStyle::Compact)
+        io::to_python_json(self, JsonStyle::Compact)
     }
 
-    /// Writes the file atomically.
+    /// Streams the file atomically (not synced to disk: the 2D scene graphs can be exported
+    /// again), byte-identical to `boxes2coco.py`.
     ///
     /// # Errors
     /// [`crate::error::SchemaError::Write`].
     pub fn write(&self, path: &Path) -> Result<()> {
-        io::write_atomic(path, self.to_json_string().as_bytes())
+        io::write_python_json_fast(path, self, JsonStyle::Compact)
+    }
+}
+
+/// One split of `rel.json`: image id (as a string key, ascending) to `[s, o, predicate]`.
+struct SplitJson<'a>(&'a SplitRelationships);
+
+impl Serialize for SplitJson<'_> {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (image_id, triplets) in self.0 {
+            map.serialize_entry(&image_id, &TripletsJson(triplets))?;
+        }
+        map.end()
+    }
+}
+
+/// The triplets of one image as `[[s, o, predicate], ...]`.
+struct TripletsJson<'a>(&'a [FrameRelationship]);
+
+impl Serialize for TripletsJson<'_> {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        serializer.collect_seq(
+            self.0
+                .iter()
+                .map(|t| [t.subject, t.object, t.predicate_index]),
+        )
+    }
+}
+
+impl Serialize for RelFile {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(4))?;
+        map.serialize_entry("train", &SplitJson(&self.train))?;
+        map.serialize_entry("val", &SplitJson(&self.val))?;
+        map.serialize_entry("test", &SplitJson(&self.test))?;
+        map.serialize_entry("rel_categories", &self.rel_categories)?;
+        map.end()
     }
 }
 

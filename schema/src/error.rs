@@ -9,7 +9,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum SchemaError {
     /// The file could not be read.
-    #[error("cannot read {path:?}: {source}")]
+    #[error("cannot read {path:?}")]
     Read {
         /// The file.
         path: PathBuf,
@@ -17,7 +17,7 @@ pub enum SchemaError {
         source: std::io::Error,
     },
     /// The file could not be written.
-    #[error("cannot write {path:?}: {source}")]
+    #[error("cannot write {path:?}")]
     Write {
         /// The file.
         path: PathBuf,
@@ -98,3 +98,33 @@ fn format_location(location: Option<(usize, usize)>) -> String {
 
 /// Result type of this crate.
 pub type Result<T, E = SchemaError> = std::result::Result<T, E>;
+
+/// An error and its causes (`source()`, recursively) joined by `": "`, each printed once: the
+/// one-line form the command line and the annotator show. Messages in this workspace never
+/// embed their own source, so nothing repeats.
+#[must_use]
+pub fn display_chain(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = error.to_string();
+    let mut cause = error.source();
+    while let Some(next) = cause {
+        text.push_str(": ");
+        text.push_str(&next.to_string());
+        cause = next.source();
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chain_prints_every_cause_once() {
+        let error = SchemaError::Read {
+            path: PathBuf::from("a.json"),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "gone"),
+        };
+        assert_eq!(error.to_string(), "cannot read \"a.json\"");
+        assert_eq!(display_chain(&error), "cannot read \"a.json\": gone");
+    }
+}

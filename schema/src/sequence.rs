@@ -489,6 +489,11 @@ pub fn write_boxes(path: &Path, boxes: &[InstanceBox]) -> Result<()> {
     io::write_atomic(path, boxes_text(boxes).as_bytes())
 }
 
+/// Depth units to metres: `value / depth_shift` (a shift of 0 counts as 1).
+fn meters_of_units(value: u16, depth_shift: u32) -> f64 {
+    f64::from(value) / f64::from(depth_shift.max(1))
+}
+
 /// A 16-bit depth image, row 0 at the top, in depth units (millimetres when
 /// `m_depthShift = 1000`); 0 where nothing was hit.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -516,7 +521,42 @@ impl DepthImage {
     #[must_use]
     pub fn depth_meters(&self, x: u32, y: u32, depth_shift: u32) -> Option<f64> {
         self.get(x, y)
-            .map(|value| f64::from(value) / f64::from(depth_shift.max(1)))
+            .map(|value| meters_of_units(value, depth_shift))
+    }
+
+    /// Encodes a row-major image of depths in metres (0 where nothing was hit) as the published
+    /// renderer writes `depth.pgm`: `depth * depth_shift` in float32, truncated toward zero
+    /// (numpy's `astype(int32)`), clamped to `0..=65535` as Pillow does for mode `I` (NaN and
+    /// negative depths become 0). `depth_shift` is the `m_depthShift` of the sequence's
+    /// [`SequenceInfo`].
+    #[must_use]
+    pub fn from_meters(width: u32, height: u32, depth_meters: &[f32], depth_shift: u32) -> Self {
+        // The published renderer multiplies in float32; shifts are small integers.
+        let shift = depth_shift as f32;
+        let depth_mm = depth_meters
+            .iter()
+            .map(|&d| {
+                // `as i32` truncates toward zero and maps NaN to 0.
+                let units = (d * shift) as i32;
+                u16::try_from(units.clamp(0, i32::from(u16::MAX))).unwrap_or(u16::MAX)
+            })
+            .collect();
+        Self {
+            width,
+            height,
+            depth_mm,
+        }
+    }
+
+    /// Every sample in metres (`value / depth_shift`, 0 where nothing was hit), row-major, into
+    /// `out` (cleared first, so a caller can reuse it frame after frame).
+    pub fn meters_into(&self, depth_shift: u32, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(
+            self.depth_mm
+                .iter()
+                .map(|&value| meters_of_units(value, depth_shift)),
+        );
     }
 
     /// Parses a binary PGM (P5) with maxval 65535 (big-endian samples), as Pillow writes mode
@@ -696,5 +736,12 @@ mod tests {
             image
         );
         assert_eq!(image.depth_meters(1, 1, 1000), Some(1.0));
+        // 1.2345 m -> 1234.5 -> 1234 (truncated); 70 m -> 65535; negative and NaN -> 0.
+        let encoded =
+            DepthImage::from_meters(3, 2, &[0.0, 1.2345, 0.0019, 70.0, -1.0, f32::NAN], 1000);
+        assert_eq!(encoded.depth_mm, vec![0, 1234, 1, 65535, 0, 0]);
+        let mut meters = Vec::new();
+        encoded.meters_into(1000, &mut meters);
+        assert_eq!(meters, vec![0.0, 1.234, 0.001, 65.535, 0.0, 0.0]);
     }
 }

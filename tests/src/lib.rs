@@ -101,7 +101,7 @@ where
 pub fn error_text(result: anyhow::Result<ExitCode>) -> String {
     match result {
         Ok(code) => format!("unexpected success ({code:?})"),
-        Err(error) => format!("{error:#}"),
+        Err(error) => schema::error::display_chain(error.as_ref()),
     }
 }
 

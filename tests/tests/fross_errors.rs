@@ -40,6 +40,27 @@ fn fross_names_a_missing_depth_file() {
 }
 
 #[test]
+fn fross_names_a_depth_image_whose_size_disagrees_with_info_txt() {
+    let (dataset, root) = exported();
+    let depth = dataset
+        .path()
+        .join("data/synth_room/sequence/frame-000007.depth.pgm");
+    // A valid 16-bit PGM of 2 x 1 pixels: not the sequence's depth size.
+    let image = schema::sequence::DepthImage {
+        width: 2,
+        height: 1,
+        depth_mm: vec![1000, 2000],
+    };
+    std::fs::write(&depth, image.to_pgm()).expect("write");
+    let out = dataset.path().join("out.json");
+    let message = fross_gt(&root, &out);
+    assert!(message.contains("frame-000007.depth.pgm"), "{message}");
+    assert!(message.contains("2 x 1 pixels"), "{message}");
+    assert!(message.contains("_info.txt"), "{message}");
+    assert!(!out.exists(), "nothing may be written");
+}
+
+#[test]
 fn fross_names_the_line_of_a_malformed_rel_json() {
     let (dataset, root) = exported();
     let path = dataset.path().join("2DSG/rel.json");

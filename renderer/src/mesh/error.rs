@@ -72,7 +72,7 @@ pub enum SanityError {
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
     /// The file could not be read or written.
-    #[error("I/O error ({action}): {source} for {path:?}")]
+    #[error("I/O error ({action}) for {path:?}")]
     Io {
         /// What was being done (`read`, `create temporary file`, `write`, `rename`).
         action: &'static str,
@@ -238,7 +238,7 @@ pub enum MeshError {
         path: PathBuf,
     },
     /// A mesh about to be written, or just loaded, is inconsistent.
-    #[error("invalid mesh: {source} for {path:?}")]
+    #[error("invalid mesh {path:?}")]
     Sanity {
         /// What is wrong.
         source: SanityError,
@@ -246,7 +246,7 @@ pub enum MeshError {
         path: PathBuf,
     },
     /// The glTF file could not be imported.
-    #[error("cannot import glTF: {source} in {path:?}")]
+    #[error("cannot import glTF {path:?}")]
     Gltf {
         /// The gltf crate's error.
         source: ::gltf::Error,
@@ -278,7 +278,7 @@ pub enum MeshError {
         path: PathBuf,
     },
     /// The OBJ file could not be loaded.
-    #[error("cannot load OBJ: {source} in {path:?}")]
+    #[error("cannot load OBJ {path:?}")]
     Obj {
         /// The tobj error.
         source: ::tobj::LoadError,

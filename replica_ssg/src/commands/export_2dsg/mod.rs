@@ -10,13 +10,12 @@
 //! relationship goes into a frame when both its ends are annotated there and its predicate is a
 //! Visual Genome predicate. The output is byte-identical to the published files.
 
-mod pyjson;
-
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use schema::coco::{CocoAnnotation, CocoFile, CocoImage, FrameRelationship, RelFile};
 use schema::error::SchemaError;
 use schema::layout::DatasetLayout;
 use schema::mapping::ClassMapping;
@@ -24,8 +23,6 @@ use schema::objects::ObjectsFile;
 use schema::relationships::RelationshipsFile;
 use schema::sequence::SequenceInfo;
 use schema::splits::{SceneList, Split};
-use serde::Serialize;
-use serde::ser::SerializeMap as _;
 
 use crate::config::ConfigError;
 
@@ -95,7 +92,7 @@ pub enum Export2dsgError {
     #[error(transparent)]
     Schema(#[from] SchemaError),
     /// A folder could not be listed.
-    #[error("cannot list {}: {source}", path.display())]
+    #[error("cannot list {}", path.display())]
     List {
         /// The folder.
         path: PathBuf,
@@ -161,59 +158,6 @@ impl Export2dsgSummary {
     }
 }
 
-#[derive(Serialize)]
-struct CocoImage {
-    id: u64,
-    file_name: String,
-    width: u32,
-    height: u32,
-}
-
-#[derive(Serialize)]
-struct CocoAnnotation {
-    id: u64,
-    category_id: usize,
-    iscrowd: u8,
-    image_id: u64,
-    area: i64,
-    bbox: [i64; 4],
-}
-
-#[derive(Serialize)]
-struct CocoCategory<'a> {
-    id: usize,
-    name: &'a str,
-}
-
-#[derive(Serialize)]
-struct CocoFile<'a> {
-    images: Vec<CocoImage>,
-    annotations: Vec<CocoAnnotation>,
-    categories: &'a [CocoCategory<'a>],
-}
-
-/// One split's `rel.json` entry: image id (as a string key) to `[s, o, predicate]` triplets.
-#[derive(Default)]
-struct RelSplit(Vec<(u64, Vec<[usize; 3]>)>);
-
-impl Serialize for RelSplit {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(self.0.len()))?;
-        for (image_id, triplets) in &self.0 {
-            map.serialize_entry(&image_id.to_string(), triplets)?;
-        }
-        map.end()
-    }
-}
-
-#[derive(Serialize)]
-struct RelFile<'a> {
-    train: &'a RelSplit,
-    val: &'a RelSplit,
-    test: &'a RelSplit,
-    rel_categories: &'a [String],
-}
-
 /// Writes `2DSG/{train,val,test}.json` and `2DSG/rel.json` of the dataset at `dataset_root`.
 ///
 /// # Errors
@@ -241,17 +185,9 @@ pub fn export_2dsg(
         }
     }
 
-    let categories: Vec<CocoCategory<'_>> = mapping
-        .vg_classes()
-        .iter()
-        .enumerate()
-        .map(|(index, name)| CocoCategory {
-            id: index + 1,
-            name,
-        })
-        .collect();
+    let categories = CocoFile::categories_of(mapping.vg_classes());
     // Per scene: instance id to COCO category id (`None`: no Visual Genome class).
-    let categories_of_scene: HashMap<&str, HashMap<u32, Option<usize>>> = objects
+    let categories_of_scene: HashMap<&str, HashMap<u32, Option<u32>>> = objects
         .scans
         .iter()
         .map(|scan| {
@@ -261,7 +197,7 @@ pub fn export_2dsg(
                 .map(|object| {
                     let category = mapping
                         .vg_class_of(&object.label)
-                        .map(|(class, _)| class.0 + 1);
+                        .and_then(|(class, _)| u32::try_from(class.0 + 1).ok());
                     (object.id.0, category)
                 })
                 .collect();
@@ -298,7 +234,10 @@ pub fn export_2dsg(
     let empty_relationships = Vec::new();
     let mut coco_images: [Vec<CocoImage>; 3] = Default::default();
     let mut coco_annotations: [Vec<CocoAnnotation>; 3] = Default::default();
-    let mut rel_splits: [RelSplit; 3] = Default::default();
+    let mut rel = RelFile {
+        rel_categories: mapping.vg_predicates().to_vec(),
+        ..RelFile::default()
+    };
     let mut next_image_id: u64 = 0;
     let mut next_annotation_id: u64 = 0;
     // Instance ids annotated in the current frame, and their index among the frame's
@@ -348,8 +287,9 @@ pub fn export_2dsg(
                         continue;
                     }
                 };
-                let (w, h) = (i64::from(bb.x2 - bb.x1), i64::from(bb.y2 - bb.y1));
-                let area = w * h;
+                // `read_boxes` guarantees x1 <= x2 and y1 <= y2.
+                let (w, h) = (bb.x2 - bb.x1, bb.y2 - bb.y1);
+                let area = u64::from(w) * u64::from(h);
                 #[expect(clippy::cast_precision_loss, reason = "pixel areas are far below 2^52")]
                 if (area as f64) < options.min_box_area {
                     continue;
@@ -361,22 +301,22 @@ pub fn export_2dsg(
                     iscrowd: 0,
                     image_id,
                     area,
-                    bbox: [i64::from(bb.x1), i64::from(bb.y1), w, h],
+                    bbox: [bb.x1, bb.y1, w, h],
                 });
                 next_annotation_id += 1;
             }
-            let triplets: Vec<[usize; 3]> = scene_relationships
+            let triplets: Vec<FrameRelationship> = scene_relationships
                 .iter()
                 .filter_map(|(subject, object, predicate)| {
-                    Some([
-                        *frame_ids.get(subject)?,
-                        *frame_ids.get(object)?,
-                        *predicate,
-                    ])
+                    Some(FrameRelationship {
+                        subject: *frame_ids.get(subject)?,
+                        object: *frame_ids.get(object)?,
+                        predicate_index: *predicate,
+                    })
                 })
                 .collect();
             summary.splits[index].relationships += triplets.len();
-            rel_splits[index].0.push((image_id, triplets));
+            rel.split_mut(split).insert(image_id, triplets);
         }
     }
 
@@ -392,21 +332,14 @@ pub fn export_2dsg(
         let file = CocoFile {
             images: std::mem::take(&mut coco_images[index]),
             annotations: std::mem::take(&mut coco_annotations[index]),
-            categories: &categories,
+            categories: categories.clone(),
         };
         let path = layout.coco_json(split);
-        write_python_json(&path, &file)?;
+        file.write(&path)?;
         summary.written.push(path);
     }
-    let [train, val, test] = &rel_splits;
-    let rel = RelFile {
-        train,
-        val,
-        test,
-        rel_categories: mapping.vg_predicates(),
-    };
     let path = layout.rel_json();
-    write_python_json(&path, &rel)?;
+    rel.write(&path)?;
     summary.written.push(path);
     Ok(summary)
 }
@@ -439,20 +372,6 @@ fn list_box_files(sequence: &Path) -> Result<Vec<(u64, String, PathBuf)>, Export
     }
     frames.sort_unstable_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
     Ok(frames)
-}
-
-/// Writes `value` as Python's `json.dump` would, streamed through a temporary file in the same
-/// folder that is renamed over `path` (`schema::io::write_atomic_with`).
-fn write_python_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Export2dsgError> {
-    schema::io::write_atomic_with(path, |out| {
-        pyjson::to_writer(out, value).map_err(std::io::Error::other)
-    })
-    .map_err(|source| {
-        Export2dsgError::Schema(SchemaError::Write {
-            path: path.to_path_buf(),
-            source,
-        })
-    })
 }
 
 /// Runs the command: exports the dataset and prints one line per split.

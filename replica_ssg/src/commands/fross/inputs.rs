@@ -109,20 +109,32 @@ pub fn read_info(layout: &DatasetLayout, scene: &str) -> Result<SequenceInfo> {
     Ok(SequenceInfo::read(&layout.info_txt(scene))?)
 }
 
-/// Reads a frame's 16-bit depth into metres (`value / depth_shift`); returns its size.
+/// Reads a frame's 16-bit depth into metres (`value / m_depthShift` of the scene's `info`),
+/// checking that its size is the `m_depthWidth` x `m_depthHeight` of `_info.txt`.
 pub fn read_depth(
     layout: &DatasetLayout,
     scene: &str,
     frame: u32,
-    depth_shift: u32,
+    info: &SequenceInfo,
     out: &mut Vec<f64>,
-) -> Result<(u32, u32)> {
+) -> Result<()> {
     let path = layout.frame_file(scene, frame as usize, FrameFile::DepthPgm);
     let image = sequence::DepthImage::read_pgm(&path)?;
-    let shift = f64::from(depth_shift.max(1));
-    out.clear();
-    out.extend(image.depth_mm.iter().map(|&v| f64::from(v) / shift));
-    Ok((image.width, image.height))
+    let expected = (info.depth.width, info.depth.height);
+    if (image.width, image.height) != expected {
+        bail!(
+            "{}: the depth image is {} x {} pixels, expected {} x {} (m_depthWidth x \
+             m_depthHeight of {})",
+            path.display(),
+            image.width,
+            image.height,
+            expected.0,
+            expected.1,
+            layout.info_txt(scene).display()
+        );
+    }
+    image.meters_into(info.depth_shift, out);
+    Ok(())
 }
 
 /// Reads a frame's pose (`pose.txt`, or `slam.pose.txt` with `slam`).

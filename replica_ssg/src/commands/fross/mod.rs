@@ -455,11 +455,8 @@ fn run_scene(
             .par_iter()
             .map(|f| -> Result<(Vec<f64>, Intrinsics, Pose)> {
                 let mut depth = Vec::new();
-                let (width, height) =
-                    inputs::read_depth(layout, scene, f.frame, info.depth_shift, &mut depth)?;
-                let mut intrinsics = info.depth;
-                intrinsics.width = width;
-                intrinsics.height = height;
+                inputs::read_depth(layout, scene, f.frame, &info, &mut depth)?;
+                let intrinsics = info.depth;
                 let pose = inputs::read_pose(layout, scene, f.frame, run.slam_poses)?;
                 Ok((depth, intrinsics, pose))
             })

@@ -16,12 +16,9 @@ use renderer::RenderedFrame;
 use schema::sequence::{DepthImage, boxes_text};
 
 use super::RenderCommandError;
-use super::boxes::instance_boxes;
 
 /// JPEG quality of Pillow's default, which the published sequences used.
 pub const JPEG_QUALITY: u8 = 75;
-/// Depth units per metre (`m_depthShift`).
-pub const DEPTH_SHIFT: f32 = 1000.0;
 
 /// The six files of a rendered frame, in the order they are written (`pose.txt` last).
 pub const FRAME_SUFFIXES: [&str; 6] = [
@@ -89,20 +86,6 @@ pub fn remove_stale_partials(dir: &Path, frames: &std::ops::Range<usize>) -> usi
         }
     }
     removed
-}
-
-/// Depth in metres to `depth.pgm` units: `(depth * 1000)` in float32, truncated toward zero
-/// (`astype(int32)`), clamped to `0..=65535` as Pillow does for mode `I`.
-#[must_use]
-pub fn depth_to_millimetres(depth_meters: &[f32]) -> Vec<u16> {
-    depth_meters
-        .iter()
-        .map(|&d| {
-            // `as i32` truncates toward zero and maps NaN to 0.
-            let units = (d * DEPTH_SHIFT) as i32;
-            units.clamp(0, i32::from(u16::MAX)) as u16
-        })
-        .collect()
 }
 
 /// The `depth.jpg` pixels: `((depth - min) / (max - min) * 255).astype(uint8)` in float32 over the
@@ -177,7 +160,8 @@ pub fn encode_instance_png(
     Ok(bytes)
 }
 
-/// Encodes one rendered frame and writes its six files into `dir`, `pose.txt` last.
+/// Encodes one rendered frame and writes its six files into `dir`, `pose.txt` last; depth in
+/// units of `depth_shift` per metre (the `m_depthShift` of the `_info.txt` written).
 ///
 /// # Errors
 /// [`RenderCommandError`] for a frame of the wrong size, an encoding failure or a failed write.
@@ -186,6 +170,7 @@ pub fn write_frame(
     frame: usize,
     rendered: &RenderedFrame,
     pose_text: &str,
+    depth_shift: u32,
 ) -> Result<(), RenderCommandError> {
     let (w, h) = (rendered.width, rendered.height);
     let pixels = w as usize * h as usize;
@@ -206,11 +191,7 @@ pub fn write_frame(
     }
     let color = encode_jpeg(&rendered.rgb, w, h, &path_of("color.jpg"))?;
     write_atomic(dir, &frame_file_name(frame, "color.jpg"), &color)?;
-    let depth = DepthImage {
-        width: w,
-        height: h,
-        depth_mm: depth_to_millimetres(&rendered.depth_meters),
-    };
+    let depth = DepthImage::from_meters(w, h, &rendered.depth_meters, depth_shift);
     write_atomic(dir, &frame_file_name(frame, "depth.pgm"), &depth.to_pgm())?;
     let depth_jpg = encode_jpeg(
         &depth_visualisation(&rendered.depth_meters),
@@ -221,7 +202,7 @@ pub fn write_frame(
     write_atomic(dir, &frame_file_name(frame, "depth.jpg"), &depth_jpg)?;
     let instance = encode_instance_png(&rendered.instance_ids, w, h, &path_of("instance.png"))?;
     write_atomic(dir, &frame_file_name(frame, "instance.png"), &instance)?;
-    let boxes = instance_boxes(&rendered.instance_ids, w);
+    let boxes = rendered.instance_boxes();
     write_atomic(
         dir,
         &frame_file_name(frame, "bb.txt"),
@@ -237,15 +218,6 @@ pub fn write_frame(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn depth_units_truncate_and_clamp() {
-        // 1.2345 m -> 1234.5 -> 1234 (truncated); 70 m -> 65535; negative and NaN -> 0.
-        assert_eq!(
-            depth_to_millimetres(&[0.0, 1.2345, 0.0019, 70.0, -1.0, f32::NAN]),
-            vec![0, 1234, 1, 65535, 0, 0]
-        );
-    }
 
     #[test]
     fn depth_visualisation_is_min_max_normalised() {

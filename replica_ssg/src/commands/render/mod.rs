@@ -8,7 +8,6 @@
 //! channel); every file is written under a temporary name and renamed; a run started again skips
 //! the frames already complete ([`encode::is_complete`]) and never leaves a truncated file.
 
-pub mod boxes;
 pub mod encode;
 pub mod frames;
 mod pipeline;
@@ -25,7 +24,6 @@ use schema::layout::DatasetLayout;
 use schema::sequence::{SequenceInfo, pose_txt};
 use schema::trajectories::Trajectories;
 
-pub use boxes::instance_boxes;
 pub use frames::FrameRange;
 
 use crate::config::ConfigError;
@@ -268,7 +266,7 @@ pub enum RenderCommandError {
         available: String,
     },
     /// The keyframes do not make a trajectory.
-    #[error("trajectory of scene {scene:?} in {path:?}: {source}")]
+    #[error("trajectory of scene {scene:?} in {path:?}")]
     Trajectory {
         /// The scene.
         scene: String,
@@ -293,7 +291,7 @@ pub enum RenderCommandError {
         path: PathBuf,
     },
     /// A file could not be read or written.
-    #[error("cannot write or read {path:?}: {source}")]
+    #[error("cannot write or read {path:?}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -301,7 +299,7 @@ pub enum RenderCommandError {
         source: std::io::Error,
     },
     /// A mesh could not be loaded.
-    #[error("loading {path:?}: {source}")]
+    #[error("loading {path:?}")]
     Mesh {
         /// The mesh file.
         path: PathBuf,
@@ -309,7 +307,7 @@ pub enum RenderCommandError {
         source: Box<renderer::mesh::MeshError>,
     },
     /// The PTex textures could not be loaded.
-    #[error("loading the PTex textures of {path:?}: {source}")]
+    #[error("loading the PTex textures of {path:?}")]
     Ptex {
         /// The scene folder.
         path: PathBuf,
@@ -317,7 +315,7 @@ pub enum RenderCommandError {
         source: Box<renderer::ptex::PtexError>,
     },
     /// The GPU renderer failed.
-    #[error("rendering: {0}")]
+    #[error("rendering")]
     Gpu(#[from] Box<renderer::gpu::RenderError>),
     /// An image could not be encoded.
     #[error("encoding {path:?}: {detail}")]
@@ -434,7 +432,8 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         source,
     })?;
     let info_path = dir.join(SequenceInfo::FILE_NAME);
-    let info_text = SequenceInfo::new(intrinsics, poses.num_frames).to_text();
+    let info = SequenceInfo::new(intrinsics, poses.num_frames);
+    let info_text = info.to_text();
     if let Ok(existing) = std::fs::read_to_string(&info_path)
         && existing != info_text
         && !args.overwrite
@@ -496,6 +495,7 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         scene: &args.scene,
         dir: &dir,
         intrinsics,
+        depth_shift: info.depth_shift,
         color: args.color,
         jobs: args.jobs,
         discard: args.discard,

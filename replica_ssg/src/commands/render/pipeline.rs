@@ -24,6 +24,8 @@ pub(super) struct Job<'a> {
     pub scene: &'a str,
     pub dir: &'a Path,
     pub intrinsics: Intrinsics,
+    /// Depth units per metre, from the `_info.txt` written.
+    pub depth_shift: u32,
     pub color: ColorMode,
     pub jobs: Option<usize>,
     pub discard: bool,
@@ -147,6 +149,7 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
                         finished.frame,
                         &finished.rendered,
                         finished.pose_text,
+                        job.depth_shift,
                     )?;
                     let nanos = u64::try_from(began.elapsed().as_nanos()).unwrap_or(u64::MAX);
                     encode_nanos.fetch_add(nanos, Ordering::Relaxed);

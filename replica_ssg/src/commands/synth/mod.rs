@@ -146,7 +146,7 @@ impl TryFrom<SynthArgs> for SynthConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
     /// A file or folder could not be written or read.
-    #[error("cannot write or read {path:?}: {source}")]
+    #[error("cannot write or read {path:?}")]
     Io {
         /// The file or folder.
         path: PathBuf,

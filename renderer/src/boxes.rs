@@ -1,5 +1,7 @@
-//! `frame-XXXXXX.bb.txt` from an instance image (replica-format.md section 6.5): for every id in
-//! the image, 0 and single pixels included, ascending, the inclusive extremes of its pixels.
+//! Per-instance 2D boxes of an instance image, as `frame-XXXXXX.bb.txt` holds them
+//! (replica-format.md section 6.5): for every id in the image, 0 and single pixels included,
+//! ascending, the inclusive extremes of its pixels. The render command writes them and the
+//! annotator's 3D view draws them.
 
 use std::collections::HashMap;
 
