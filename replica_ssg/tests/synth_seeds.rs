@@ -5,7 +5,7 @@
 
 use std::collections::BTreeSet;
 
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use replica_ssg::commands::synth::{Scale, generate};
 
 #[test]
@@ -57,9 +57,7 @@ fn every_seed_gives_a_complete_room() {
             let target = DVec3::new(c.x, c.z, -c.y);
             let mut azimuths = Vec::new();
             for keyframe in &scene.keyframes {
-                let [w, x, y, z] = keyframe.rotation;
-                let rotation = DQuat::from_xyzw(x, y, z, w);
-                let position = DVec3::from_array(keyframe.translation);
+                let (rotation, position) = (keyframe.rotation, keyframe.translation);
                 let local = rotation.inverse() * (target - position);
                 let depth = -local.z;
                 if depth > 0.1 && local.x.abs() <= depth && local.y.abs() <= depth * 270.0 / 480.0 {

@@ -8,7 +8,7 @@ use crate::files::ReviewDoc;
 use crate::history::Edit;
 use crate::rules::tests::rel;
 use crate::rules::{self, RuleError};
-use crate::storage::Resolution;
+use crate::storage::{Resolution, SaveStatus};
 use crate::suggestions::Suggestion;
 
 fn mapping_bytes() -> Vec<u8> {
