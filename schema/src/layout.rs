@@ -221,6 +221,27 @@ impl DatasetLayout {
         self.scene_dir(scene).join("trajectory_gt.txt")
     }
 
+    /// `data/<scene>/association.txt` (ORB-SLAM3's input list, docs/slam.md section 2.1).
+    #[must_use]
+    pub fn association_txt(&self, scene: &str) -> PathBuf {
+        self.scene_dir(scene)
+            .join(crate::slam::Association::FILE_NAME)
+    }
+
+    /// `data/<scene>/orbslam3_settings.yaml` (ORB-SLAM3 camera settings, docs/slam.md section 2.3).
+    #[must_use]
+    pub fn orbslam_settings_yaml(&self, scene: &str) -> PathBuf {
+        self.scene_dir(scene)
+            .join(crate::slam::OrbSlamSettings::FILE_NAME)
+    }
+
+    /// `data/<scene>/slam_import.json` (what `slam import` did, docs/slam.md section 4).
+    #[must_use]
+    pub fn slam_import_json(&self, scene: &str) -> PathBuf {
+        self.scene_dir(scene)
+            .join(crate::slam::SlamImportRecord::FILE_NAME)
+    }
+
     /// `data/<scene>/sequence/`.
     #[must_use]
     pub fn sequence_dir(&self, scene: &str) -> PathBuf {

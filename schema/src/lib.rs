@@ -53,6 +53,7 @@ pub mod predicted_2dsg;
 pub mod predictions;
 pub mod relationships;
 pub mod sequence;
+pub mod slam;
 pub mod splits;
 pub mod trajectories;
 
