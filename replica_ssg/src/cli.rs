@@ -37,6 +37,9 @@ pub enum Command {
     Fross(commands::fross::FrossArgs),
     /// Evaluate FROSS predictions against the ground truth (recalls and per-class tables).
     Eval(commands::eval::EvalArgs),
+    /// SLAM trajectories: export for ORB-SLAM3, import its poses, simulate, trajectory error.
+    #[command(subcommand_required = true)]
+    Slam(commands::slam::SlamArgs),
     /// The whole chain on a generated scene: synth, render, export, FROSS, evaluate, print the table.
     Demo(commands::demo::DemoArgs),
 }
@@ -50,7 +53,7 @@ impl Command {
     /// the file or scene involved.
     pub fn run(self) -> anyhow::Result<ExitCode> {
         use commands::{
-            demo, eval, export_2dsg, fross, instance_cloud, objects, render, synth, validate,
+            demo, eval, export_2dsg, fross, instance_cloud, objects, render, slam, synth, validate,
         };
         let done = |()| ExitCode::SUCCESS;
         match self {
@@ -62,6 +65,7 @@ impl Command {
             Self::Export2dsg(args) => export_2dsg::run(&args.try_into()?).map(done),
             Self::Fross(args) => fross::run(&args.try_into()?).map(done),
             Self::Eval(args) => eval::run(&args.try_into()?).map(done),
+            Self::Slam(args) => slam::run(&args.try_into()?).map(done),
             Self::Demo(args) => demo::run(&args.try_into()?).map(done),
         }
     }

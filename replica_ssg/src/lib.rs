@@ -8,6 +8,7 @@ pub mod cli;
 pub mod commands;
 pub mod config;
 pub mod plot;
+pub mod slam;
 
 /// Runs one parsed command line. Returns the process exit code (1 when `validate` finds errors).
 ///

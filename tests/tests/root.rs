@@ -6,3 +6,6 @@ mod dataset_exports;
 mod demo_chain;
 mod fixture_chain;
 mod fross_errors;
+mod slam_chain;
+mod slam_metrics;
+mod slam_published;

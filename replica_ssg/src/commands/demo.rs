@@ -2,7 +2,8 @@
 //! commands' library functions: `synth` (a furnished room in Replica's format), `render` (its
 //! RGB-D sequence with instance boxes), `export-2dsg` (ground-truth 2D scene graphs), `objects`,
 //! `instance-cloud` (the evaluation cloud), `fross` on the ground-truth 2D scene graphs, and
-//! `eval`, whose table it prints. One line per stage with its time.
+//! `eval`, whose table it prints, and `slam` (FROSS again on simulated SLAM poses with a
+//! lost-tracking gap: `slam::chain`). One line per stage with its time.
 //!
 //! The defaults (480 x 270, 10 fps, 20 s: about 200 frames) take about 15 s in a release build
 //! on 2 CPU cores with Mesa's lavapipe (rendering about 19 frames/s), well under 3 minutes.
@@ -177,6 +178,8 @@ pub struct DemoReport {
     pub predictions: PathBuf,
     /// The evaluation of the predictions.
     pub evaluation: Evaluation,
+    /// FROSS on simulated SLAM poses (`slam export`, `simulate`, `import --lost skip`).
+    pub slam: super::slam::chain::SlamChain,
     /// `(stage, seconds)` in order.
     pub stage_seconds: Vec<(&'static str, f64)>,
 }
@@ -195,7 +198,7 @@ fn stage<T>(
         let mut out = crate::config::stdout();
         writeln!(
             out,
-            "[{}/7] {name:<15} {line} ({seconds:.1} s)",
+            "[{}/8] {name:<15} {line} ({seconds:.1} s)",
             stages.len() + 1
         )
         .and_then(|()| out.flush())?;
@@ -211,7 +214,7 @@ fn stage<T>(
 pub fn run_demo(config: &DemoConfig, quiet: bool) -> anyhow::Result<DemoReport> {
     let dataset = config.dataset().to_path_buf();
     let scene = config.scene();
-    let mut stages = Vec::with_capacity(7);
+    let mut stages = Vec::with_capacity(8);
 
     let (synth_objects, synth_relationships) = stage(&mut stages, "synth", quiet, || {
         let (generated, _) = synthesize(&config.synth)?;
@@ -285,7 +288,21 @@ pub fn run_demo(config: &DemoConfig, quiet: bool) -> anyhow::Result<DemoReport> 
         Ok((evaluation, line))
     })?;
 
+    let slam = stage(&mut stages, "slam", quiet, || {
+        let chain = super::slam::chain::run_chain(&dataset, scene, &config.fross, 0)?;
+        let [rel, obj, pred] = chain.recall.map(|r| 100.0 * r);
+        let line = format!(
+            "simulated: {} of {} frames tracked ({} lost, not fused), ATE {:.3} m -> recall rel {rel:.1} obj {obj:.1} pred {pred:.1} %",
+            chain.frames - chain.lost,
+            chain.frames,
+            chain.lost,
+            chain.ate_rmse
+        );
+        Ok((chain, line))
+    })?;
+
     Ok(DemoReport {
+        slam,
         dataset,
         synth_objects,
         synth_relationships,

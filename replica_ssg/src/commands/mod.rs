@@ -7,5 +7,6 @@ pub mod fross;
 pub mod instance_cloud;
 pub mod objects;
 pub mod render;
+pub mod slam;
 pub mod synth;
 pub mod validate;

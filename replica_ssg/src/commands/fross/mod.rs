@@ -299,6 +299,11 @@ pub struct RunSummary {
     pub nodes: usize,
     /// Edges over all scenes at the end.
     pub edges: usize,
+    /// With `--slam-poses`: frames ORB-SLAM3 lost that `slam import --lost skip` left without a
+    /// pose, so they were not fused (docs/slam.md section 5).
+    pub slam_skipped: Option<usize>,
+    /// With `--slam-poses`: lost frames fused with a held pose (`slam import --lost hold`).
+    pub slam_held: usize,
 }
 
 /// One frame's 2D scene graph, as FROSS takes it.
@@ -450,6 +455,29 @@ fn run_scene(
         return Ok(graph);
     }
     let info = inputs::read_info(layout, scene)?;
+    // With SLAM poses, a frame `slam import --lost skip` gave no pose is not fused
+    // (docs/slam.md section 5).
+    let lost = if run.slam_poses {
+        Some(crate::commands::slam::lost::lost_frames(layout, scene)?)
+    } else {
+        None
+    };
+    let kept: Vec<&InputFrame> = frames
+        .iter()
+        .filter(|f| {
+            !lost
+                .as_ref()
+                .is_some_and(|l| l.is_skipped(f.frame as usize))
+        })
+        .collect();
+    if let Some(lost) = &lost {
+        *summary.slam_skipped.get_or_insert(0) += frames.len() - kept.len();
+        summary.slam_held += kept
+            .iter()
+            .filter(|f| lost.is_lost(f.frame as usize))
+            .count();
+    }
+    let frames = kept;
     for batch in frames.chunks(READ_BATCH) {
         let loaded: Vec<(Vec<f64>, Intrinsics, Pose)> = batch
             .par_iter()
@@ -672,7 +700,12 @@ pub fn summary_text(summary: &RunSummary) -> String {
         mm / 1e3,
         mmed / 1e3,
         mmax / 1e3
-    )
+    ) + &summary.slam_skipped.map_or_else(String::new, |skipped| {
+        format!(
+            "slam poses: {skipped} lost frames not fused (slam import --lost skip), {} fused with a held pose\n",
+            summary.slam_held
+        )
+    })
 }
 
 /// Runs the command: computes the predictions, writes them, prints the summary.
