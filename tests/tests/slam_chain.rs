@@ -47,7 +47,9 @@ fn fross_eval(root: &str, slam: bool, out: &str) -> (RunSummary, [f64; 3]) {
     let Command::Eval(eval_args) = <Cli as clap::Parser>::parse_from(eval_line).command else {
         panic!("eval parsed as another command");
     };
-    let r = replica_ssg::commands::eval::compute(&eval_args)
+    let eval_config: replica_ssg::commands::eval::EvalConfig =
+        eval_args.try_into().expect("eval config");
+    let r = replica_ssg::commands::eval::compute(&eval_config)
         .expect("eval")
         .report;
     (

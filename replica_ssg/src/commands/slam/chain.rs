@@ -86,6 +86,7 @@ pub fn run_chain(
             align: AlignArg::Se3,
             rpe_delta: super::error::DEFAULT_RPE_DELTA,
             json: false,
+            plot: None,
         },
         scene,
     )?;

@@ -6,12 +6,13 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::{Context as _, Result, bail};
 use schema::{DatasetLayout, FrameFile, Pose, sequence};
 use serde_json::{Value, json};
 
 use super::lost::lost_frames;
 use super::{read_gt_poses, read_info, require_frame_file, select_scenes};
+use crate::plot::{LineChart, Series, line_chart};
 use crate::slam::metrics::{Alignment, Stats, aligned, ate, rpe};
 
 /// Default `--rpe-delta`: frames between the two poses of a relative error (0.5 s at the
@@ -69,6 +70,9 @@ pub struct ErrorArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Write `<scene>_trajectory.png` and `.svg` (both camera paths from above) into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// A validated `slam error`.
@@ -84,6 +88,8 @@ pub struct ErrorConfig {
     pub rpe_delta: usize,
     /// JSON output.
     pub json: bool,
+    /// Plot folder.
+    pub plot: Option<PathBuf>,
 }
 
 impl TryFrom<ErrorArgs> for ErrorConfig {
@@ -99,6 +105,7 @@ impl TryFrom<ErrorArgs> for ErrorConfig {
             align: args.align,
             rpe_delta: args.rpe_delta,
             json: args.json,
+            plot: args.plot,
         })
     }
 }
@@ -320,6 +327,35 @@ pub fn run(config: &ErrorConfig) -> Result<()> {
         );
     } else {
         print!("{}", table(config, &scenes));
+    }
+    if let Some(dir) = &config.plot {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for scene in &scenes {
+            let series: Vec<Series> = top_view(scene)
+                .into_iter()
+                .map(|(label, points)| Series { label, points })
+                .collect();
+            let title = format!(
+                "{}: camera paths from above (ATE {:.3} m, {} alignment)",
+                scene.scene,
+                scene.ate.rmse,
+                config.align.name()
+            );
+            let written = line_chart(
+                &LineChart {
+                    title: &title,
+                    x_label: "x (m)",
+                    y_label: "y (m)",
+                    series: &series,
+                    equal_aspect: true,
+                    y_range: None,
+                },
+                &dir.join(format!("{}_trajectory", scene.scene)),
+            )?;
+            for path in written {
+                eprintln!("wrote {}", path.display());
+            }
+        }
     }
     Ok(())
 }
