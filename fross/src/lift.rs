@@ -45,6 +45,72 @@ impl FrameObject {
     }
 }
 
+/// The largest distance of a box corner from the image origin that [`FrameObject::from_corners`]
+/// keeps, in pixels: far outside any image (16384 pixels at most), small enough that the integer
+/// centres and sizes can never overflow. Boxes are clipped to the image before lifting anyway.
+pub const MAX_CORNER_PIXELS: f64 = 1e9;
+
+impl FrameObject {
+    /// An object from a predicted box `[x1, y1, x2, y2]` (pixels, `x1 <= x2`, `y1 <= y2`) as
+    /// the published code converts it: `x = trunc(x1)`, `w = trunc(x2 - x1)`, centre
+    /// `x + w / 2` (integer division), the same for `y`. Corners are first clamped to
+    /// `[-MAX_CORNER_PIXELS, MAX_CORNER_PIXELS]` (a NaN counts as 0), so any input gives an
+    /// object with bounded coordinates.
+    #[must_use]
+    pub fn from_corners(class: u32, corners: [f64; 4]) -> Self {
+        let [x1, y1, x2, y2] = corners.map(|v| {
+            if v.is_nan() {
+                0.0
+            } else {
+                v.clamp(-MAX_CORNER_PIXELS, MAX_CORNER_PIXELS)
+            }
+        });
+        // In range: every value is at most 2e9 in magnitude.
+        let (x, y) = (x1.trunc() as i64, y1.trunc() as i64);
+        let (w, h) = ((x2 - x1).trunc() as i64, (y2 - y1).trunc() as i64);
+        Self {
+            class,
+            center_u: x + w / 2,
+            center_v: y + h / 2,
+            width: w,
+            height: h,
+        }
+    }
+
+    /// The box clipped to an image of `width` x `height` pixels: its corners `x = centre -
+    /// size / 2` and `x + size` (the exact inverse of the centre rule) are clamped to
+    /// `[0, width]` and `[0, height]`, and the centre recomputed by the same rule. A box inside
+    /// the image is returned unchanged (ground-truth boxes always are); `None` for a box with a
+    /// negative size, or with a positive size but nothing inside the image. This bounds the
+    /// sample points of any box by the image size (fross-spec.md section 5.6).
+    #[must_use]
+    pub fn clipped_to(&self, width: u32, height: u32) -> Option<Self> {
+        fn axis(center: i64, size: i64, limit: u32) -> Option<(i64, i64)> {
+            if size < 0 {
+                return None;
+            }
+            let limit = i64::from(limit);
+            let low = center.saturating_sub(size / 2);
+            let high = low.saturating_add(size);
+            let (clipped_low, clipped_high) = (low.clamp(0, limit), high.clamp(0, limit));
+            let clipped = clipped_high - clipped_low;
+            if size > 0 && clipped == 0 {
+                return None;
+            }
+            Some((clipped_low + clipped / 2, clipped))
+        }
+        let (center_u, width) = axis(self.center_u, self.width, width)?;
+        let (center_v, height) = axis(self.center_v, self.height, height)?;
+        Some(Self {
+            class: self.class,
+            center_u,
+            center_v,
+            width,
+            height,
+        })
+    }
+}
+
 /// One relationship of a 2D scene graph: indices into the frame's objects and a predicate index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct FrameRelationship {
@@ -331,7 +397,9 @@ pub fn sample_points(
     )
 }
 
-/// Lifts a frame (fross-spec.md section 2): drops the objects without depth at their centre and
+/// Lifts a frame (fross-spec.md section 2): clips every box to the depth image
+/// ([`FrameObject::clipped_to`], dropping boxes entirely outside), drops the objects without
+/// depth at their centre and
 /// the relationships touching them (re-indexing the rest), lifts the others to Gaussians and
 /// samples their points. Relationships whose indices are outside the frame's objects are dropped
 /// too (they cannot name an object).
@@ -346,6 +414,11 @@ pub fn lift_frame(
     let mut all_points = Vec::new();
     let mut predicted_counts = Vec::new();
     for object in frame.objects {
+        let Some(clipped) = object.clipped_to(frame.depth.width, frame.depth.height) else {
+            new_index.push(None);
+            continue;
+        };
+        let object = &clipped;
         let z = frame.depth.at(object.center_u, object.center_v);
         if z == 0.0 || !z.is_finite() {
             new_index.push(None);
@@ -392,5 +465,94 @@ pub fn lift_frame(
     LiftedFrame {
         objects,
         relationships,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn intrinsics() -> Intrinsics {
+        Intrinsics {
+            width: 192,
+            height: 144,
+            fx: 96.0,
+            fy: 96.0,
+            cx: 96.0,
+            cy: 72.0,
+        }
+    }
+
+    #[test]
+    fn boxes_inside_the_image_are_not_changed_by_clipping() {
+        // Hand values: x = 10, w = 31 gives centre 10 + 15 = 25; the inverse 25 - 15 = 10.
+        for (x, y, w, h) in [
+            (10, 20, 31, 40),
+            (0, 0, 192, 144),
+            (191, 143, 0, 0),
+            (5, 5, 1, 1),
+        ] {
+            let object = FrameObject::from_coco(1, x, y, w, h).expect("object");
+            assert_eq!(object.clipped_to(192, 144), Some(object), "{x} {y} {w} {h}");
+        }
+    }
+
+    #[test]
+    fn boxes_are_clipped_to_the_image_and_boxes_outside_dropped() {
+        // [-1e9, 1e9] on both axes becomes the whole image: centre (96, 72), size 192 x 144.
+        let huge = FrameObject::from_corners(3, [-1e9, -1e9, 1e9, 1e9]);
+        let clipped = huge.clipped_to(192, 144).expect("inside");
+        assert_eq!(
+            clipped,
+            FrameObject {
+                class: 3,
+                center_u: 96,
+                center_v: 72,
+                width: 192,
+                height: 144
+            }
+        );
+        // Corners beyond the clamp and NaN give bounded objects, never an overflow.
+        for corners in [
+            [-1e300, -1e300, 1e300, 1e300],
+            [f64::NAN, 0.0, f64::INFINITY, 5.0],
+        ] {
+            let o = FrameObject::from_corners(0, corners);
+            assert!(o.width.abs() <= 2_000_000_000, "{o:?}");
+            let _ = o.clipped_to(192, 144);
+        }
+        // Entirely left of, or below, the image: dropped.
+        let left = FrameObject::from_corners(0, [-500.0, 10.0, -100.0, 50.0]);
+        assert_eq!(left.clipped_to(192, 144), None);
+        let below = FrameObject::from_corners(0, [10.0, 400.0, 50.0, 600.0]);
+        assert_eq!(below.clipped_to(192, 144), None);
+        // Half outside on the right: [150, 300) becomes [150, 192), centre 150 + 21 = 171.
+        let right = FrameObject::from_corners(0, [150.0, 10.0, 300.0, 50.0]);
+        let clipped = right.clipped_to(192, 144).expect("inside");
+        assert_eq!((clipped.center_u, clipped.width), (171, 42));
+    }
+
+    #[test]
+    fn a_huge_box_samples_at_most_the_image() {
+        // Before clipping, a 2e9 x 2e9 box sampled (1e9 / 50)^2 = 4e14 points.
+        let depth = vec![1.0; 192 * 144];
+        let object = FrameObject::from_corners(0, [-1e9, -1e9, 1e9, 1e9]);
+        let frame = Frame {
+            objects: &[object],
+            relationships: &[],
+            depth: DepthImage {
+                width: 192,
+                height: 144,
+                depth_meters: &depth,
+            },
+            pose: Pose::IDENTITY,
+            intrinsics: intrinsics(),
+        };
+        for mode in [SampleCountMode::Real, SampleCountMode::Published] {
+            let lifted = lift_frame(&frame, JacobianMode::Published, mode);
+            assert_eq!(lifted.objects.len(), 1);
+            // Central half 96 x 72 from (48, 36): columns 48, 98 and rows 36, 86.
+            assert_eq!(lifted.objects[0].points.len(), 4, "{mode:?}");
+        }
     }
 }

@@ -55,7 +55,18 @@ fn folder_bytes(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 }
 
 fn assert_same_folders(a: &Path, b: &Path) {
-    let (a, b) = (folder_bytes(a), folder_bytes(b));
+    // The frame log records frames in the order they completed (writers run in parallel, and
+    // a resumed run appends again): the same records, not the same bytes.
+    let log = |dir: &Path| {
+        schema::render_manifest::FrameLog::read(&dir.join("_frames.jsonl"))
+            .expect("frame log")
+            .0
+    };
+    assert_eq!(log(a), log(b), "same frame records");
+    let (mut a, mut b) = (folder_bytes(a), folder_bytes(b));
+    for map in [&mut a, &mut b] {
+        map.remove("_frames.jsonl");
+    }
     assert_eq!(
         a.keys().collect::<Vec<_>>(),
         b.keys().collect::<Vec<_>>(),
@@ -435,17 +446,21 @@ fn bad_inputs_are_errors_naming_the_file() {
     let mesh_ply = scene_dir.join("mesh.ply");
     let bytes = std::fs::read(&mesh_ply).expect("mesh.ply");
     std::fs::write(&mesh_ply, &bytes[..bytes.len() / 2]).expect("truncate");
-    let text = message(root.path(), &["--color", "vertex"]);
+    // Another colour source than an earlier run's needs --overwrite (the manifest records it).
+    let text = message(root.path(), &["--color", "vertex", "--overwrite"]);
     assert!(
         text.contains("mesh.ply") && text.contains("truncated"),
         "{text}"
     );
     std::fs::remove_file(scene_dir.join("habitat/mesh_semantic.ply")).expect("remove");
-    let text = message(root.path(), &[]);
+    let text = message(root.path(), &["--overwrite"]);
     assert!(text.contains("habitat/mesh_semantic.ply"), "{text}");
     // No frame was written by the failed runs.
     let written = std::fs::read_dir(sequence_dir(root.path()))
         .map(|entries| entries.filter(|e| e.is_ok()).count())
         .unwrap_or(0);
-    assert!(written <= 1, "only _info.txt at most: {written} files");
+    assert!(
+        written <= 3,
+        "only _info.txt, _render.json and .render.lock at most: {written} files"
+    );
 }

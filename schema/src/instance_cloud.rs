@@ -136,7 +136,11 @@ impl InstanceCloud {
                 )
             })?;
         }
-        let mut points = Vec::with_capacity(num_vertices);
+        // Each vertex line holds at least one byte per property plus its separators, so the
+        // text bounds the count: a header claiming more is reported below as missing lines
+        // instead of driving the allocation.
+        let mut points =
+            Vec::with_capacity(num_vertices.min(text.len() / (2 * num_properties.max(1))));
         let mut values = vec![""; num_properties];
         for _ in 0..num_vertices {
             let Some((line, content)) = lines.next() else {
@@ -162,13 +166,16 @@ impl InstanceCloud {
             }
             let float = |slot: usize| -> Result<f32> {
                 let word = values[column_of[slot]];
-                word.parse().map_err(|_| {
-                    error(
-                        line,
-                        &format!("a number for {}", PROPERTY_NAMES[slot]),
-                        word,
-                    )
-                })
+                word.parse()
+                    .ok()
+                    .filter(|v: &f32| v.is_finite())
+                    .ok_or_else(|| {
+                        error(
+                            line,
+                            &format!("a finite number for {}", PROPERTY_NAMES[slot]),
+                            word,
+                        )
+                    })
             };
             let byte = |slot: usize| -> Result<u8> {
                 let word = values[column_of[slot]];
@@ -259,5 +266,31 @@ mod tests {
             .to_string();
         assert!(message.contains("line 13"), "{message}");
         assert!(message.contains("2 vertex lines"), "{message}");
+    }
+
+    const HEADER: &str = "ply\nformat ascii 1.0\nelement vertex COUNT\nproperty float x\n\
+        property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n\
+        property uchar blue\nproperty ushort objectId\nend_header\n";
+
+    #[test]
+    fn a_huge_vertex_count_is_an_error_not_an_allocation() {
+        // `Vec::with_capacity(10^18)` aborted ("capacity overflow") before any line was read.
+        let text = HEADER.replace("COUNT", "1000000000000000000") + "0 0 0 1 2 3 4\n";
+        let message = InstanceCloud::parse(&text, Path::new("c.ply"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("vertex lines"), "{message}");
+    }
+
+    #[test]
+    fn non_finite_positions_name_the_line() {
+        for word in ["nan", "inf", "-inf", "1e39"] {
+            let text = HEADER.replace("COUNT", "1") + &format!("0 {word} 0 1 2 3 4\n");
+            let message = InstanceCloud::parse(&text, Path::new("c.ply"))
+                .expect_err(word)
+                .to_string();
+            assert!(message.contains("line 12"), "{word}: {message}");
+            assert!(message.contains("finite number for y"), "{word}: {message}");
+        }
     }
 }

@@ -61,6 +61,32 @@ pub fn read_json(path: &Path) -> Result<Value> {
     parse_json(&read_text(path)?, path)
 }
 
+/// Removes the temporary files `.<name>.<random>.partial` that an interrupted
+/// [`write_atomic_with`] / [`write_durable_with`] left in `dir`, when not modified for `min_age`
+/// (a live writer keeps touching its file, so another process's write in progress is left
+/// alone); returns how many were removed.
+pub fn remove_stale_partials_in(dir: &Path, min_age: std::time::Duration) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let now = std::time::SystemTime::now();
+    entries
+        .flatten()
+        .filter(|entry| {
+            let file = entry.file_name();
+            let file = file.to_string_lossy();
+            let stale = entry
+                .metadata()
+                .and_then(|m| m.modified())
+                .is_ok_and(|modified| now.duration_since(modified).is_ok_and(|age| age >= min_age));
+            file.starts_with('.')
+                && file.ends_with(".partial")
+                && stale
+                && std::fs::remove_file(entry.path()).is_ok()
+        })
+        .count()
+}
+
 /// Writes `bytes` to `path` atomically and durably ([`write_durable_with`]): a reader never sees
 /// a half-written file, and once this returns the new content survives a crash. The folder must
 /// exist.

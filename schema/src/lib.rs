@@ -52,6 +52,7 @@ pub mod objects;
 pub mod predicted_2dsg;
 pub mod predictions;
 pub mod relationships;
+pub mod render_manifest;
 pub mod sequence;
 pub mod splits;
 pub mod trajectories;

@@ -136,8 +136,11 @@ impl Predicted2dsgFrame {
                     format!("{num_classes} scores, one per object class"),
                 ));
             }
+            if let Some(k) = b.scores.iter().position(|s| !s.is_finite()) {
+                return Err((format!("boxes[{i}].scores[{k}]"), "a finite score".into()));
+            }
             let [x1, y1, x2, y2] = b.corners;
-            if !(x1.is_finite() && y1.is_finite() && x2 >= x1 && y2 >= y1) {
+            if !(b.corners.iter().all(|c| c.is_finite()) && x2 >= x1 && y2 >= y1) {
                 return Err((
                     format!("boxes[{i}].box"),
                     "finite corners with x1 <= x2 and y1 <= y2".into(),
@@ -159,6 +162,12 @@ impl Predicted2dsgFrame {
                     format!("{num_predicates} scores, one per predicate"),
                 ));
             }
+            if let Some(k) = r.scores.iter().position(|s| !s.is_finite()) {
+                return Err((
+                    format!("relationships[{i}].scores[{k}]"),
+                    "a finite score".into(),
+                ));
+            }
         }
         Ok(())
     }
@@ -166,8 +175,23 @@ impl Predicted2dsgFrame {
     /// The line's JSON (compact, no newline).
     ///
     /// # Errors
-    /// Only if a float is not finite.
+    /// If a corner or score is not finite (JSON cannot hold it; serde would write `null`,
+    /// which the reader refuses).
     pub fn to_line(&self) -> Result<String, serde_json::Error> {
+        let finite = self
+            .boxes
+            .iter()
+            .all(|b| b.corners.iter().chain(&b.scores).all(|v| v.is_finite()))
+            && self
+                .relationships
+                .iter()
+                .all(|r| r.scores.iter().all(|v| v.is_finite()));
+        if !finite {
+            return Err(<serde_json::Error as serde::ser::Error>::custom(format!(
+                "frame {} of scene {:?}: a box corner or score is not finite",
+                self.frame, self.scene
+            )));
+        }
         serde_json::to_string(self)
     }
 }
@@ -276,6 +300,26 @@ mod tests {
         let frames = read(&path, 3, 2).expect("read");
         assert_eq!(frames, vec![f.clone(), g]);
         assert_eq!(f.boxes[0].best_class(), Some((1, 0.8)));
+    }
+
+    #[test]
+    fn non_finite_corners_and_scores_are_refused_by_check_and_by_the_writer() {
+        // An infinite `x2` passed `x2 >= x1`, and serde wrote a NaN score as `null`.
+        let mut f = frame();
+        f.boxes[0].corners[2] = f64::INFINITY;
+        assert_eq!(f.check(3, 2).expect_err("inf").0, "boxes[0].box");
+        assert!(f.to_line().is_err());
+        let mut f = frame();
+        f.boxes[1].scores[2] = f64::NAN;
+        assert_eq!(f.check(3, 2).expect_err("nan").0, "boxes[1].scores[2]");
+        assert!(f.to_line().is_err());
+        let mut f = frame();
+        f.relationships[0].scores[1] = f64::NEG_INFINITY;
+        assert_eq!(
+            f.check(3, 2).expect_err("-inf").0,
+            "relationships[0].scores[1]"
+        );
+        assert!(f.to_line().is_err());
     }
 
     #[test]

@@ -197,6 +197,32 @@ impl Predictions {
         if self.format != FORMAT {
             return Err(invalid("format".into(), format!("\"{FORMAT}\"")));
         }
+        if self.version != VERSION {
+            return Err(invalid(
+                "version".into(),
+                format!(
+                    "{VERSION} (the version this toolkit reads), found {}",
+                    self.version
+                ),
+            ));
+        }
+        if crate::Split::from_name(&self.split).is_none() {
+            return Err(invalid(
+                "split".into(),
+                format!("\"train\", \"val\" or \"test\", found {:?}", self.split),
+            ));
+        }
+        for (field, value) in [
+            (
+                "options.hellinger_threshold",
+                self.options.hellinger_threshold,
+            ),
+            ("options.object_threshold", self.options.object_threshold),
+        ] {
+            if !value.is_finite() {
+                return Err(invalid(field.into(), "a finite number".into()));
+            }
+        }
         if self.object_classes.len() != self.num_object_classes {
             return Err(invalid(
                 "object_classes".into(),
@@ -216,6 +242,19 @@ impl Predictions {
                     return Err(invalid(
                         format!("scenes[{s}].nodes[{n}].class"),
                         format!("an index below {}", self.num_object_classes),
+                    ));
+                }
+                let finite = node
+                    .mean
+                    .iter()
+                    .chain(node.covariance.iter().flatten())
+                    .chain(std::iter::once(&node.weight))
+                    .chain(node.points.iter().flatten())
+                    .all(|v| v.is_finite());
+                if !finite {
+                    return Err(invalid(
+                        format!("scenes[{s}].nodes[{n}]"),
+                        "finite numbers in mean, covariance, weight and points".into(),
                     ));
                 }
                 if !ids.insert(node.id) {
@@ -265,10 +304,30 @@ impl Predictions {
         Ok(predictions)
     }
 
-    /// The file's bytes (compact JSON, deterministic).
+    /// Checks that the file was made for the split a command runs on.
     ///
     /// # Errors
-    /// Only if a float is not finite (JSON cannot hold it).
+    /// [`PredictionsError::Invalid`] at `split` when it names another split.
+    pub fn check_split(&self, split: crate::Split, path: &Path) -> Result<(), PredictionsError> {
+        if crate::Split::from_name(&self.split) == Some(split) {
+            return Ok(());
+        }
+        Err(PredictionsError::Invalid {
+            path: path.to_path_buf(),
+            place: "split".into(),
+            expected: format!(
+                "{:?} (the split asked for), found {:?}",
+                split.short_name(),
+                self.split
+            ),
+        })
+    }
+
+    /// The file's bytes (compact JSON, deterministic). Does not validate: a NaN becomes `null`
+    /// (use [`Self::write`], which refuses it).
+    ///
+    /// # Errors
+    /// Only if serialisation fails.
     pub fn to_json_bytes(&self) -> Result<Vec<u8>, serde_json::Error> {
         let mut bytes = serde_json::to_vec(self)?;
         bytes.push(b'\n');
@@ -284,12 +343,15 @@ impl Predictions {
             path: path.to_path_buf(),
             source,
         };
+        // What is written here is always what `read` accepts: serde would write a NaN as
+        // `null`, which no reader takes.
+        self.validate(path)?;
         let bytes = self
             .to_json_bytes()
             .map_err(|e| PredictionsError::Invalid {
                 path: path.to_path_buf(),
-                place: "(a node's mean, covariance or points)".into(),
-                expected: format!("finite numbers ({e})"),
+                place: "(serialisation)".into(),
+                expected: format!("serialisable values ({e})"),
             })?;
         crate::io::write_durable_with(path, |out| out.write_all(&bytes)).map_err(io)?;
         Ok(())
@@ -366,6 +428,38 @@ mod tests {
         );
         // Majority vote ties to the higher predicate.
         assert_eq!(p.scenes[0].edges[0].top_predicate(), Some(1));
+    }
+
+    #[test]
+    fn the_writer_refuses_what_the_reader_would_refuse() {
+        // serde writes a NaN as `null`: `fross` wrote such files and `eval` refused them.
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("p.json");
+        let mut p = sample();
+        p.scenes[0].nodes[1].points.push([0.0, f64::NAN, 0.0]);
+        let message = p.write(&path).expect_err("nan").to_string();
+        assert!(message.contains("scenes[0].nodes[1]"), "{message}");
+        assert!(!path.exists(), "nothing may be written");
+        let mut p = sample();
+        p.scenes[0].nodes[0].class = 2;
+        assert!(p.write(&path).is_err());
+        let mut p = sample();
+        p.scenes[0].nodes[0].covariance[1][2] = f64::INFINITY;
+        assert!(p.write(&path).is_err());
+        // And a file of another version or an unknown split is refused with the field named.
+        let mut p = sample();
+        p.version = 2;
+        std::fs::write(&path, p.to_json_bytes().expect("json")).expect("write");
+        let message = Predictions::read(&path).expect_err("version").to_string();
+        assert!(message.contains("version"), "{message}");
+        let mut p = sample();
+        p.split = "dev".into();
+        std::fs::write(&path, p.to_json_bytes().expect("json")).expect("write");
+        let message = Predictions::read(&path).expect_err("split").to_string();
+        assert!(message.contains("split"), "{message}");
+        let p = sample();
+        assert!(p.check_split(crate::Split::Test, &path).is_ok());
+        assert!(p.check_split(crate::Split::Validation, &path).is_err());
     }
 
     #[test]

@@ -26,6 +26,12 @@ const INFO_KEYS: [&str; 10] = [
     "m_frames.size",
 ];
 
+/// The largest width or height of a sequence image (`_info.txt`, depth PGM, instance PNG) the
+/// toolkit reads or renders: 16384 pixels, the largest texture side wgpu guarantees. A larger
+/// size in a file is an error naming the file and this limit (so that a corrupt header never
+/// drives a huge allocation).
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
 /// Identity 4 x 4, row-major.
 const IDENTITY_4X4: [f64; 16] = [
     1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
@@ -121,14 +127,18 @@ impl SequenceInfo {
             let mut out = [0.0; 16];
             let mut count = 0;
             for word in value.split_ascii_whitespace() {
-                let parsed: f64 = word.parse().map_err(|_| {
-                    line_error(
-                        line,
-                        &format!("a number in {}", INFO_KEYS[slot]),
-                        word,
-                        path,
-                    )
-                })?;
+                let parsed: f64 = word
+                    .parse()
+                    .ok()
+                    .filter(|v: &f64| v.is_finite())
+                    .ok_or_else(|| {
+                        line_error(
+                            line,
+                            &format!("a finite number in {}", INFO_KEYS[slot]),
+                            word,
+                            path,
+                        )
+                    })?;
                 if let Some(cell) = out.get_mut(count) {
                     *cell = parsed;
                 }
@@ -168,8 +178,24 @@ impl SequenceInfo {
                 cy: m[6],
             })
         };
-        let color = intrinsics(integer(0)?, integer(1)?, 5)?;
-        let depth = intrinsics(integer(2)?, integer(3)?, 7)?;
+        let side = |slot: usize| -> Result<u32> {
+            let value = integer(slot)?;
+            if value == 0 || value > MAX_IMAGE_SIDE {
+                let (line, text) = get(slot)?;
+                return Err(line_error(
+                    line,
+                    &format!(
+                        "{} in 1..={MAX_IMAGE_SIDE} pixels (the image size limit)",
+                        INFO_KEYS[slot]
+                    ),
+                    text,
+                    path,
+                ));
+            }
+            Ok(value)
+        };
+        let color = intrinsics(side(0)?, side(1)?, 5)?;
+        let depth = intrinsics(side(2)?, side(3)?, 7)?;
         let (frames_line, frames_text) = get(9)?;
         let num_frames = frames_text.parse().map_err(|_| {
             line_error(
@@ -292,7 +318,9 @@ fn numbers<const N: usize>(text: &str, line: usize, what: &str, path: &Path) -> 
     for word in text.split_ascii_whitespace() {
         let value: f64 = word
             .parse()
-            .map_err(|_| line_error(line, &format!("a number in {what}"), word, path))?;
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| line_error(line, &format!("a finite number in {what}"), word, path))?;
         if let Some(cell) = out.get_mut(count) {
             *cell = value;
         }
@@ -585,13 +613,18 @@ impl DepthImage {
             ));
         }
         cursor += 1;
-        let num_pixels = usize::try_from(u64::from(width) * u64::from(height)).map_err(|_| {
-            binary(
+        if width == 0 || height == 0 || width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE {
+            return Err(binary(
                 3,
-                "an image size that fits memory",
+                &format!(
+                    "a width and height in 1..={MAX_IMAGE_SIDE} pixels (the image size limit)"
+                ),
                 format!("{width} x {height}"),
-            )
-        })?;
+            ));
+        }
+        // Both sides are at most 2^14, so the sample count is at most 2^28 and the byte count
+        // fits any usize.
+        let num_pixels = (width as usize) * (height as usize);
         let data = &bytes[cursor..];
         if data.len() < num_pixels * 2 {
             return Err(binary(
@@ -671,6 +704,73 @@ mod tests {
             SequenceInfo::parse(expected, Path::new("_info.txt")).unwrap(),
             info
         );
+    }
+
+    #[test]
+    fn non_finite_pose_values_name_the_line() {
+        // Rust's f64 parser accepts all of these; a pose with any of them poisoned FROSS.
+        let good = "1 0 0 0.5\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+        assert!(parse_pose_txt(good, Path::new("p.txt")).is_ok());
+        for word in ["nan", "NaN", "inf", "-inf", "infinity", "1e400"] {
+            let text = good.replace("0.5", word);
+            let message = parse_pose_txt(&text, Path::new("p.txt"))
+                .expect_err(word)
+                .to_string();
+            assert!(message.contains("line 1"), "{word}: {message}");
+            assert!(message.contains("finite number"), "{word}: {message}");
+            assert!(message.contains("p.txt"), "{word}: {message}");
+        }
+    }
+
+    #[test]
+    fn info_rejects_non_finite_intrinsics_and_huge_sizes() {
+        let info = SequenceInfo::new(
+            Intrinsics {
+                width: 4,
+                height: 3,
+                fx: 2.0,
+                fy: 2.0,
+                cx: 2.0,
+                cy: 1.5,
+            },
+            5,
+        );
+        let text = info.to_text();
+        // `fx = nan` passed `fx <= 0` (false for NaN) before; `inf` passed `> 0`.
+        for bad in ["nan", "inf"] {
+            let broken = text.replace(
+                "m_calibrationDepthIntrinsic = 2.0",
+                &format!("m_calibrationDepthIntrinsic = {bad}"),
+            );
+            let message = SequenceInfo::parse(&broken, Path::new("_info.txt"))
+                .expect_err(bad)
+                .to_string();
+            assert!(message.contains("line 8"), "{bad}: {message}");
+        }
+        // A size of 4e9 would make every reader allocate for it.
+        let broken = text.replace("m_depthWidth = 4", "m_depthWidth = 4000000000");
+        let message = SequenceInfo::parse(&broken, Path::new("_info.txt"))
+            .expect_err("huge")
+            .to_string();
+        assert!(message.contains("1..=16384"), "{message}");
+        assert!(message.contains("line 3"), "{message}");
+        let broken = text.replace("m_colorHeight = 3", "m_colorHeight = 0");
+        assert!(SequenceInfo::parse(&broken, Path::new("_info.txt")).is_err());
+    }
+
+    #[test]
+    fn pgm_sizes_beyond_the_limit_are_errors_before_any_allocation() {
+        // 4294967295 x 4294967295 overflowed `num_pixels * 2` (a panic in debug builds).
+        for header in [
+            &b"P5\n4294967295 4294967295\n65535\n"[..],
+            b"P5\n16385 1\n65535\n",
+            b"P5\n0 10\n65535\n",
+        ] {
+            let message = DepthImage::parse_pgm(header, Path::new("d.pgm"))
+                .expect_err("too large")
+                .to_string();
+            assert!(message.contains("1..=16384"), "{message}");
+        }
     }
 
     #[test]

@@ -81,7 +81,8 @@ impl SceneList {
     /// Parses the text; `path` is used in messages. `\r\n` line ends are accepted.
     ///
     /// # Errors
-    /// [`SchemaError::TextLine`] for an empty line before the end, or a name with whitespace.
+    /// [`SchemaError::TextLine`] for an empty line before the end, or a name that breaks the
+    /// scene name rule ([`crate::layout::check_scene_name`]).
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
         let trailing_newline = text.ends_with('\n');
         let body = text.strip_suffix('\n').unwrap_or(text);
@@ -89,10 +90,10 @@ impl SceneList {
         if !body.is_empty() {
             for (index, line) in body.split('\n').enumerate() {
                 let line = line.strip_suffix('\r').unwrap_or(line);
-                if line.is_empty() || line.chars().any(char::is_whitespace) {
+                if let Err(rule) = crate::layout::check_scene_name(line) {
                     return Err(SchemaError::TextLine {
                         line: index + 1,
-                        expected: "a scene name without whitespace".to_owned(),
+                        expected: format!("a scene name ({rule})"),
                         found: line.to_owned(),
                         path: path.to_path_buf(),
                     });
@@ -127,8 +128,19 @@ impl SceneList {
     /// Writes the file atomically.
     ///
     /// # Errors
-    /// [`SchemaError::Write`].
+    /// [`SchemaError::Invalid`] for a name that breaks the scene name rule (so that every file
+    /// written here reads back), [`SchemaError::Write`].
     pub fn write(&self, path: &Path) -> Result<()> {
+        for (index, scene) in self.scenes.iter().enumerate() {
+            if let Err(rule) = crate::layout::check_scene_name(scene) {
+                return Err(SchemaError::Invalid {
+                    place: format!("line {}", index + 1),
+                    line_column: None,
+                    message: rule,
+                    path: path.to_path_buf(),
+                });
+            }
+        }
         io::write_atomic(path, self.to_text().as_bytes())
     }
 
@@ -151,6 +163,36 @@ mod tests {
         }
         let list = SceneList::parse("a\r\nb\r\n", Path::new("s.txt")).unwrap();
         assert_eq!(list.scenes, ["a", "b"]);
+    }
+
+    #[test]
+    fn one_scene_name_rule_for_the_writer_and_the_reader() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("test_scans.txt");
+        // Every published name passes.
+        let published = [
+            "room_0",
+            "frl_apartment_0",
+            "apartment_1",
+            "office_3",
+            "hotel_0",
+        ];
+        let list = SceneList::new(published.iter().map(|s| (*s).to_owned()).collect());
+        list.write(&path).expect("write");
+        assert_eq!(SceneList::read(&path).expect("read"), list);
+        // A name the reader refuses is refused by the writer first (`a b` was written before).
+        for bad in ["a b", "", ".x", "-x", "a/b", "a\tb", "\u{e9}"] {
+            let list = SceneList::new(vec!["room_0".into(), bad.to_owned()]);
+            let message = list.write(&path).expect_err(bad).to_string();
+            assert!(message.contains("line 2"), "{bad:?}: {message}");
+            assert!(
+                SceneList::parse(&format!("room_0\n{bad}\n"), &path).is_err(),
+                "{bad:?}"
+            );
+        }
+        let long = "a".repeat(crate::layout::MAX_SCENE_NAME_BYTES + 1);
+        assert!(crate::layout::check_scene_name(&long).is_err());
+        assert!(crate::layout::check_scene_name(&long[1..]).is_ok());
     }
 
     #[test]

@@ -6,3 +6,4 @@ mod dataset_exports;
 mod demo_chain;
 mod fixture_chain;
 mod fross_errors;
+mod reliability;

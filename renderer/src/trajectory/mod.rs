@@ -249,6 +249,14 @@ impl Trajectory {
         }
     }
 
+    /// The `pose.txt` pose of frame `frame`, computed by the published float32 chain bit for bit
+    /// ([`published_pose`]), exactly as [`sequence_poses`] gives it. Computes that frame alone:
+    /// a slice of a long sequence costs only its own frames.
+    #[must_use]
+    pub fn published_pose_of_frame(&self, frame: usize) -> Pose {
+        published_pose(&self.habitat_at(frame as f64)).unwrap_or(Pose::IDENTITY)
+    }
+
     /// The `pose.txt` pose at time `t` (frames), float64.
     #[must_use]
     pub fn pose_at(&self, t: f64) -> Pose {

@@ -321,17 +321,8 @@ fn predicted_frame(frame: &Predicted2dsgFrame, threshold: f64, top_k: usize) -> 
         if score < threshold {
             continue;
         }
-        let [x1, y1, x2, y2] = b.corners;
-        let (x, y) = (x1.trunc() as i64, y1.trunc() as i64);
-        let (w, h) = ((x2 - x1).trunc() as i64, (y2 - y1).trunc() as i64);
         index[i] = Some(objects.len() as u32);
-        objects.push(FrameObject {
-            class,
-            center_u: x + w / 2,
-            center_v: y + h / 2,
-            width: w,
-            height: h,
-        });
+        objects.push(FrameObject::from_corners(class, b.corners));
         scores.push(score);
     }
     let mut triplets: Vec<(f64, FrameRelationship)> = Vec::new();
@@ -420,6 +411,33 @@ fn check_gt_predicates(
                 "{}: {}: relationship {r:?} of {scene} frame {}: expected a predicate index below {num_predicates} (the predicates of {})",
                 layout.rel_json().display(),
                 split.short_name(),
+                f.frame,
+                layout.mapping_json().display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Checks that every ground-truth box names a class of the mapping (`category_id` in
+/// `1..=num_classes`), so that a bad `2DSG/<split>.json` is an error naming the file, scene and
+/// frame instead of a node of a class that `eval` refuses.
+fn check_gt_classes(
+    layout: &DatasetLayout,
+    split: SplitArg,
+    scene: &str,
+    frames: &[inputs::GtFrame],
+    num_classes: usize,
+) -> Result<()> {
+    for f in frames {
+        if let Some((category, _)) = f
+            .boxes
+            .iter()
+            .find(|(category, _)| *category == 0 || *category as usize > num_classes)
+        {
+            bail!(
+                "{}: annotation of {scene} frame {}: expected a category_id in 1..={num_classes} (the classes of {}), found {category}",
+                layout.coco_json(split.split()).display(),
                 f.frame,
                 layout.mapping_json().display()
             );
@@ -582,6 +600,7 @@ pub fn compute_with(
     } else {
         for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split)? {
             check_gt_predicates(&layout, args.split, &scene, &frames, num_predicates)?;
+            check_gt_classes(&layout, args.split, &scene, &frames, num_classes)?;
             by_scene.insert(scene, gt_frames(&frames));
         }
         "gt-2dsg"

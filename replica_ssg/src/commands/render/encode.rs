@@ -4,8 +4,9 @@
 //!
 //! Every file goes to a temporary name in the sequence folder (`.frame-XXXXXX.<suffix>.*.partial`)
 //! and is renamed into place, so no file is ever seen truncated. A frame is **complete** when all
-//! six files exist and its `pose.txt` holds the pose this run would write: since `pose.txt` is
-//! renamed into place last, a frame interrupted midway lacks it (or a file) and is rendered again.
+//! six files exist with the sizes its record in the frame log `_frames.jsonl` gives (appended
+//! after `pose.txt`, the last file) and its `pose.txt` holds the pose this run would write: a
+//! frame interrupted midway lacks a file or its record and is rendered again.
 
 use std::path::{Path, PathBuf};
 
@@ -13,6 +14,7 @@ use image::ImageEncoder as _;
 use image::codecs::jpeg::JpegEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use renderer::RenderedFrame;
+use schema::render_manifest::{FrameLog, FrameRecord};
 use schema::sequence::{DepthImage, boxes_text};
 
 use super::RenderCommandError;
@@ -39,14 +41,21 @@ pub fn frame_file_name(frame: usize, suffix: &str) -> String {
     format!("frame-{frame:06}.{suffix}")
 }
 
-/// Whether `frame` is complete in `dir`: every file of [`FRAME_SUFFIXES`] exists and `pose.txt`
-/// equals `pose_text`.
+/// Whether `frame` is complete in `dir`: every file of [`FRAME_SUFFIXES`] exists with the size
+/// the frame log (`_frames.jsonl`, written as frames complete) records for it, and `pose.txt`
+/// equals `pose_text`. A frame without a record (cut by a kill, or written by a toolkit without
+/// the log) is not complete and is rendered again, to the same bytes.
 #[must_use]
-pub fn is_complete(dir: &Path, frame: usize, pose_text: &str) -> bool {
-    let all_exist = FRAME_SUFFIXES
-        .iter()
-        .all(|suffix| dir.join(frame_file_name(frame, suffix)).is_file());
-    all_exist
+pub fn is_complete(dir: &Path, frame: usize, pose_text: &str, log: &FrameLog) -> bool {
+    let recorded = log.frames.get(&frame).is_some_and(|record| {
+        FRAME_SUFFIXES
+            .iter()
+            .all(|suffix| record.files.contains_key(*suffix))
+    });
+    recorded
+        && log.is_whole(dir, frame, |suffix| {
+            PathBuf::from(frame_file_name(frame, suffix))
+        })
         && std::fs::read(dir.join(frame_file_name(frame, "pose.txt")))
             .is_ok_and(|bytes| bytes == pose_text.as_bytes())
 }
@@ -211,7 +220,9 @@ pub fn write_frame(
         height: h,
         depth_mm: depth_to_millimetres(&rendered.depth_meters),
     };
-    write_atomic(dir, &frame_file_name(frame, "depth.pgm"), &depth.to_pgm())?;
+    let depth_pgm = depth.to_pgm();
+    let depth_bytes = depth_pgm.len();
+    write_atomic(dir, &frame_file_name(frame, "depth.pgm"), &depth_pgm)?;
     let depth_jpg = encode_jpeg(
         &depth_visualisation(&rendered.depth_meters),
         w,
@@ -222,16 +233,32 @@ pub fn write_frame(
     let instance = encode_instance_png(&rendered.instance_ids, w, h, &path_of("instance.png"))?;
     write_atomic(dir, &frame_file_name(frame, "instance.png"), &instance)?;
     let boxes = instance_boxes(&rendered.instance_ids, w);
-    write_atomic(
-        dir,
-        &frame_file_name(frame, "bb.txt"),
-        boxes_text(&boxes).as_bytes(),
-    )?;
+    let boxes = boxes_text(&boxes);
+    let boxes_len = boxes.len();
+    write_atomic(dir, &frame_file_name(frame, "bb.txt"), boxes.as_bytes())?;
     write_atomic(
         dir,
         &frame_file_name(frame, "pose.txt"),
         pose_text.as_bytes(),
-    )
+    )?;
+    let sizes = [
+        color.len(),
+        depth_bytes,
+        depth_jpg.len(),
+        instance.len(),
+        boxes_len,
+        pose_text.len(),
+    ];
+    let record = FrameRecord {
+        frame,
+        files: FRAME_SUFFIXES
+            .iter()
+            .zip(sizes)
+            .map(|(suffix, size)| ((*suffix).to_owned(), size as u64))
+            .collect(),
+    };
+    FrameLog::append(&dir.join(FrameLog::FILE_NAME), &record).map_err(Box::new)?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -14,6 +14,11 @@ pub struct FrameRange {
     pub end: Option<usize>,
 }
 
+/// The most frames one run renders or writes poses for (the published sequences have 3,599 and
+/// 8,999): a longer range is an error asking for `--frames`, so that a sequence of up to 10^12
+/// frames never drives an allocation of its whole length.
+pub const MAX_FRAMES_PER_RUN: usize = 10_000_000;
+
 impl FrameRange {
     /// All frames.
     pub const ALL: Self = Self {
@@ -25,12 +30,19 @@ impl FrameRange {
     /// to the sequence (so the last shard of a job array may ask for more).
     ///
     /// # Errors
-    /// A message when the range starts at or after the end of the sequence.
+    /// A message when the range starts at or after the end of the sequence, or selects more
+    /// than [`MAX_FRAMES_PER_RUN`] frames.
     pub fn resolve(&self, num_frames: usize) -> Result<Range<usize>, String> {
         let end = self.end.unwrap_or(num_frames).min(num_frames);
         if self.start >= end {
             return Err(format!(
                 "frames {self} select nothing: the sequence has frames 0..{num_frames}"
+            ));
+        }
+        if end - self.start > MAX_FRAMES_PER_RUN {
+            return Err(format!(
+                "frames {self} select {} frames of the sequence's {num_frames}: one run renders                  at most {MAX_FRAMES_PER_RUN} frames (the limit); pass --frames A..B to render                  a slice",
+                end - self.start
             ));
         }
         Ok(self.start..end)
@@ -65,9 +77,12 @@ impl FromStr for FrameRange {
                 number(a, "start")?
             };
             let last = number(b, "end")?;
+            let end = last
+                .checked_add(1)
+                .ok_or_else(|| format!("frame range {text:?}: the end {last} is too large"))?;
             Self {
                 start,
-                end: Some(last + 1),
+                end: Some(end),
             }
         } else if let Some((a, b)) = text.split_once("..") {
             let start = if a.trim().is_empty() {
@@ -83,9 +98,12 @@ impl FromStr for FrameRange {
             Self { start, end }
         } else {
             let frame = number(text, "frame")?;
+            let end = frame
+                .checked_add(1)
+                .ok_or_else(|| format!("frame range {text:?}: frame {frame} is too large"))?;
             Self {
                 start: frame,
-                end: Some(frame + 1),
+                end: Some(end),
             }
         };
         if let Some(end) = range.end
@@ -162,5 +180,25 @@ mod tests {
             .is_err()
         );
         assert_eq!(FrameRange::ALL.resolve(10), Ok(0..10));
+    }
+
+    #[test]
+    fn huge_ranges_are_errors_not_panics() {
+        // usize::MAX as an inclusive end or a single frame overflowed `+ 1` before.
+        let max = usize::MAX;
+        assert!(format!("..={max}").parse::<FrameRange>().is_err());
+        assert!(max.to_string().parse::<FrameRange>().is_err());
+        // A whole sequence of 10^11 frames is refused with the limit named; a slice is fine.
+        let message = FrameRange::ALL
+            .resolve(100_000_000_000)
+            .expect_err("too long");
+        assert!(message.contains("at most 10000000 frames"), "{message}");
+        assert_eq!(
+            "0..3"
+                .parse::<FrameRange>()
+                .expect("range")
+                .resolve(100_000_000_000),
+            Ok(0..3)
+        );
     }
 }

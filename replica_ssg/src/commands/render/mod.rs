@@ -11,17 +11,17 @@
 pub mod boxes;
 pub mod encode;
 pub mod frames;
+pub mod guard;
 mod pipeline;
 
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use renderer::trajectory::{
-    Keyframe, SequencePoses, TrajectoryOptions, published_seconds, sequence_poses,
-};
+use renderer::trajectory::{Keyframe, Trajectory, TrajectoryOptions, published_seconds};
 use schema::Intrinsics;
 use schema::layout::DatasetLayout;
+use schema::render_manifest::{FrameLog, RenderSettings};
 use schema::sequence::{SequenceInfo, pose_txt};
 use schema::trajectories::Trajectories;
 
@@ -75,8 +75,8 @@ pub const DEFAULT_HEIGHT: u32 = 540;
 pub const DEFAULT_HFOV: f64 = 90.0;
 /// Default of `--fps` (the published sequences).
 pub const DEFAULT_FPS: f64 = 60.0;
-/// Largest `--width` and `--height`, pixels.
-pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// Largest `--width` and `--height`, pixels: the limit every reader of sequence images applies.
+pub const MAX_IMAGE_SIDE: u32 = schema::sequence::MAX_IMAGE_SIDE;
 
 /// Arguments of `replica-ssg render`.
 #[derive(Clone, Debug, clap::Args)]
@@ -195,10 +195,10 @@ impl RenderConfig {
     /// # Errors
     /// The first argument that is out of range.
     pub fn check(&self) -> Result<(), ConfigError> {
-        if self.scene.is_empty() || self.scene.contains(['/', '\\']) || self.scene.contains("..") {
+        if let Err(rule) = schema::layout::check_scene_name(&self.scene) {
             return Err(ConfigError::new(
                 format!("--scene {:?}", self.scene),
-                "a scene folder name",
+                format!("a valid scene name ({rule})"),
             ));
         }
         let side = 1..=MAX_IMAGE_SIDE;
@@ -239,7 +239,7 @@ impl TryFrom<RenderArgs> for RenderConfig {
             seconds: args.seconds,
             frames: args.frames.unwrap_or(FrameRange::ALL),
             poses_only: args.poses_only,
-            jitter: !args.no_jitter,
+            jitter: args.jitter,
             overwrite: args.overwrite,
             color: args.color.into(),
             jobs: args.jobs,
@@ -398,13 +398,26 @@ fn load_keyframes(
     Ok((scene.keyframes.clone(), path))
 }
 
-/// The sequence's poses for these arguments.
+/// The sequence's camera path for these arguments: its frame count, and any frame's pose on
+/// demand ([`Trajectory::published_pose_of_frame`]), so that only the frames asked for are
+/// computed.
 ///
 /// # Errors
 /// [`RenderCommandError`] for a missing scene or unusable keyframes.
-pub fn plan_poses(args: &RenderConfig) -> Result<SequencePoses, RenderCommandError> {
+pub fn plan_trajectory(args: &RenderConfig) -> Result<Trajectory, RenderCommandError> {
+    plan(args).map(|(trajectory, _)| trajectory)
+}
+
+/// The trajectory and the hash of its keyframes (`schema::render_manifest::trajectory_hash`).
+fn plan(args: &RenderConfig) -> Result<(Trajectory, String), RenderCommandError> {
     let layout = DatasetLayout::detect(&args.dataset);
     let (keyframes, path) = load_keyframes(args, &layout)?;
+    let hash = schema::render_manifest::trajectory_hash(
+        &keyframes
+            .iter()
+            .map(|k| (k.translation.to_array(), k.rotation_wxyz))
+            .collect::<Vec<_>>(),
+    );
     let options = TrajectoryOptions {
         fps: args.fps,
         seconds: args
@@ -412,11 +425,13 @@ pub fn plan_poses(args: &RenderConfig) -> Result<SequencePoses, RenderCommandErr
             .unwrap_or_else(|| published_seconds(&args.scene)),
         jitter: args.jitter,
     };
-    sequence_poses(&keyframes, &options).map_err(|source| RenderCommandError::Trajectory {
-        scene: args.scene.clone(),
-        path,
-        source,
-    })
+    let trajectory =
+        Trajectory::new(&keyframes, &options).map_err(|source| RenderCommandError::Trajectory {
+            scene: args.scene.clone(),
+            path,
+            source,
+        })?;
+    Ok((trajectory, hash))
 }
 
 /// Renders (or, with `--poses-only`, writes the poses of) the frames the arguments ask for.
@@ -426,15 +441,47 @@ pub fn plan_poses(args: &RenderConfig) -> Result<SequencePoses, RenderCommandErr
 pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> {
     args.check()?;
     let intrinsics = args.intrinsics();
-    let poses = plan_poses(args)?;
+    let (trajectory, trajectory_hash) = plan(args)?;
+    let num_frames = trajectory.num_frames();
     let layout = DatasetLayout::detect(&args.dataset);
     let dir = layout.sequence_dir(&args.scene);
     std::fs::create_dir_all(&dir).map_err(|source| RenderCommandError::Io {
         path: dir.clone(),
         source,
     })?;
+    let color = match args.color {
+        ColorMode::Auto
+            if renderer::ptex::PtexScene::is_available(&layout.scene_dir(&args.scene)) =>
+        {
+            "ptex"
+        }
+        ColorMode::Auto | ColorMode::Vertex => "vertex",
+        ColorMode::Ptex => "ptex",
+    };
+    let settings = RenderSettings {
+        format: schema::render_manifest::FORMAT.to_owned(),
+        version: schema::render_manifest::VERSION,
+        toolkit_version: env!("CARGO_PKG_VERSION").to_owned(),
+        width: intrinsics.width,
+        height: intrinsics.height,
+        hfov: args.hfov,
+        fps: args.fps,
+        seconds: args
+            .seconds
+            .unwrap_or_else(|| published_seconds(&args.scene)),
+        num_frames,
+        color: color.to_owned(),
+        jitter: args.jitter,
+        trajectory_hash,
+    };
+    // Held until the run ends: one set of settings per sequence folder (guard.rs).
+    let _lock = if args.discard {
+        None
+    } else {
+        Some(guard::acquire(&dir, &settings, args.overwrite)?)
+    };
     let info_path = dir.join(SequenceInfo::FILE_NAME);
-    let info_text = SequenceInfo::new(intrinsics, poses.num_frames).to_text();
+    let info_text = SequenceInfo::new(intrinsics, num_frames).to_text();
     if let Ok(existing) = std::fs::read_to_string(&info_path)
         && existing != info_text
         && !args.overwrite
@@ -444,13 +491,18 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
     encode::write_atomic(&dir, SequenceInfo::FILE_NAME, info_text.as_bytes())?;
     let range = args
         .frames
-        .resolve(poses.num_frames)
+        .resolve(num_frames)
         .map_err(RenderCommandError::Frames)?;
     let removed = encode::remove_stale_partials(&dir, &range);
     if removed > 0 {
         tracing::info!("removed {removed} temporary files left by an interrupted run");
     }
-    let pose_texts: Vec<String> = poses.poses[range.clone()].iter().map(pose_txt).collect();
+    // Only the frames asked for: a slice of a sequence of 10^11 frames costs its own frames.
+    let poses: Vec<schema::Pose> = range
+        .clone()
+        .map(|frame| trajectory.published_pose_of_frame(frame))
+        .collect();
+    let pose_texts: Vec<String> = poses.iter().map(pose_txt).collect();
     let started = Instant::now();
     if args.poses_only {
         for (frame, text) in range.clone().zip(&pose_texts) {
@@ -461,7 +513,7 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
             )?;
         }
         return Ok(RenderSummary {
-            num_frames: poses.num_frames,
+            num_frames: num_frames,
             selected: range.clone(),
             rendered: range.len(),
             skipped: 0,
@@ -471,17 +523,23 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
             encode_seconds: 0.0,
         });
     }
+    let (log, cut) = FrameLog::read(&dir.join(FrameLog::FILE_NAME)).map_err(Box::new)?;
+    if cut > 0 {
+        tracing::info!(
+            "{cut} cut lines of an interrupted run in the frame log: those frames are rendered again"
+        );
+    }
     let todo: Vec<(usize, &str)> = range
         .clone()
         .zip(pose_texts.iter().map(String::as_str))
         .filter(|&(frame, text)| {
-            args.overwrite || args.discard || !encode::is_complete(&dir, frame, text)
+            args.overwrite || args.discard || !encode::is_complete(&dir, frame, text, &log)
         })
         .collect();
     let skipped = range.len() - todo.len();
     if todo.is_empty() {
         return Ok(RenderSummary {
-            num_frames: poses.num_frames,
+            num_frames: num_frames,
             selected: range,
             rendered: 0,
             skipped,
@@ -500,11 +558,12 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         jobs: args.jobs,
         discard: args.discard,
         frames: &todo,
-        poses: &poses.poses,
+        first_frame: range.start,
+        poses: &poses,
     };
     let timing = pipeline::run(&job)?;
     Ok(RenderSummary {
-        num_frames: poses.num_frames,
+        num_frames: num_frames,
         selected: range,
         rendered: todo.len(),
         skipped,

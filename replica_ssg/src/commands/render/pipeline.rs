@@ -29,7 +29,9 @@ pub(super) struct Job<'a> {
     pub discard: bool,
     /// Frames to render with the `pose.txt` text of each.
     pub frames: &'a [(usize, &'a str)],
-    /// Every pose of the sequence, indexed by frame.
+    /// The first frame of the run's range.
+    pub first_frame: usize,
+    /// The poses of the run's range: `poses[frame - first_frame]` is `frame`'s pose.
     pub poses: &'a [Pose],
 }
 
@@ -193,7 +195,8 @@ fn render_loop<'a>(
             let Some(&(frame, pose_text)) = next.next() else {
                 break;
             };
-            let view = CameraView::with_habitat_clip(job.intrinsics, job.poses[frame]);
+            let view =
+                CameraView::with_habitat_clip(job.intrinsics, job.poses[frame - job.first_frame]);
             let ticket = renderer
                 .submit(ctx, scene, &view, Outputs::ALL)
                 .map_err(Box::new)?;

@@ -177,11 +177,14 @@ pub enum SynthError {
         /// The file.
         path: PathBuf,
     },
-    /// The scene name cannot be a folder name.
-    #[error("scene name {name:?} must be non-empty and must not contain '/', '\\\\' or '..'")]
+    /// The scene name breaks the scene name rule ([`schema::layout::check_scene_name`]), so
+    /// the split files and every reader would refuse it.
+    #[error("--scene {name:?}: expected a valid scene name ({rule})")]
     SceneName {
         /// The name given.
         name: String,
+        /// The rule it breaks.
+        rule: String,
     },
 }
 
@@ -276,12 +279,32 @@ pub fn generate_with_mapping(
 }
 
 fn check_scene_name(name: &str) -> Result<(), SynthError> {
-    if name.is_empty() || name.contains(['/', '\\']) || name == "." || name.contains("..") {
-        return Err(SynthError::SceneName {
-            name: name.to_owned(),
-        });
+    schema::layout::check_scene_name(name).map_err(|rule| SynthError::SceneName {
+        name: name.to_owned(),
+        rule,
+    })
+}
+
+/// How long a temporary `.*.partial` file must have been left untouched before a run counts it
+/// as the orphan of an interrupted run and removes it.
+pub const STALE_PARTIAL_AGE: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// Removes the temporary files an interrupted `synth` left in the folders it writes (the scene
+/// folder, `habitat/`, `textures/` and `ReplicaSSG/`).
+fn remove_stale_partials(root: &Path, scene: &str) {
+    let layout = schema::DatasetLayout::new(root);
+    let removed: usize = [
+        layout.scene_dir(scene),
+        layout.habitat_dir(scene),
+        layout.textures_dir(scene),
+        layout.annotations_dir().to_path_buf(),
+    ]
+    .iter()
+    .map(|dir| schema::io::remove_stale_partials_in(dir, STALE_PARTIAL_AGE))
+    .sum();
+    if removed > 0 {
+        tracing::info!("removed {removed} temporary files left by an interrupted run");
     }
-    Ok(())
 }
 
 /// Writes a generated scene into the dataset root `root` (scene folder and annotations).
@@ -290,6 +313,7 @@ fn check_scene_name(name: &str) -> Result<(), SynthError> {
 /// [`SynthError`] naming the file that could not be written.
 pub fn write(root: &Path, scene: &SynthScene, split: Split) -> Result<WrittenFiles, SynthError> {
     check_scene_name(&scene.name)?;
+    remove_stale_partials(root, &scene.name);
     // Existing annotation files are read first: a malformed one leaves the root untouched.
     let existing = write::ExistingAnnotations::read(root)?;
     let mut files = WrittenFiles::default();

@@ -1,0 +1,18 @@
+//! The ground-truth 2D scene graph files `2DSG/<split>.json` (COCO) and `2DSG/rel.json`: the
+//! first byte picks the reader. Never a panic.
+#![no_main]
+use std::path::Path;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let Some((&which, rest)) = data.split_first() else {
+        return;
+    };
+    let Ok(text) = std::str::from_utf8(rest) else {
+        return;
+    };
+    if which % 2 == 0 {
+        let _ = schema::coco::CocoFile::from_json_str(text, Path::new("test.json"));
+    } else {
+        let _ = schema::coco::RelFile::from_json_str(text, Path::new("rel.json"));
+    }
+});
