@@ -118,15 +118,19 @@ impl GpuSource {
             .map_err(|e| annotator_model::error_chain(&e))?;
         let color_path = layout.mesh_ply(scene);
         let color = if color_path.exists() {
-            Some(renderer::mesh::load_replica_ply(&color_path).map_err(|e| annotator_model::error_chain(&e))?)
+            Some(
+                renderer::mesh::load_replica_ply(&color_path)
+                    .map_err(|e| annotator_model::error_chain(&e))?,
+            )
         } else {
             None
         };
         let scene_dir = layout.scene_dir(scene);
         let ptex = match &color {
-            Some(c) if renderer::ptex::PtexScene::is_available(&scene_dir) => {
-                Some(renderer::ptex::PtexScene::load(&scene_dir, c).map_err(|e| annotator_model::error_chain(&e))?)
-            }
+            Some(c) if renderer::ptex::PtexScene::is_available(&scene_dir) => Some(
+                renderer::ptex::PtexScene::load(&scene_dir, c)
+                    .map_err(|e| annotator_model::error_chain(&e))?,
+            ),
             _ => None,
         };
         let ctx = match device {
@@ -138,7 +142,8 @@ impl GpuSource {
             (None, Some(c)) => ColorSource::VertexColors(c),
             (None, None) => ColorSource::VertexColors(&semantic),
         };
-        let scene_gpu = SceneGpu::upload(&ctx, &semantic, source).map_err(|e| annotator_model::error_chain(&e))?;
+        let scene_gpu = SceneGpu::upload(&ctx, &semantic, source)
+            .map_err(|e| annotator_model::error_chain(&e))?;
         Ok(Self {
             adapter: ctx.adapter_name().to_owned(),
             boxes: annotator_model::suggestions::mesh_instance_boxes(&semantic),
@@ -164,7 +169,10 @@ impl FrameSource for GpuSource {
             .as_ref()
             .is_some_and(|f| f.width() == w && f.height() == h);
         if !fits {
-            self.frames = Some(FrameRenderer::new(&self.ctx, w, h).map_err(|e| annotator_model::error_chain(&e))?);
+            self.frames = Some(
+                FrameRenderer::new(&self.ctx, w, h)
+                    .map_err(|e| annotator_model::error_chain(&e))?,
+            );
         }
         let Some(frames) = self.frames.as_mut() else {
             return Err("no frame renderer".into());
@@ -261,9 +269,7 @@ pub fn measure_fps(
 /// `render_state` is given (eframe's wgpu backend), else on a headless device.
 #[cfg(feature = "gpu")]
 #[must_use]
-pub fn gpu_factory(
-    render_state: Option<&eframe::egui_wgpu::RenderState>,
-) -> Option<SourceFactory> {
+pub fn gpu_factory(render_state: Option<&eframe::egui_wgpu::RenderState>) -> Option<SourceFactory> {
     let shared: SharedDevice =
         render_state.map(|rs| (rs.device.clone(), rs.queue.clone(), rs.adapter.get_info()));
     Some(Box::new(move |root: &std::path::Path, scene: &str| {

@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 
 use annotator::AnnotatorApp;
 use annotator::model::rules::vg_class_of;
-use schema::{ClassMapping, Relationship, RelationshipsFile, Trajectories};
 use egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use schema::{ClassMapping, Relationship, RelationshipsFile, Trajectories};
 
 fn mapping_bytes() -> Vec<u8> {
     fs::read(
@@ -233,7 +233,8 @@ fn mapping_edit_is_saved() {
     h.run();
     h.get_by(|n| n.label().is_some_and(|l| l == "sink")).click();
     h.run();
-    let m = ClassMapping::read(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
+    let m =
+        ClassMapping::read(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
     assert_eq!(vg_class_of(&m, "bathtub"), Some("sink"));
     assert_eq!(m.vg_classes().len(), 150);
     // Object 4 (bathtub) can now take part in relationships.
@@ -396,7 +397,8 @@ fn mapping_choice_can_be_made_with_the_keyboard() {
     h.run();
     h.key_press(Key::Enter);
     h.run();
-    let m = ClassMapping::read(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
+    let m =
+        ClassMapping::read(&dir.path().join("ReplicaSSG/replica_to_visual_genome.json")).unwrap();
     assert_eq!(vg_class_of(&m, "bathtub"), Some("sink"));
     assert!(h.query_by_label("Search Visual Genome classes").is_none());
 }

@@ -3,8 +3,7 @@
 
 use glam::DVec3;
 use renderer::trajectory::{
-    Keyframe, Trajectory, TrajectoryOptions, frame_budget, pose_from_keyframe,
-    sequence_poses,
+    Keyframe, Trajectory, TrajectoryOptions, frame_budget, pose_from_keyframe, sequence_poses,
 };
 use sha2::Digest as _;
 

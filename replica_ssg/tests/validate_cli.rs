@@ -89,7 +89,12 @@ fn closed_stdout_exits_quietly_with_141() {
     // Close the read end before the command writes its report.
     drop(child.stdout.take());
     let output = child.wait_with_output().unwrap();
-    assert_eq!(output.status.code(), Some(141), "{:?}", output.status.signal());
+    assert_eq!(
+        output.status.code(),
+        Some(141),
+        "{:?}",
+        output.status.signal()
+    );
     assert!(
         output.stderr.is_empty(),
         "{}",

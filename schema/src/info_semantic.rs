@@ -337,7 +337,9 @@ mod tests {
         );
         let info2 = InfoSemantic::from_json_str(&doubled, Path::new("i.json")).unwrap();
         let a = info2.objects[0].oriented_bbox.world_box().unwrap();
-        let b = InfoSemantic::from_json_str(EXAMPLE, Path::new("i.json")).unwrap().objects[0]
+        let b = InfoSemantic::from_json_str(EXAMPLE, Path::new("i.json"))
+            .unwrap()
+            .objects[0]
             .oriented_bbox
             .world_box()
             .unwrap();

@@ -348,7 +348,11 @@ mod tests {
         // The classes after the removed one are still found (their positions moved up).
         assert_eq!(mapping.vg_value("sofa"), Some("chair"));
         assert_eq!(mapping.vg_value("odd"), Some("zzz"));
-        let order: Vec<&str> = mapping.replica_to_vg().iter().map(|(r, _)| r.as_str()).collect();
+        let order: Vec<&str> = mapping
+            .replica_to_vg()
+            .iter()
+            .map(|(r, _)| r.as_str())
+            .collect();
         assert_eq!(order, ["bin", "odd", "sofa"]);
     }
 }

@@ -12,7 +12,17 @@ use crate::mapping::UNKNOWN_CLASS;
 /// An instance id: the `object_id` of a `mesh_semantic.ply` face, an index of
 /// `info_semantic.json`'s `id_to_label`, a pixel of the instance image. 0 is void.
 #[derive(
-    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default, serde::Serialize, serde::Deserialize,
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
 )]
 #[serde(transparent)]
 pub struct InstanceId(pub u32);

@@ -24,7 +24,9 @@ pub enum SidecarError {
     #[error(transparent)]
     Schema(#[from] SchemaError),
     /// The file is JSON but not a review sidecar.
-    #[error("{path:?} is not a review sidecar (expected {{considered_pairs, done_objects, rejected_suggestions}})")]
+    #[error(
+        "{path:?} is not a review sidecar (expected {{considered_pairs, done_objects, rejected_suggestions}})"
+    )]
     Shape {
         /// The file.
         path: PathBuf,
@@ -125,7 +127,10 @@ mod tests {
             text,
             "{\n    \"considered_pairs\": [\n        [\n            1,\n            3\n        ]\n    ],\n    \"done_objects\": [],\n    \"rejected_suggestions\": [\n        \"1 near 3\"\n    ]\n}"
         );
-        assert_eq!(std::fs::read_dir(path.parent().unwrap()).unwrap().count(), 1);
+        assert_eq!(
+            std::fs::read_dir(path.parent().unwrap()).unwrap().count(),
+            1
+        );
         std::fs::write(&path, "[1]").unwrap();
         let message = ReviewDoc::read(&path).unwrap_err().to_string();
         assert!(message.contains("room_0.json"), "{message}");

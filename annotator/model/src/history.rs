@@ -117,7 +117,12 @@ impl Edit {
     /// A one-line description for the status bar and the history list.
     #[must_use]
     pub fn describe(&self) -> String {
-        let list = |ts: &[Relationship]| ts.iter().map(Relationship::text).collect::<Vec<_>>().join(", ");
+        let list = |ts: &[Relationship]| {
+            ts.iter()
+                .map(Relationship::text)
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         match self {
             Self::Relationships { added, removed, .. } => {
                 match (added.is_empty(), removed.is_empty()) {

@@ -331,17 +331,11 @@ pub(crate) mod tests {
         // near = 28, above = 0, under = 42 in VisualGenome_rel.
         assert_eq!(
             new_relationship(&facts, &r, &[], 2, "near", 1).unwrap(),
-            vec![
-                rel(2, 1, 28, "near"),
-                rel(1, 2, 28, "near")
-            ]
+            vec![rel(2, 1, 28, "near"), rel(1, 2, 28, "near")]
         );
         assert_eq!(
             new_relationship(&facts, &r, &[], 2, "above", 1).unwrap(),
-            vec![
-                rel(2, 1, 0, "above"),
-                rel(1, 2, 42, "under")
-            ]
+            vec![rel(2, 1, 0, "above"), rel(1, 2, 42, "under")]
         );
         // The derived inverse is not duplicated when it exists already.
         let existing = vec![rel(1, 2, 42, "under")];

@@ -1,5 +1,6 @@
 //! The UI functions of the annotator's panels (each ends in `_ui`).
 
+mod action;
 pub mod help;
 pub mod keyframes;
 pub mod mapping;
@@ -8,7 +9,6 @@ pub mod picker;
 pub mod relations;
 pub mod status;
 pub mod suggestions;
-mod action;
 mod ui_state;
 
 use annotator_model::AnnotatorState;

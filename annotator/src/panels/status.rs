@@ -2,10 +2,10 @@
 
 use super::action::Action;
 use super::ui_state::UiState;
-use annotator_model::camera::FlyCamera;
-use annotator_model::AnnotatorState;
-use annotator_model::storage::Resolution;
 use crate::viewport::{ViewMode, Viewport};
+use annotator_model::AnnotatorState;
+use annotator_model::camera::FlyCamera;
+use annotator_model::storage::Resolution;
 
 /// The top bar: scene switcher, view mode, undo/redo, help.
 pub fn top_bar_ui(

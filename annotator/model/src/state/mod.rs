@@ -44,7 +44,9 @@ pub enum OpenError {
     #[error(transparent)]
     File(#[from] SchemaError),
     /// The class mapping has no predicates.
-    #[error("{0:?} lists no predicate in VisualGenome_rel: expected the 50 Visual Genome predicates")]
+    #[error(
+        "{0:?} lists no predicate in VisualGenome_rel: expected the 50 Visual Genome predicates"
+    )]
     NoPredicates(PathBuf),
     /// The scene is not in the dataset.
     #[error("scene {scene:?} is not in the dataset (scenes: {known})")]
@@ -165,8 +167,10 @@ impl AnnotatorState {
         } else {
             None
         };
-        let (relationships, rel_bytes) =
-            storage::read_optional(&layout.relationships_json(), RelationshipsFile::from_json_str)?;
+        let (relationships, rel_bytes) = storage::read_optional(
+            &layout.relationships_json(),
+            RelationshipsFile::from_json_str,
+        )?;
         let (trajectories, traj_bytes) =
             storage::read_optional(&layout.trajectories_json(), Trajectories::from_json_str)?;
         let storage = Storage::new([

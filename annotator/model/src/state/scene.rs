@@ -163,7 +163,8 @@ impl AnnotatorState {
                 let replica_class = self.replica_class(id).to_owned();
                 ObjectRow {
                     id,
-                    vg_class: rules::vg_class_of(&self.docs.mapping, &replica_class).map(str::to_owned),
+                    vg_class: rules::vg_class_of(&self.docs.mapping, &replica_class)
+                        .map(str::to_owned),
                     replica_class,
                     num_relationships: counts.get(&id).copied().unwrap_or(0),
                 }
@@ -196,7 +197,13 @@ impl AnnotatorState {
         }
         counts
             .into_iter()
-            .map(|(c, n)| (c.to_owned(), self.docs.mapping.vg_value(c).map(str::to_owned), n))
+            .map(|(c, n)| {
+                (
+                    c.to_owned(),
+                    self.docs.mapping.vg_value(c).map(str::to_owned),
+                    n,
+                )
+            })
             .collect()
     }
 }

@@ -57,9 +57,7 @@ fn instance_saving_cleanly_keeps_another_instances_unsaved_journal() {
     // Someone else writes the file: A's next edit is journaled but not saved.
     let path = dir.path().join("ReplicaSSG/relationships.json");
     let mut other = saved_rels(dir.path());
-    other
-        .scan_mut("tiny")
-        .push(rel(3, 1, 28, "near"));
+    other.scan_mut("tiny").push(rel(3, 1, 28, "near"));
     fs::write(&path, other.to_json_string()).unwrap();
     a.add_relationship(2, "near", 3).unwrap();
     assert!(a.storage.conflict.is_some());
@@ -81,9 +79,7 @@ fn instance_saving_cleanly_keeps_another_instances_unsaved_journal() {
     let c = AnnotatorState::open(dir.path()).unwrap();
     let text = c.recovered.clone().unwrap();
     assert!(
-        text.contains(
-            "Recovered from 1 journal(s): 1 edit(s) read, 1 were not in the saved files"
-        ),
+        text.contains("Recovered from 1 journal(s): 1 edit(s) read, 1 were not in the saved files"),
         "{text}"
     );
     let texts: Vec<String> = saved_rels(dir.path())
@@ -170,10 +166,7 @@ fn add_saves_with_inverse_and_undo_removes_both() {
     let doc = saved_rels(dir.path());
     assert_eq!(
         doc.relationships_of("tiny"),
-        &[
-            rel(2, 3, 28, "near"),
-            rel(3, 2, 28, "near")
-        ]
+        &[rel(2, 3, 28, "near"), rel(3, 2, 28, "near")]
     );
     // The untouched scan is still there.
     assert!(doc.scans.iter().any(|x| x.scan == "other"));
@@ -279,9 +272,7 @@ fn changed_on_disk_is_not_overwritten_then_merged() {
     // Another annotator adds a relationship to the file.
     let path = dir.path().join("ReplicaSSG/relationships.json");
     let mut other = saved_rels(dir.path());
-    other
-        .scan_mut("tiny")
-        .push(rel(3, 1, 28, "near"));
+    other.scan_mut("tiny").push(rel(3, 1, 28, "near"));
     fs::write(&path, other.to_json_string()).unwrap();
     s.add_relationship(2, "near", 3).unwrap();
     assert_eq!(
@@ -293,7 +284,11 @@ fn changed_on_disk_is_not_overwritten_then_merged() {
     assert_eq!(saved_rels(dir.path()), other);
     s.resolve(Resolution::Merge).unwrap();
     let merged = saved_rels(dir.path());
-    let texts: Vec<String> = merged.relationships_of("tiny").iter().map(Relationship::text).collect();
+    let texts: Vec<String> = merged
+        .relationships_of("tiny")
+        .iter()
+        .map(Relationship::text)
+        .collect();
     assert_eq!(texts, vec!["2 on 1", "3 near 1", "2 near 3", "3 near 2"]);
     assert!(s.all_saved());
 }
@@ -367,7 +362,10 @@ fn suggestions_and_coverage() {
     assert_eq!(cov.unvisited_objects, vec![1, 2, 3]);
     assert_eq!(cov.unvisited_pairs, vec![[1, 2], [1, 3]]);
     s.accept_suggestion(1).unwrap();
-    assert_eq!(saved_rels(dir.path()).relationships_of("tiny")[0].text(), "2 on 1");
+    assert_eq!(
+        saved_rels(dir.path()).relationships_of("tiny")[0].text(),
+        "2 on 1"
+    );
     s.reject_suggestion(0);
     assert!(s.suggestions.is_empty());
     s.mark_considered(1, 3, true);
@@ -486,7 +484,10 @@ fn saves_of_the_vendored_published_files_are_byte_identical() {
     s.set_mapping("bathtub", Some("sink"));
     s.add_keyframe(&crate::camera::FlyCamera::default().pose());
     for f in &names[1..] {
-        assert!(fs::read(ssg.join(f)).unwrap() != published(f), "{f} was written");
+        assert!(
+            fs::read(ssg.join(f)).unwrap() != published(f),
+            "{f} was written"
+        );
     }
     s.undo();
     s.undo();

@@ -22,8 +22,7 @@ pub fn merge_relationships(
     for scan in scans {
         let b = base.relationships_of(scan);
         let o = ours.relationships_of(scan);
-        let added: Vec<&Relationship> =
-            o.iter().filter(|t| !b.iter().any(|x| x.same(t))).collect();
+        let added: Vec<&Relationship> = o.iter().filter(|t| !b.iter().any(|x| x.same(t))).collect();
         let removed: Vec<&Relationship> =
             b.iter().filter(|t| !o.iter().any(|x| x.same(t))).collect();
         if added.is_empty() && removed.is_empty() {

@@ -194,7 +194,7 @@ pub fn compute(args: &EvalConfig) -> Result<Evaluation> {
     let objects = inputs::read_objects(&layout)?;
     let relationships = inputs::read_relationships(&layout)?;
     let predictions = Predictions::read(&args.predictions)?;
-    predictions.check_split(args.split.split(), &args.predictions)?;
+    predictions.check_split(args.split, &args.predictions)?;
     if predictions.object_classes != mapping.vg_classes() {
         tracing::warn!(
             "{}: object classes differ from ReplicaSSG/replica_to_visual_genome.json",

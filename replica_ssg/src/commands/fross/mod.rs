@@ -424,7 +424,7 @@ fn check_gt_predicates(
 /// frame instead of a node of a class that `eval` refuses.
 fn check_gt_classes(
     layout: &DatasetLayout,
-    split: SplitArg,
+    split: Split,
     scene: &str,
     frames: &[inputs::GtFrame],
     num_classes: usize,
@@ -437,7 +437,7 @@ fn check_gt_classes(
         {
             bail!(
                 "{}: annotation of {scene} frame {}: expected a category_id in 1..={num_classes} (the classes of {}), found {category}",
-                layout.coco_json(split.split()).display(),
+                layout.coco_json(split).display(),
                 f.frame,
                 layout.mapping_json().display()
             );

@@ -30,7 +30,7 @@ pub struct SequenceLock {
 }
 
 fn busy(path: &Path, detail: &str) -> RenderCommandError {
-    RenderCommandError::Argument(format!(
+    RenderCommandError::Sequence(format!(
         "{}: another render is writing this sequence ({detail}); wait for it to finish or \
          render into another dataset root",
         path.display()
@@ -38,7 +38,7 @@ fn busy(path: &Path, detail: &str) -> RenderCommandError {
 }
 
 fn changed(manifest: &Path, differences: &[&str]) -> RenderCommandError {
-    RenderCommandError::Argument(format!(
+    RenderCommandError::Sequence(format!(
         "{} records other settings ({}); pass --overwrite to render over the sequence, or \
          choose another dataset root",
         manifest.display(),

@@ -239,7 +239,7 @@ impl TryFrom<RenderArgs> for RenderConfig {
             seconds: args.seconds,
             frames: args.frames.unwrap_or(FrameRange::ALL),
             poses_only: args.poses_only,
-            jitter: args.jitter,
+            jitter: !args.no_jitter,
             overwrite: args.overwrite,
             color: args.color.into(),
             jobs: args.jobs,
@@ -283,6 +283,10 @@ pub enum RenderCommandError {
     /// The frame range selects no frame of the sequence.
     #[error("{0}")]
     Frames(String),
+    /// Another run holds the sequence folder, or its manifest records other settings
+    /// (`guard.rs`).
+    #[error("{0}")]
+    Sequence(String),
     /// The sequence folder holds frames rendered with other settings.
     #[error(
         "{path:?} was written with other settings (size, field of view or frame count); \
@@ -415,7 +419,7 @@ fn plan(args: &RenderConfig) -> Result<(Trajectory, String), RenderCommandError>
     let hash = schema::render_manifest::trajectory_hash(
         &keyframes
             .iter()
-            .map(|k| (k.translation.to_array(), k.rotation_wxyz))
+            .map(|k| (k.translation.to_array(), k.rotation_wxyz()))
             .collect::<Vec<_>>(),
     );
     let options = TrajectoryOptions {

@@ -344,11 +344,7 @@ fn record(targets: &[Target], visible: &[bool], coverage: &mut Coverage, keyfram
 /// 40 degrees apart, the best of 40 further loop positions is added (at most 30 keyframes in
 /// all), inserted in loop order so that the path still goes around the room.
 #[must_use]
-pub fn plan_keyframes(
-    layout: &Layout,
-    targets: &[Target],
-    rng: &mut ChaCha8Rng,
-) -> Vec<Keyframe> {
+pub fn plan_keyframes(layout: &Layout, targets: &[Target], rng: &mut ChaCha8Rng) -> Vec<Keyframe> {
     let occluders = Occluders::new(layout);
     let centre_x = layout.length_m / 2.0;
     let centre_y = layout.width_m / 2.0;
