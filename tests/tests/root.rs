@@ -9,3 +9,4 @@ mod fross_errors;
 mod slam_chain;
 mod slam_metrics;
 mod slam_published;
+mod reliability;
