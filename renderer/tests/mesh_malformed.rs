@@ -70,8 +70,9 @@ impl Fixture {
     }
 }
 
+/// The error with its causes, as the command line prints it.
 fn message(result: Result<impl std::fmt::Debug, MeshError>) -> String {
-    result.expect_err("the file is malformed").to_string()
+    schema::error::display_chain(&result.expect_err("the file is malformed"))
 }
 
 /// Asserts that the message contains `expected` and names the file.
@@ -493,7 +494,7 @@ fn obj_face_index_out_of_range() {
     let path = f.write("room.obj", b"o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
     assert_error(
         &message(load_mesh(&path)),
-        "cannot load OBJ: face vertex index out of bounds",
+        "face vertex index out of bounds",
         &path,
     );
 }

@@ -165,7 +165,7 @@ fn writer_rejects_inconsistent_mesh() {
     let path = dir.path().join("mesh.ply");
     let mut mesh = two_quads();
     mesh.quads[1][2] = 6;
-    let e = mesh.write_mesh_ply(&path).unwrap_err().to_string();
+    let e = schema::error::display_chain(&mesh.write_mesh_ply(&path).unwrap_err());
     assert!(
         e.contains("quad 1 corner 2 refers to vertex 6, but there are only 6 vertices"),
         "{e}"
@@ -175,7 +175,7 @@ fn writer_rejects_inconsistent_mesh() {
 
     let mut mesh = two_quads();
     mesh.quad_object_ids.pop();
-    let e = mesh.write_semantic_ply(&path).unwrap_err().to_string();
+    let e = schema::error::display_chain(&mesh.write_semantic_ply(&path).unwrap_err());
     assert!(
         e.contains("quad_object_ids has 1 entries, expected 2 (one per quad)"),
         "{e}"

@@ -37,9 +37,10 @@ fn demo_binary_runs_the_whole_chain() {
         "instance-cloud",
         "fross",
         "eval",
+        "slam",
     ];
     for (index, stage) in stages.iter().enumerate() {
-        let prefix = format!("[{}/7] {stage} ", index + 1);
+        let prefix = format!("[{}/{}] {stage} ", index + 1, stages.len());
         let line = stdout
             .lines()
             .find(|line| line.starts_with(&prefix))

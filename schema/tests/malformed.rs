@@ -196,7 +196,11 @@ fn bad_info_txt_lines() {
     assert_names(
         &message,
         &path,
-        &["line 6", "a number in m_calibrationColorIntrinsic", "480,0"],
+        &[
+            "line 6",
+            "a finite number in m_calibrationColorIntrinsic",
+            "480,0",
+        ],
     );
 
     let missing = INFO.replace("m_frames.size = 3599\n", "");

@@ -140,7 +140,7 @@ fn demo_chain_on_a_tiny_scene_meets_the_ground_truth_bounds() {
     ] {
         assert!(root.join(path).is_file(), "{path} missing");
     }
-    assert_eq!(report.stage_seconds.len(), 7);
+    assert_eq!(report.stage_seconds.len(), 8);
     // 4 fps x 15 s = 60 frames, give or take the rounding of each keyframe segment's budget.
     assert_eq!(report.render.rendered, report.render.num_frames);
     assert!(

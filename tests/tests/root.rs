@@ -6,7 +6,7 @@ mod dataset_exports;
 mod demo_chain;
 mod fixture_chain;
 mod fross_errors;
+mod reliability;
 mod slam_chain;
 mod slam_metrics;
 mod slam_published;
-mod reliability;
