@@ -10,6 +10,10 @@
 //! - [`gaussian`]: the Gaussian type and the weighted merge (eqs. 10-11);
 //! - [`graph`]: the online global graph: [`graph::SceneGraph::update`] per frame, readable after
 //!   any frame; memory grows with nodes plus edges, candidates are indexed by class;
+//! - [`keyframe`]: which frames are merged (docs/fross-variants.md section 1);
+//! - [`predicted`]: predicted 2D scene graphs filtered as the published `sg_prediction.py`
+//!   (docs/fross-variants.md section 2);
+//! - [`kim`]: the Kim et al. 2019 baseline merger (docs/fross-variants.md section 3);
 //! - [`eval`]: one-to-one matching of predicted nodes to ground-truth objects and the recalls.
 #![warn(missing_docs)]
 
@@ -17,7 +21,10 @@ pub mod eval;
 pub mod gaussian;
 pub mod graph;
 pub mod hellinger;
+pub mod keyframe;
+pub mod kim;
 pub mod lift;
+pub mod predicted;
 
 pub use gaussian::Gaussian;
 pub use graph::{Edge, FrossOptions, LoneSlotZero, NodeView, SceneGraph, UpdateStats, WeightMode};

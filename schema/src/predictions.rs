@@ -14,13 +14,19 @@
 //!   "options": {"hellinger_threshold": 0.85, "jacobian": "published" | "exact",
 //!               "weights": "points" | "detections", "sample_count": "real" | "published",
 //!               "lone_slot_zero": "published" | "fixed",
-//!               "object_threshold": 0.7, "top_k_relationships": 10},
+//!               "object_threshold": 0.7, "top_k_relationships": 10,
+//!               "merger": "gaussian" | "kim", "predicted_filter": "published" | "triplets",
+//!               "keyframes": {"strategy": "none" | "periodic" | "spatial" | "dynamic",
+//!                             "interval": 1, "translation": 0.01, "rotation": 0.017,
+//!                             "iou_threshold": 0.2, "mode": "published" | "fixed"}},
+//!   "frame_count": 160, "keyframe_count": 40,      // frames seen, frames merged
 //!   "num_object_classes": 150, "num_predicates": 50,
 //!   "object_classes": [...], "predicates": [...],  // the names, VisualGenome_list / _rel
 //!   "scenes": [{
 //!     "scene": "room_0", "frames": 3600,
 //!     "nodes": [{"id": 0, "class": 27, "mean": [x, y, z], "covariance": [[..], [..], [..]],
-//!                "weight": 12.0, "detections": 40, "points": [[x, y, z], ...]}],
+//!                "weight": 12.0, "detections": 40, "points": [[x, y, z], ...],
+//!                "class_scores": [...]}],          // only with the Kim merger
 //!     "edges": [{"subject": 0, "object": 3, "counts": [0, ..., 5, ...]}]
 //!   }]
 //! }
@@ -31,7 +37,12 @@
 //! row-major (`covariance[r][c]`); `weight` is the node's merge weight under `options.weights`
 //! (its number of sample points, or of detections); `points` are the sample points used for
 //! evaluation, in order. `subject` and `object` are node ids; `counts` has `num_predicates`
-//! votes and at least one is non-zero. The predicted predicate of an edge is its majority vote
+//! votes and at least one is non-zero. `class_scores` (Kim's merger only): the node's summed
+//! class probabilities, `num_object_classes` of them; `class` is then the class the published
+//! evaluation ranks first (the largest score, ties to the higher index). Fields added after
+//! version 1 was first written (`merger`, `predicted_filter`, `keyframes`, `frame_count`,
+//! `keyframe_count`, `class_scores`) may be absent; they then take the values of a run without
+//! them (gaussian, published, no keyframe selection, 0, 0, none). The predicted predicate of an edge is its majority vote
 //! (ties to the higher predicate index, as the published evaluation ranks them).
 
 use std::path::{Path, PathBuf};
@@ -96,6 +107,53 @@ pub struct PredictionOptions {
     pub object_threshold: f64,
     /// Relationships kept per frame, for predicted 2D scene graphs.
     pub top_k_relationships: usize,
+    /// `"gaussian"` (FROSS) or `"kim"` (Kim et al. 2019).
+    #[serde(default = "default_merger")]
+    pub merger: String,
+    /// `"published"` or `"triplets"`: the filter of predicted 2D scene graphs.
+    #[serde(default = "default_filter")]
+    pub predicted_filter: String,
+    /// The keyframe selection.
+    #[serde(default)]
+    pub keyframes: KeyframeRecord,
+}
+
+fn default_merger() -> String {
+    "gaussian".into()
+}
+
+fn default_filter() -> String {
+    "published".into()
+}
+
+/// The keyframe selection of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KeyframeRecord {
+    /// `"none"`, `"periodic"`, `"spatial"` or `"dynamic"`.
+    pub strategy: String,
+    /// Periodic interval.
+    pub interval: usize,
+    /// Translation threshold, metres.
+    pub translation: f64,
+    /// Rotation threshold, radians.
+    pub rotation: f64,
+    /// Class-histogram IoU threshold.
+    pub iou_threshold: f64,
+    /// `"published"` or `"fixed"`.
+    pub mode: String,
+}
+
+impl Default for KeyframeRecord {
+    fn default() -> Self {
+        Self {
+            strategy: "none".into(),
+            interval: 1,
+            translation: 0.01,
+            rotation: 0.017,
+            iou_threshold: 0.2,
+            mode: "published".into(),
+        }
+    }
 }
 
 /// One node of a predicted 3D scene graph.
@@ -115,6 +173,9 @@ pub struct PredictedNode {
     pub detections: u64,
     /// Sample points, in metres.
     pub points: Vec<[f64; 3]>,
+    /// Summed class probabilities (Kim's merger only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class_scores: Option<Vec<f64>>,
 }
 
 /// One edge: an ordered pair of nodes with its votes per predicate.
@@ -178,6 +239,12 @@ pub struct Predictions {
     pub object_classes: Vec<String>,
     /// Predicate names.
     pub predicates: Vec<String>,
+    /// Frames seen (every frame given to the keyframe selection).
+    #[serde(default)]
+    pub frame_count: u64,
+    /// Frames merged (keyframes).
+    #[serde(default)]
+    pub keyframe_count: u64,
     /// Scenes in run order.
     pub scenes: Vec<ScenePredictions>,
 }
@@ -255,6 +322,14 @@ impl Predictions {
                     return Err(invalid(
                         format!("scenes[{s}].nodes[{n}]"),
                         "finite numbers in mean, covariance, weight and points".into(),
+                    ));
+                }
+                if let Some(scores) = &node.class_scores
+                    && scores.len() != self.num_object_classes
+                {
+                    return Err(invalid(
+                        format!("scenes[{s}].nodes[{n}].class_scores"),
+                        format!("{} scores (num_object_classes)", self.num_object_classes),
                     ));
                 }
                 if !ids.insert(node.id) {
@@ -377,7 +452,12 @@ mod tests {
                 lone_slot_zero: "published".into(),
                 object_threshold: 0.7,
                 top_k_relationships: 10,
+                merger: "gaussian".into(),
+                predicted_filter: "published".into(),
+                keyframes: KeyframeRecord::default(),
             },
+            frame_count: 2,
+            keyframe_count: 2,
             num_object_classes: 2,
             num_predicates: 3,
             object_classes: vec!["chair".into(), "table".into()],
@@ -394,6 +474,7 @@ mod tests {
                         weight: 1.0,
                         detections: 1,
                         points: vec![[0.1, 0.2, 0.3]],
+                        class_scores: Some(vec![0.75, 0.25]),
                     },
                     PredictedNode {
                         id: 7,
@@ -403,6 +484,7 @@ mod tests {
                         weight: 0.0,
                         detections: 2,
                         points: Vec::new(),
+                        class_scores: None,
                     },
                 ],
                 edges: vec![PredictedEdge {
