@@ -245,7 +245,9 @@ mod tests {
             KeyframeStrategy::Periodic { interval: 3 },
             KeyframeMode::Published,
         );
-        let kept: Vec<bool> = (0..7).map(|_| s.is_keyframe(&Pose::IDENTITY, &[])).collect();
+        let kept: Vec<bool> = (0..7)
+            .map(|_| s.is_keyframe(&Pose::IDENTITY, &[]))
+            .collect();
         assert_eq!(kept, [true, false, false, true, false, false, true]);
         assert_eq!(s.keyframes(), 3);
     }
@@ -272,7 +274,10 @@ mod tests {
         let mut r = DMat3::IDENTITY;
         r.x_axis.x = 1.0 + 1e-12;
         assert!(rotation_angle(&DMat3::IDENTITY, &r, KeyframeMode::Published).is_nan());
-        assert_eq!(rotation_angle(&DMat3::IDENTITY, &r, KeyframeMode::Fixed), 0.0);
+        assert_eq!(
+            rotation_angle(&DMat3::IDENTITY, &r, KeyframeMode::Fixed),
+            0.0
+        );
         // A half turn with rounding below -1: published NaN never exceeds the threshold.
         let mut half = DMat3::from_diagonal(DVec3::new(-1.0, -1.0, 1.0));
         half.z_axis.z = 1.0 - 1e-12;
@@ -280,7 +285,10 @@ mod tests {
             translation: 1.0,
             rotation: 0.1,
         };
-        for (mode, expected) in [(KeyframeMode::Published, false), (KeyframeMode::Fixed, true)] {
+        for (mode, expected) in [
+            (KeyframeMode::Published, false),
+            (KeyframeMode::Fixed, true),
+        ] {
             let mut s = KeyframeSelector::new(strategy, mode);
             assert!(s.is_keyframe(&Pose::IDENTITY, &[]));
             let p = Pose {
@@ -317,7 +325,10 @@ mod tests {
         assert_eq!(histogram_iou(&[], &[0, 0], 0.0), 0.0);
         assert_eq!(histogram_iou(&[], &[], 1.0), 1.0);
         assert_eq!(histogram_iou(&[2, 1], &[1, 1, 1], 0.0), 2.0 / 4.0);
-        for (mode, expected) in [(KeyframeMode::Published, true), (KeyframeMode::Fixed, false)] {
+        for (mode, expected) in [
+            (KeyframeMode::Published, true),
+            (KeyframeMode::Fixed, false),
+        ] {
             let mut s = KeyframeSelector::new(strategy, mode);
             assert!(s.is_keyframe(&Pose::IDENTITY, &[]));
             assert!(s.is_keyframe(&Pose::IDENTITY, &[]) || mode == KeyframeMode::Fixed);

@@ -83,8 +83,15 @@ fn threshold_is_strict_and_compared_in_float32() {
     // Float32 comparison: float32(0.3) = 0.30000001192... is not above float32(0.3), although
     // it is above the double 0.3.
     let f = frame(vec![object(BOX, &[0.3, 0.2])], vec![]);
-    assert!(predicted::detect(&f, W, H, &published(0.3, 10)).objects.is_empty());
-    assert_eq!(predicted::detect(&f, W, H, &triplets_at(0.3)).query, vec![0]);
+    assert!(
+        predicted::detect(&f, W, H, &published(0.3, 10))
+            .objects
+            .is_empty()
+    );
+    assert_eq!(
+        predicted::detect(&f, W, H, &triplets_at(0.3)).query,
+        vec![0]
+    );
 }
 
 fn triplets_at(threshold: f64) -> FilterOptions {

@@ -35,6 +35,8 @@ pub enum Command {
     Export2dsg(commands::export_2dsg::Export2dsgArgs),
     /// Run FROSS on a split and write its 3D scene graph predictions.
     Fross(commands::fross::FrossArgs),
+    /// Run FROSS and the evaluation for each value of one parameter; tables and a plot.
+    Sweep(commands::sweep::SweepArgs),
     /// Evaluate FROSS predictions against the ground truth (recalls and per-class tables).
     Eval(commands::eval::EvalArgs),
     /// SLAM trajectories: export for ORB-SLAM3, import its poses, simulate, trajectory error.
@@ -53,7 +55,8 @@ impl Command {
     /// the file or scene involved.
     pub fn run(self) -> anyhow::Result<ExitCode> {
         use commands::{
-            demo, eval, export_2dsg, fross, instance_cloud, objects, render, slam, synth, validate,
+            demo, eval, export_2dsg, fross, instance_cloud, objects, render, slam, sweep, synth,
+            validate,
         };
         let done = |()| ExitCode::SUCCESS;
         match self {
@@ -66,6 +69,7 @@ impl Command {
             Self::Fross(args) => fross::run(&args.try_into()?).map(done),
             Self::Eval(args) => eval::run(&args.try_into()?).map(done),
             Self::Slam(args) => slam::run(&args.try_into()?).map(done),
+            Self::Sweep(args) => sweep::run(&args.try_into()?).map(done),
             Self::Demo(args) => demo::run(&args.try_into()?).map(done),
         }
     }

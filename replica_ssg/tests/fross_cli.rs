@@ -251,7 +251,9 @@ fn predicted_input_with_one_hot_scores_equals_the_ground_truth_run() {
     let (expected, _) = fross::compute(&gt_args(&fixture())).expect("gt run");
     let mut args = gt_args(&fixture());
     args.input = FrossInput::Predictions(jsonl);
-    // One-hot triplets all score 1: keep them all (no frame has 1000).
+    // The earlier triplets rule (the published one fills up to k with zero-score pairs):
+    // one-hot triplets all score 1: keep them all (no frame has 1000).
+    args.predicted_filter = ::fross::predicted::PredictedFilter::Triplets;
     args.top_k_relationships = 1000;
     let (predicted, summary) = fross::compute(&args).expect("predicted run");
     assert_eq!(summary.frames, 160);

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use ::fross::keyframe::KeyframeStrategy;
 use replica_ssg::commands::eval::{self, EvalConfig};
 use replica_ssg::commands::fross::{self, FrossConfig};
 use serde_json::Value;
@@ -43,8 +44,13 @@ fn assert_close(actual: f64, expected: f64, what: &str) {
 fn check_predictions(hellinger: f64, reference_name: &str) -> PathBuf {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.keep().join("predictions.json");
-    let args = fross_args(hellinger, out.clone());
-    fross::run(&args).expect("fross runs on the fixture");
+    check_predictions_of(&fross_args(hellinger, out), reference_name)
+}
+
+/// Runs `args` and compares its predictions with `reference/<reference_name>`.
+fn check_predictions_of(args: &FrossConfig, reference_name: &str) -> PathBuf {
+    let out = args.out.clone();
+    fross::run(args).expect("fross runs on the fixture");
     let predictions = schema::predictions::Predictions::read(&out).expect("predictions read back");
     let reference = reference(reference_name);
     assert_eq!(predictions.scenes.len(), 2);
@@ -231,4 +237,82 @@ fn the_fixed_slot_zero_rule_changes_the_fixture_result() {
         .map(|o| o["class"].as_u64().expect("c"))
         .collect();
     assert_ne!(classes, expected);
+}
+
+/// The published keyframe runs (`reference/kf/`): `main.py --use_gt_sg` with
+/// `keyframes_options` as recorded in each file, Hellinger 0.85.
+fn check_keyframes(
+    strategy: KeyframeStrategy,
+    name: &str,
+    frames_and_keyframes: (u64, u64),
+) -> PathBuf {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut args = fross_args(0.85, dir.keep().join("predictions.json"));
+    args.keyframes = strategy;
+    let reference = reference(&format!("kf/fross_{name}.json"));
+    let options = &reference["keyframes_options"];
+    assert_eq!(options["kf_strategy"], strategy.name());
+    assert_eq!(
+        (
+            reference["frames"].as_u64().expect("frames"),
+            reference["keyframes"].as_u64().expect("keyframes")
+        ),
+        frames_and_keyframes
+    );
+    let out = check_predictions_of(&args, &format!("kf/fross_{name}.json"));
+    let predictions = schema::predictions::Predictions::read(&out).expect("read back");
+    assert_eq!(
+        (predictions.frame_count, predictions.keyframe_count),
+        frames_and_keyframes,
+        "frames and keyframes (main.py's \"Number of frames: .., keyframes: ..\")"
+    );
+    assert_eq!(predictions.options.keyframes.strategy, strategy.name());
+    out
+}
+
+#[test]
+fn published_periodic_keyframes_every_4th_frame() {
+    // 40 of 160 frames; relationship recall 0.3684 (fixture README).
+    let out = check_keyframes(
+        KeyframeStrategy::Periodic { interval: 4 },
+        "periodic4",
+        (160, 40),
+    );
+    check_eval(out, "kf/eval_periodic4.json");
+    let theirs = reference("kf/eval_periodic4.json");
+    assert!((f(&theirs["relationship_recall_at_1"]) - 0.3684).abs() < 5e-5);
+}
+
+#[test]
+fn published_spatial_keyframes() {
+    // --kf_translation 0.2 --kf_rotation 0.1: 92 keyframes, relationship recall 0.6579.
+    let out = check_keyframes(
+        KeyframeStrategy::Spatial {
+            translation: 0.2,
+            rotation: 0.1,
+        },
+        "spatial",
+        (160, 92),
+    );
+    check_eval(out, "kf/eval_spatial.json");
+    let theirs = reference("kf/eval_spatial.json");
+    assert!((f(&theirs["relationship_recall_at_1"]) - 0.6579).abs() < 5e-5);
+}
+
+#[test]
+fn published_dynamic_keyframes() {
+    // --kf_translation 0.2 --kf_rotation 0.1 --kf_iou_thresh 0.5: 95 keyframes, relationship
+    // recall 0.6579.
+    let out = check_keyframes(
+        KeyframeStrategy::Dynamic {
+            translation: 0.2,
+            rotation: 0.1,
+            iou_threshold: 0.5,
+        },
+        "dynamic",
+        (160, 95),
+    );
+    check_eval(out, "kf/eval_dynamic.json");
+    let theirs = reference("kf/eval_dynamic.json");
+    assert!((f(&theirs["relationship_recall_at_1"]) - 0.6579).abs() < 5e-5);
 }

@@ -279,7 +279,10 @@ impl EgtrFrame {
             if let Some(c) = o.probs.iter().position(|p| !p.is_finite()) {
                 return Err((format!("objects[{i}].probs[{c}]"), "a finite number".into()));
             }
-            if !o.center_size.iter().all(|v| v.is_finite()) || o.center_size[2] < 0.0 || o.center_size[3] < 0.0 {
+            if !o.center_size.iter().all(|v| v.is_finite())
+                || o.center_size[2] < 0.0
+                || o.center_size[3] < 0.0
+            {
                 return Err((
                     format!("objects[{i}].box"),
                     "finite normalised [cx, cy, w, h] with w, h >= 0".into(),
@@ -292,7 +295,10 @@ impl EgtrFrame {
                 if index as usize >= self.objects.len() {
                     return Err((
                         format!("pairs[{i}].{field}"),
-                        format!("an index below {} (the number of objects)", self.objects.len()),
+                        format!(
+                            "an index below {} (the number of objects)",
+                            self.objects.len()
+                        ),
                     ));
                 }
             }
@@ -302,13 +308,18 @@ impl EgtrFrame {
                     format!("{num_predicates} scores, one per predicate"),
                 ));
             }
-            if !r.predicates.iter().all(|v| v.is_finite()) || r.connectivity.is_some_and(|c| !c.is_finite()) {
+            if !r.predicates.iter().all(|v| v.is_finite())
+                || r.connectivity.is_some_and(|c| !c.is_finite())
+            {
                 return Err((format!("pairs[{i}]"), "finite scores".into()));
             }
             if !seen.insert((r.subject, r.object)) {
                 return Err((
                     format!("pairs[{i}]"),
-                    format!("each ordered pair once ({} -> {} is listed before)", r.subject, r.object),
+                    format!(
+                        "each ordered pair once ({} -> {} is listed before)",
+                        r.subject, r.object
+                    ),
                 ));
             }
         }
@@ -482,7 +493,10 @@ mod tests {
         );
         std::fs::write(&path, text).expect("write");
         let frames = read(&path, 3, 2).expect("read");
-        assert_eq!(frames, vec![PredictedFrame::V1(f.clone()), PredictedFrame::V1(g)]);
+        assert_eq!(
+            frames,
+            vec![PredictedFrame::V1(f.clone()), PredictedFrame::V1(g)]
+        );
         assert_eq!(f.boxes[0].best_class(), Some((1, 0.8)));
     }
 

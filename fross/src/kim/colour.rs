@@ -193,7 +193,13 @@ pub fn dominant_colour(pixels: &[[u8; 3]]) -> Option<[u8; 3]> {
     let sampled: Vec<[f32; 3]> = pixels
         .iter()
         .step_by(step)
-        .map(|p| [scale * f32::from(p[0]), scale * f32::from(p[1]), scale * f32::from(p[2])])
+        .map(|p| {
+            [
+                scale * f32::from(p[0]),
+                scale * f32::from(p[1]),
+                scale * f32::from(p[2]),
+            ]
+        })
         .collect();
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -211,7 +217,11 @@ pub fn dominant_colour(pixels: &[[u8; 3]]) -> Option<[u8; 3]> {
             let range = hi[c] - lo[c];
             // (num_bins - 1) * (pixel - min) / (max - min), truncated; 0 for a zero range.
             let v = (BINS as f64 - 1.0) * (f64::from(p[c]) - lo[c]) / range;
-            id[c] = if range > 0.0 { (v as usize).min(BINS - 1) } else { 0 };
+            id[c] = if range > 0.0 {
+                (v as usize).min(BINS - 1)
+            } else {
+                0
+            };
         }
         let bin = (id[0] * BINS + id[1]) * BINS + id[2];
         counts[bin] += 1.0;
@@ -265,7 +275,10 @@ mod tests {
         tie.extend(vec![[0u8, 0, 255]; 20]);
         assert_eq!(dominant_colour(&tie), Some([255, 0, 0]));
         // One colour: every channel range is 0, all pixels in bin 0; grey 128 is "gray".
-        assert_eq!(dominant_colour(&[[128, 128, 128]; 5]), Some([128, 128, 128]));
+        assert_eq!(
+            dominant_colour(&[[128, 128, 128]; 5]),
+            Some([128, 128, 128])
+        );
         assert_eq!(dominant_colour(&[]), None);
     }
 }

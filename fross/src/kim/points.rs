@@ -163,7 +163,9 @@ mod tests {
     #[test]
     fn outlier_filter_drops_the_far_point_and_coincident_points() {
         // Eleven points on a line 0.1 m apart, and one far away at 5 m.
-        let mut points: Vec<DVec3> = (0..11).map(|i| DVec3::new(f64::from(i) * 0.1, 0.0, 0.0)).collect();
+        let mut points: Vec<DVec3> = (0..11)
+            .map(|i| DVec3::new(f64::from(i) * 0.1, 0.0, 0.0))
+            .collect();
         points.push(DVec3::new(5.0, 0.0, 0.0));
         let kept = statistical_outlier_filter(&points, 10, 1.0);
         assert!(!kept.contains(&DVec3::new(5.0, 0.0, 0.0)));
@@ -180,6 +182,9 @@ mod tests {
         // sqrt(((1/6)^2 * 2 + (1/3)^2) / 2) = sqrt(1/12) = 0.289; threshold 0.955: x = 3 (1.0) is
         // dropped.
         let points = [DVec3::ZERO, DVec3::X, DVec3::new(3.0, 0.0, 0.0)];
-        assert_eq!(statistical_outlier_filter(&points, 2, 1.0), vec![DVec3::ZERO, DVec3::X]);
+        assert_eq!(
+            statistical_outlier_filter(&points, 2, 1.0),
+            vec![DVec3::ZERO, DVec3::X]
+        );
     }
 }

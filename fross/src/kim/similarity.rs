@@ -116,7 +116,10 @@ mod tests {
         // dx = 0.5 m: z = 0.1, inside; dy = 1 m: z = 0.2, 0.112 / 0.2 = 0.56; dz = -2 m:
         // z = -0.4, 0.112 / 0.4 = 0.28. (1 + 0.56 + 0.28) / 3 = 0.61333.
         let s = position_score(DVec3::new(0.5, 1.0, -2.0), DVec3::ZERO);
-        assert!((s - (1.0 / 3.0 + 0.56 / 3.0 + 0.28 / 3.0)).abs() < 1e-15, "{s}");
+        assert!(
+            (s - (1.0 / 3.0 + 0.56 / 3.0 + 0.28 / 3.0)).abs() < 1e-15,
+            "{s}"
+        );
         // z = 0.112 exactly is outside the open window: 0.112 / 0.112 = 1 as well.
         assert_eq!(position_score(DVec3::ZERO, DVec3::ZERO), 1.0);
     }

@@ -8,5 +8,6 @@ pub mod instance_cloud;
 pub mod objects;
 pub mod render;
 pub mod slam;
+pub mod sweep;
 pub mod synth;
 pub mod validate;

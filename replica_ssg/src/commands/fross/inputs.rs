@@ -109,6 +109,12 @@ pub fn read_info(layout: &DatasetLayout, scene: &str) -> Result<SequenceInfo> {
     Ok(SequenceInfo::read(&layout.info_txt(scene))?)
 }
 
+/// Reads a frame's colour image (`frame-XXXXXX.color.jpg`): width, height, RGB bytes.
+pub fn read_color(layout: &DatasetLayout, scene: &str, frame: u32) -> Result<(u32, u32, Vec<u8>)> {
+    let path = layout.frame_file(scene, frame as usize, FrameFile::Color);
+    crate::commands::render::encode::decode_jpeg(&path)
+}
+
 /// Reads a frame's 16-bit depth into metres (`value / m_depthShift` of the scene's `info`),
 /// checking that its size is the `m_depthWidth` x `m_depthHeight` of `_info.txt`.
 pub fn read_depth(

@@ -1,35 +1,46 @@
-//! `replica-ssg fross`: runs FROSS online over every frame of a split's scenes and writes the 3D
-//! scene graph predictions (`schema::predictions`).
+//! `replica-ssg fross`: runs FROSS (or the Kim et al. 2019 baseline, `--merger kim`) online over
+//! every frame of a split's scenes and writes the 3D scene graph predictions
+//! (`schema::predictions`).
 //!
 //! Input: ground-truth 2D scene graphs (`2DSG/<split>.json` + `rel.json`, with `--gt-2dsg`) or
 //! predicted ones (a JSON Lines file, `schema::predicted_2dsg`, with `--predictions FILE`), plus
-//! each frame's depth (`frame-XXXXXX.depth.pgm`) and pose (`frame-XXXXXX.pose.txt`, or
-//! `frame-XXXXXX.slam.pose.txt` with `--slam-poses`). Scenes run in the split file's order,
-//! frames in index order.
+//! each frame's depth (`frame-XXXXXX.depth.pgm`), pose (`frame-XXXXXX.pose.txt`, or
+//! `frame-XXXXXX.slam.pose.txt` with `--slam-poses`) and, for Kim, colour
+//! (`frame-XXXXXX.color.jpg`). Scenes run in the split file's order, frames in index order; per
+//! frame the published `main.py` order: objects, keyframe decision (`--kf-strategy`,
+//! docs/fross-variants.md section 1), relationships, merge. The report gives per-stage times
+//! and frames per second (`--json` for JSON).
 
 pub mod inputs;
+pub mod report;
+pub mod scene;
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::io::Write as _;
 use std::path::PathBuf;
-use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
+use fross::keyframe::{
+    DEFAULT_KF_INTERVAL, DEFAULT_KF_IOU_THRESHOLD, DEFAULT_KF_ROTATION, DEFAULT_KF_TRANSLATION,
+    KeyframeMode, KeyframeStrategy,
+};
+use fross::kim::KimOptions;
+use fross::kim::similarity::ClassTopMode;
+use fross::predicted::{
+    DEFAULT_OBJECT_THRESHOLD, DEFAULT_REL_TOP_K, FilterOptions, PredictedFilter,
+};
 use fross::{
-    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, JacobianMode, LoneSlotZero,
-    SampleCountMode, SceneGraph, WeightMode,
+    FrameObject, FrameRelationship, FrossOptions, JacobianMode, LoneSlotZero, SampleCountMode,
+    SceneGraph, WeightMode,
 };
-use rayon::prelude::*;
-use schema::predicted_2dsg::{self, Predicted2dsgFrame};
-use schema::predictions::{
-    self, PredictedEdge, PredictedNode, PredictionOptions, Predictions, ScenePredictions,
-};
-use schema::{DatasetLayout, Intrinsics, Pose, Split};
+use schema::predicted_2dsg;
+use schema::predictions::{self, KeyframeRecord, PredictionOptions, Predictions};
+use schema::{DatasetLayout, Split};
 
 use crate::config::{ConfigError, SplitArg};
 
-/// Frames whose files are read in parallel before they are processed in order.
-const READ_BATCH: usize = 32;
+pub use report::{RunSummary, summary_json, summary_text};
+pub use scene::{KIM_OUTPUT_POINT_STRIDE, Merger, gaussian_predictions};
 
 /// `--jacobian`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -111,12 +122,100 @@ impl From<LoneSlotZeroArg> for LoneSlotZero {
     }
 }
 
+/// `--kf-strategy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum KfStrategyArg {
+    /// Every frame.
+    #[value(name = "none")]
+    None,
+    /// Frames 0, N, 2N, ... (`--kf-interval`).
+    #[value(name = "periodic")]
+    Periodic,
+    /// A camera move above `--kf-translation` or turn above `--kf-rotation`.
+    #[value(name = "spatial")]
+    Spatial,
+    /// As spatial, or a class-histogram IoU below `--kf-iou-threshold`.
+    #[value(name = "dynamic")]
+    Dynamic,
+}
+
+/// `--kf-mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum KfModeArg {
+    /// The published selectors' quirks (NaN angles, first histogram not recorded, empty IoU 0).
+    #[value(name = "published")]
+    Published,
+    /// Clamped angle, first histogram recorded, two empty histograms have IoU 1.
+    #[value(name = "fixed")]
+    Fixed,
+}
+
+/// `--merger`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MergerArg {
+    /// FROSS: 3D Gaussians merged by Hellinger distance.
+    #[value(name = "gaussian")]
+    Gaussian,
+    /// Kim et al. 2019: point windows merged by class, position and colour similarity.
+    #[value(name = "kim")]
+    Kim,
+}
+
+/// `--predicted-filter`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PredictedFilterArg {
+    /// The published `sg_prediction.py`: score > threshold, top-k pairs, arg-max predicate.
+    #[value(name = "published")]
+    Published,
+    /// This project's earlier rule: score >= threshold, top-k positive triplets.
+    #[value(name = "triplets")]
+    Triplets,
+}
+
+/// `--kim-classes`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum KimClassesArg {
+    /// The three largest class scores, zeros included (the published `argsort`).
+    #[value(name = "published")]
+    Published,
+    /// Only classes with a positive score.
+    #[value(name = "positive")]
+    Positive,
+}
+
+/// `--split`.
+impl From<KfModeArg> for KeyframeMode {
+    fn from(arg: KfModeArg) -> Self {
+        match arg {
+            KfModeArg::Published => Self::Published,
+            KfModeArg::Fixed => Self::Fixed,
+        }
+    }
+}
+
+impl From<PredictedFilterArg> for PredictedFilter {
+    fn from(arg: PredictedFilterArg) -> Self {
+        match arg {
+            PredictedFilterArg::Published => Self::Published,
+            PredictedFilterArg::Triplets => Self::Triplets,
+        }
+    }
+}
+
+impl From<KimClassesArg> for ClassTopMode {
+    fn from(arg: KimClassesArg) -> Self {
+        match arg {
+            KimClassesArg::Published => Self::Published,
+            KimClassesArg::Positive => Self::Positive,
+        }
+    }
+}
+
 /// Default of `--hellinger` (the paper's threshold).
 pub const DEFAULT_HELLINGER: f64 = fross::graph::DEFAULT_HELLINGER_THRESHOLD;
-/// Default of `--object-threshold` (the published code's detection threshold).
-pub const DEFAULT_OBJECT_THRESHOLD: f64 = 0.7;
-/// Default of `--top-k-relationships` (the published code's per-frame relationship count).
-pub const DEFAULT_TOP_K_RELATIONSHIPS: usize = 10;
+
+/// Default of `--kim-point-stride`: `main.py` keeps every 2,500th point of a Kim node.
+pub const DEFAULT_KIM_POINT_STRIDE: usize = KIM_OUTPUT_POINT_STRIDE;
 
 /// Arguments of `replica-ssg fross`.
 #[derive(Debug, Clone, clap::Args)]
@@ -131,13 +230,15 @@ pub struct FrossArgs {
     /// Use the ground-truth 2D scene graphs `2DSG/<split>.json` and `2DSG/rel.json`.
     #[arg(long)]
     pub gt_2dsg: bool,
-    /// Use predicted 2D scene graphs from this JSON Lines file (one line per frame).
+    /// Use predicted 2D scene graphs from this JSON Lines file (one line per frame; version 1
+    /// or 2, see the README).
     #[arg(long)]
     pub predictions: Option<PathBuf>,
     /// Read poses from `frame-XXXXXX.slam.pose.txt` instead of `frame-XXXXXX.pose.txt`.
     #[arg(long)]
     pub slam_poses: bool,
-    /// Hellinger distance threshold below which nodes merge.
+    /// Hellinger distance threshold below which nodes merge (with `--merger kim`: the
+    /// similarity threshold above which nodes merge, as the published `main.py` passes it).
     #[arg(long, default_value_t = DEFAULT_HELLINGER)]
     pub hellinger: f64,
     /// Jacobian of the covariance lifting.
@@ -154,12 +255,49 @@ pub struct FrossArgs {
     /// published code does (it tests the candidate index array `[0]` for truth), `fixed` does not.
     #[arg(long, value_enum, default_value_t = LoneSlotZeroArg::Published)]
     pub lone_slot_zero: LoneSlotZeroArg,
-    /// Smallest class score of a predicted box that is kept (predicted input only).
-    #[arg(long, default_value_t = DEFAULT_OBJECT_THRESHOLD)]
+    /// Class probability threshold of a predicted box (predicted input only): kept when above
+    /// it (`published` filter) or at least it (`triplets`).
+    #[arg(long, visible_alias = "obj-thresh", default_value_t = DEFAULT_OBJECT_THRESHOLD)]
     pub object_threshold: f64,
-    /// Relationships kept per predicted frame, best first (predicted input only).
-    #[arg(long, default_value_t = DEFAULT_TOP_K_RELATIONSHIPS)]
+    /// Relationships kept per predicted frame: pairs (`published` filter) or triplets.
+    #[arg(long, visible_alias = "rel-topk", default_value_t = DEFAULT_REL_TOP_K)]
     pub top_k_relationships: usize,
+    /// How predicted 2D scene graphs are filtered (docs/fross-variants.md section 2).
+    #[arg(long, value_enum, default_value_t = PredictedFilterArg::Published)]
+    pub predicted_filter: PredictedFilterArg,
+    /// Keyframe selection strategy.
+    #[arg(long, value_enum, default_value_t = KfStrategyArg::None)]
+    pub kf_strategy: KfStrategyArg,
+    /// Periodic keyframe interval (frames).
+    #[arg(long, default_value_t = DEFAULT_KF_INTERVAL)]
+    pub kf_interval: usize,
+    /// Spatial / dynamic keyframes: translation threshold in metres.
+    #[arg(long, default_value_t = DEFAULT_KF_TRANSLATION)]
+    pub kf_translation: f64,
+    /// Spatial / dynamic keyframes: rotation threshold in radians.
+    #[arg(long, default_value_t = DEFAULT_KF_ROTATION)]
+    pub kf_rotation: f64,
+    /// Dynamic keyframes: class-histogram IoU threshold.
+    #[arg(long, default_value_t = DEFAULT_KF_IOU_THRESHOLD)]
+    pub kf_iou_threshold: f64,
+    /// Keyframe selector quirks: `published` or `fixed` (docs/fross-variants.md section 1).
+    #[arg(long, value_enum, default_value_t = KfModeArg::Published)]
+    pub kf_mode: KfModeArg,
+    /// The merger: FROSS's Gaussians or the Kim et al. 2019 baseline (reads `color.jpg`).
+    #[arg(long, value_enum, default_value_t = MergerArg::Gaussian)]
+    pub merger: MergerArg,
+    /// Kim's top-3 classes: `published` (zeros included) or `positive`.
+    #[arg(long, value_enum, default_value_t = KimClassesArg::Published)]
+    pub kim_classes: KimClassesArg,
+    /// Kim nodes keep every N-th point in the output (`main.py`: 2500).
+    #[arg(long, default_value_t = DEFAULT_KIM_POINT_STRIDE)]
+    pub kim_point_stride: usize,
+    /// Print the run report (per-stage timing, frames per second) as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
     /// The predictions file to write.
     #[arg(long)]
     pub out: PathBuf,
@@ -175,6 +313,17 @@ pub enum FrossInput {
 }
 
 /// What `replica-ssg fross` runs: the input, the split, the algorithm's options.
+
+/// The merger of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MergerKind {
+    /// FROSS: 3D Gaussians merged by Hellinger distance.
+    Gaussian,
+    /// Kim et al. 2019, with its top-3 class rule.
+    Kim(ClassTopMode),
+}
+
+/// What `replica-ssg fross` runs: the input, the split, the algorithm's options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrossConfig {
     /// Dataset root (holds `data/`, `ReplicaSSG/`, `2DSG/`).
@@ -185,7 +334,8 @@ pub struct FrossConfig {
     pub input: FrossInput,
     /// Read poses from `frame-XXXXXX.slam.pose.txt` instead of `frame-XXXXXX.pose.txt`.
     pub slam_poses: bool,
-    /// Hellinger distance threshold below which nodes merge (positive).
+    /// Hellinger distance threshold below which nodes merge (positive); with Kim, the
+    /// similarity threshold above which nodes merge.
     pub hellinger: f64,
     /// Jacobian of the covariance lifting.
     pub jacobian: JacobianMode,
@@ -195,10 +345,24 @@ pub struct FrossConfig {
     pub sample_count: SampleCountMode,
     /// Whether a lone merge candidate in slot 0 counts.
     pub lone_slot_zero: LoneSlotZero,
-    /// Smallest class score of a predicted box that is kept (predicted input only).
+    /// Class probability threshold of a predicted box (predicted input only).
     pub object_threshold: f64,
-    /// Relationships kept per predicted frame, best first (predicted input only).
+    /// Relationships (pairs or triplets, by filter) kept per predicted frame.
     pub top_k_relationships: usize,
+    /// How predicted 2D scene graphs are filtered.
+    pub predicted_filter: PredictedFilter,
+    /// Keyframe selection, with its parameters.
+    pub keyframes: KeyframeStrategy,
+    /// Keyframe selector quirks.
+    pub kf_mode: KeyframeMode,
+    /// The merger.
+    pub merger: MergerKind,
+    /// Kim nodes keep every N-th point in the output (at least 1).
+    pub kim_point_stride: usize,
+    /// Print the run report as JSON.
+    pub json: bool,
+    /// Hide the progress bar.
+    pub no_progress: bool,
     /// The predictions file to write.
     pub out: PathBuf,
 }
@@ -219,24 +383,79 @@ impl FrossConfig {
             sample_count: SampleCountMode::Real,
             lone_slot_zero: LoneSlotZero::Published,
             object_threshold: DEFAULT_OBJECT_THRESHOLD,
-            top_k_relationships: DEFAULT_TOP_K_RELATIONSHIPS,
+            top_k_relationships: DEFAULT_REL_TOP_K,
+            predicted_filter: PredictedFilter::Published,
+            keyframes: KeyframeStrategy::None,
+            kf_mode: KeyframeMode::Published,
+            merger: MergerKind::Gaussian,
+            kim_point_stride: DEFAULT_KIM_POINT_STRIDE,
+            json: false,
+            no_progress: false,
             out: out.into(),
         }
     }
 
-    /// Checks the Hellinger threshold.
+    /// Checks the numeric options.
     ///
     /// # Errors
-    /// A threshold that is not a positive number.
+    /// The first option out of its range, named.
     pub fn check(&self) -> Result<(), ConfigError> {
-        if self.hellinger.is_finite() && self.hellinger > 0.0 {
-            Ok(())
-        } else {
-            Err(ConfigError::new(
+        if !(self.hellinger.is_finite() && self.hellinger > 0.0) {
+            return Err(ConfigError::new(
                 "--hellinger",
                 format!("a positive number, found {}", self.hellinger),
-            ))
+            ));
         }
+        let (interval, translation, rotation, iou) = self.keyframe_parameters();
+        if interval == 0 {
+            return Err(ConfigError::new("--kf-interval", "at least 1, found 0"));
+        }
+        for (name, v) in [
+            ("--kf-translation", translation),
+            ("--kf-rotation", rotation),
+            ("--kf-iou-threshold", iou),
+            ("--object-threshold", self.object_threshold),
+        ] {
+            if !v.is_finite() {
+                return Err(ConfigError::new(
+                    name,
+                    format!("a finite number, found {v}"),
+                ));
+            }
+        }
+        if self.kim_point_stride == 0 {
+            return Err(ConfigError::new(
+                "--kim-point-stride",
+                "at least 1, found 0",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The keyframe parameters (interval, translation, rotation, IoU threshold) of the chosen
+    /// strategy; the published defaults for those it does not use.
+    #[must_use]
+    pub fn keyframe_parameters(&self) -> (usize, f64, f64, f64) {
+        let mut p = (
+            DEFAULT_KF_INTERVAL,
+            DEFAULT_KF_TRANSLATION,
+            DEFAULT_KF_ROTATION,
+            DEFAULT_KF_IOU_THRESHOLD,
+        );
+        match self.keyframes {
+            KeyframeStrategy::None => {}
+            KeyframeStrategy::Periodic { interval } => p.0 = interval,
+            KeyframeStrategy::Spatial {
+                translation,
+                rotation,
+            } => (p.1, p.2) = (translation, rotation),
+            KeyframeStrategy::Dynamic {
+                translation,
+                rotation,
+                iou_threshold,
+            } => (p.1, p.2, p.3) = (translation, rotation, iou_threshold),
+        }
+        p
     }
 
     /// The FROSS options this configuration selects, with `num_predicates` votes per edge.
@@ -249,6 +468,29 @@ impl FrossConfig {
             sample_count: self.sample_count,
             num_predicates,
             lone_slot_zero: self.lone_slot_zero,
+        }
+    }
+
+    /// Kim's options, when the merger is Kim.
+    #[must_use]
+    pub fn kim_options(&self, num_predicates: usize) -> Option<KimOptions> {
+        match self.merger {
+            MergerKind::Gaussian => None,
+            MergerKind::Kim(class_top) => Some(KimOptions {
+                threshold: self.hellinger,
+                class_top,
+                num_predicates,
+            }),
+        }
+    }
+
+    /// The predicted 2D scene graph filter.
+    #[must_use]
+    pub fn filter_options(&self) -> FilterOptions {
+        FilterOptions {
+            filter: self.predicted_filter,
+            object_threshold: self.object_threshold,
+            top_k: self.top_k_relationships,
         }
     }
 }
@@ -267,6 +509,24 @@ impl TryFrom<FrossArgs> for FrossConfig {
                 ));
             }
         };
+        let keyframes = match args.kf_strategy {
+            KfStrategyArg::None => KeyframeStrategy::None,
+            KfStrategyArg::Periodic => KeyframeStrategy::Periodic {
+                interval: args.kf_interval,
+            },
+            KfStrategyArg::Spatial => KeyframeStrategy::Spatial {
+                translation: args.kf_translation,
+                rotation: args.kf_rotation,
+            },
+            KfStrategyArg::Dynamic => KeyframeStrategy::Dynamic {
+                translation: args.kf_translation,
+                rotation: args.kf_rotation,
+                iou_threshold: args.kf_iou_threshold,
+            },
+        };
+        if args.kf_interval == 0 {
+            return Err(ConfigError::new("--kf-interval 0", "at least 1"));
+        }
         let config = Self {
             dataset: args.dataset,
             split: args.split.into(),
@@ -279,6 +539,16 @@ impl TryFrom<FrossArgs> for FrossConfig {
             lone_slot_zero: args.lone_slot_zero.into(),
             object_threshold: args.object_threshold,
             top_k_relationships: args.top_k_relationships,
+            predicted_filter: args.predicted_filter.into(),
+            keyframes,
+            kf_mode: args.kf_mode.into(),
+            merger: match args.merger {
+                MergerArg::Gaussian => MergerKind::Gaussian,
+                MergerArg::Kim => MergerKind::Kim(args.kim_classes.into()),
+            },
+            kim_point_stride: args.kim_point_stride,
+            json: args.json,
+            no_progress: args.no_progress,
             out: args.out,
         };
         config.check()?;
@@ -286,80 +556,11 @@ impl TryFrom<FrossArgs> for FrossConfig {
     }
 }
 
-/// Per-frame timings and counts of a run.
-#[derive(Clone, Debug, Default)]
-pub struct RunSummary {
-    /// Frames processed.
-    pub frames: usize,
-    /// Lifting time per frame, microseconds.
-    pub lift_us: Vec<f64>,
-    /// Merging time per frame, microseconds.
-    pub merge_us: Vec<f64>,
-    /// Nodes over all scenes at the end.
-    pub nodes: usize,
-    /// Edges over all scenes at the end.
-    pub edges: usize,
-    /// With `--slam-poses`: frames ORB-SLAM3 lost that `slam import --lost skip` left without a
-    /// pose, so they were not fused (docs/slam.md section 5).
-    pub slam_skipped: Option<usize>,
-    /// With `--slam-poses`: lost frames fused with a held pose (`slam import --lost hold`).
-    pub slam_held: usize,
-}
-
 /// One frame's 2D scene graph, as FROSS takes it.
 struct InputFrame {
     frame: u32,
     objects: Vec<FrameObject>,
     relationships: Vec<FrameRelationship>,
-}
-
-/// Converts a predicted frame: boxes kept by score, triplets ranked by
-/// `predicate score x subject score x object score`, the best `top_k` with a positive score kept.
-fn predicted_frame(frame: &Predicted2dsgFrame, threshold: f64, top_k: usize) -> InputFrame {
-    let mut index = vec![None; frame.boxes.len()];
-    let mut objects = Vec::new();
-    let mut scores = Vec::new();
-    for (i, b) in frame.boxes.iter().enumerate() {
-        let Some((class, score)) = b.best_class() else {
-            continue;
-        };
-        if score < threshold {
-            continue;
-        }
-        index[i] = Some(objects.len() as u32);
-        objects.push(FrameObject::from_corners(class, b.corners));
-        scores.push(score);
-    }
-    let mut triplets: Vec<(f64, FrameRelationship)> = Vec::new();
-    for r in &frame.relationships {
-        let (Some(Some(s)), Some(Some(o))) =
-            (index.get(r.subject as usize), index.get(r.object as usize))
-        else {
-            continue;
-        };
-        let pair = scores[*s as usize] * scores[*o as usize];
-        for (p, &score) in r.scores.iter().enumerate() {
-            if score.is_nan() || score <= 0.0 {
-                continue; // a zero (or NaN) score never votes
-            }
-            triplets.push((
-                score * pair,
-                FrameRelationship {
-                    subject: *s,
-                    object: *o,
-                    predicate: p as u32,
-                },
-            ));
-        }
-    }
-    // Stable: ties keep line order, then predicate order.
-    triplets.sort_by(|a, b| b.0.total_cmp(&a.0));
-    triplets.truncate(top_k);
-    InputFrame {
-        frame: frame.frame,
-        objects,
-        relationships: triplets.into_iter().map(|(_, r)| r).collect(),
-    }
 }
 
 fn gt_frames(frames: &[inputs::GtFrame]) -> Vec<InputFrame> {
@@ -451,135 +652,10 @@ fn check_gt_classes(
     Ok(())
 }
 
-/// What every scene of a run shares.
-struct RunContext<'a> {
-    layout: &'a DatasetLayout,
-    options: FrossOptions,
-    slam_poses: bool,
-    progress: indicatif::ProgressBar,
-}
-
-/// Runs FROSS on one scene.
-fn run_scene(
-    run: &RunContext<'_>,
-    scene: &str,
-    frames: &[InputFrame],
-    summary: &mut RunSummary,
-    on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
-) -> Result<SceneGraph> {
-    let layout = run.layout;
-    let mut graph = SceneGraph::new(run.options);
-    if frames.is_empty() {
-        return Ok(graph);
-    }
-    let info = inputs::read_info(layout, scene)?;
-    // With SLAM poses, a frame `slam import --lost skip` gave no pose is not fused
-    // (docs/slam.md section 5).
-    let lost = if run.slam_poses {
-        Some(crate::commands::slam::lost::lost_frames(layout, scene)?)
-    } else {
-        None
-    };
-    let kept: Vec<&InputFrame> = frames
-        .iter()
-        .filter(|f| {
-            !lost
-                .as_ref()
-                .is_some_and(|l| l.is_skipped(f.frame as usize))
-        })
-        .collect();
-    if let Some(lost) = &lost {
-        *summary.slam_skipped.get_or_insert(0) += frames.len() - kept.len();
-        summary.slam_held += kept
-            .iter()
-            .filter(|f| lost.is_lost(f.frame as usize))
-            .count();
-    }
-    let frames = kept;
-    for batch in frames.chunks(READ_BATCH) {
-        let loaded: Vec<(Vec<f64>, Intrinsics, Pose)> = batch
-            .par_iter()
-            .map(|f| -> Result<(Vec<f64>, Intrinsics, Pose)> {
-                let mut depth = Vec::new();
-                inputs::read_depth(layout, scene, f.frame, &info, &mut depth)?;
-                let intrinsics = info.depth;
-                let pose = inputs::read_pose(layout, scene, f.frame, run.slam_poses)?;
-                Ok((depth, intrinsics, pose))
-            })
-            .collect::<Result<_>>()?;
-        for (f, (depth, intrinsics, pose)) in batch.iter().zip(&loaded) {
-            let frame = Frame {
-                objects: &f.objects,
-                relationships: &f.relationships,
-                depth: DepthImage {
-                    width: intrinsics.width,
-                    height: intrinsics.height,
-                    depth_meters: depth,
-                },
-                pose: *pose,
-                intrinsics: *intrinsics,
-            };
-            let start = Instant::now();
-            let lifted = graph.lift(&frame);
-            let lifted_at = Instant::now();
-            graph
-                .insert(lifted)
-                .with_context(|| format!("scene {scene}, frame {}", f.frame))?;
-            let merged_at = Instant::now();
-            summary
-                .lift_us
-                .push((lifted_at - start).as_secs_f64() * 1e6);
-            summary
-                .merge_us
-                .push((merged_at - lifted_at).as_secs_f64() * 1e6);
-            summary.frames += 1;
-            run.progress.inc(1);
-            on_frame(scene, f.frame, &graph);
-        }
-    }
-    Ok(graph)
-}
-
-/// The predictions of one scene's graph.
+/// The predictions of one scene's FROSS graph (for traces and tests).
 #[must_use]
-pub fn scene_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions {
-    let weights = graph.options().weights;
-    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
-    let nodes = graph
-        .nodes()
-        .map(|n| {
-            id_of_slot.insert(n.slot, n.id);
-            PredictedNode {
-                id: n.id,
-                class: n.class,
-                mean: n.gaussian.mean.to_array(),
-                covariance: fross::gaussian::to_rows(&n.gaussian.covariance),
-                weight: match weights {
-                    WeightMode::Points => n.points.len() as f64,
-                    WeightMode::Detections => n.detections as f64,
-                },
-                detections: n.detections,
-                points: n.points.iter().map(|p| p.to_array()).collect(),
-            }
-        })
-        .collect();
-    let edges = graph
-        .edges()
-        .into_iter()
-        .filter_map(|e| {
-            Some(PredictedEdge {
-                subject: *id_of_slot.get(&e.subject)?,
-                object: *id_of_slot.get(&e.object)?,
-                counts: e.counts.to_vec(),
-            })
-        })
-        .collect();
-    ScenePredictions {
-        scene: scene.to_owned(),
-        frames: graph.frame_count(),
-        nodes,
-        edges,
-    }
+pub fn scene_predictions(scene: &str, graph: &SceneGraph) -> schema::predictions::ScenePredictions {
+    gaussian_predictions(scene, graph)
 }
 
 /// Runs FROSS over the split and returns the predictions (without writing them).
@@ -605,36 +681,47 @@ pub fn compute_with(
     let scenes = inputs::read_split(&layout, args.split)?;
     let mapping = inputs::read_mapping(&layout)?;
     let (num_classes, num_predicates) = (mapping.vg_classes().len(), mapping.vg_predicates().len());
-    let mut by_scene: HashMap<String, Vec<InputFrame>> = HashMap::new();
+    let predicted_lines;
+    let mut gt_by_scene: HashMap<String, Vec<InputFrame>> = HashMap::new();
+    let mut by_scene: HashMap<String, BTreeMap<u32, scene::FrameInput<'_>>> = HashMap::new();
     let input = if let FrossInput::Predictions(path) = &args.input {
-        let frames = predicted_2dsg::read(path, num_classes, num_predicates)?;
-        for f in &frames {
+        predicted_lines = predicted_2dsg::read(path, num_classes, num_predicates)?;
+        for f in &predicted_lines {
             by_scene
-                .entry(f.scene.clone())
+                .entry(f.scene().to_owned())
                 .or_default()
-                .push(predicted_frame(
-                    f,
-                    args.object_threshold,
-                    args.top_k_relationships,
-                ));
-        }
-        for frames in by_scene.values_mut() {
-            frames.sort_by_key(|f| f.frame);
+                .insert(f.frame(), scene::FrameInput::Predicted(f));
         }
         "predictions"
     } else {
         for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split)? {
             check_gt_predicates(&layout, args.split, &scene, &frames, num_predicates)?;
             check_gt_classes(&layout, args.split, &scene, &frames, num_classes)?;
-            by_scene.insert(scene, gt_frames(&frames));
+            gt_by_scene.insert(scene, gt_frames(&frames));
+        }
+        for (scene, frames) in gt_by_scene {
+            let map = by_scene.entry(scene).or_default();
+            for f in frames {
+                map.insert(
+                    f.frame,
+                    scene::FrameInput::Gt {
+                        objects: f.objects,
+                        relationships: f.relationships,
+                    },
+                );
+            }
         }
         "gt-2dsg"
     };
     let total: usize = scenes
         .iter()
-        .map(|s| by_scene.get(s).map_or(0, Vec::len))
+        .map(|s| by_scene.get(s).map_or(0, BTreeMap::len))
         .sum();
-    let progress = indicatif::ProgressBar::new(total as u64);
+    let progress = if args.no_progress {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(total as u64)
+    };
     progress.set_style(
         indicatif::ProgressStyle::with_template(
             "{msg:>16} [{bar:40}] {pos}/{len} frames, {elapsed} (eta {eta})",
@@ -642,27 +729,44 @@ pub fn compute_with(
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
         .progress_chars("=> "),
     );
-    let run = RunContext {
+    let run = scene::RunContext {
         layout: &layout,
         options: args.options(num_predicates),
+        kim: args.kim_options(num_predicates),
+        filter: args.filter_options(),
+        keyframes: (args.keyframes, args.kf_mode),
         slam_poses: args.slam_poses,
+        num_classes,
         progress,
     };
-    let mut summary = RunSummary::default();
+    let mut summary = RunSummary {
+        merger: match args.merger {
+            MergerKind::Gaussian => "gaussian",
+            MergerKind::Kim(_) => "kim",
+        },
+        strategy: run.keyframes.0.name(),
+        ..RunSummary::default()
+    };
     let mut out_scenes = Vec::with_capacity(scenes.len());
-    let empty = Vec::new();
+    let empty = BTreeMap::new();
     for scene in &scenes {
         run.progress.set_message(scene.clone());
         let frames = by_scene.get(scene).unwrap_or(&empty);
         if frames.is_empty() {
             tracing::warn!("scene {scene}: no 2D scene graphs in the input");
         }
-        let graph = run_scene(&run, scene, frames, &mut summary, on_frame)?;
-        summary.nodes += graph.node_count();
-        summary.edges += graph.edge_count();
-        out_scenes.push(scene_predictions(scene, &graph));
+        let merger = scene::run_scene(&run, scene, frames, &mut summary, on_frame)?;
+        summary.nodes += merger.node_count();
+        summary.edges += merger.edge_count();
+        out_scenes.push(scene::scene_predictions(
+            scene,
+            &merger,
+            args.kim_point_stride,
+        ));
     }
     run.progress.finish_and_clear();
+    let name = |v: &dyn std::fmt::Debug| format!("{v:?}").to_lowercase();
+    let (kf_interval, kf_translation, kf_rotation, kf_iou_threshold) = args.keyframe_parameters();
     let predictions = Predictions {
         format: predictions::FORMAT.to_owned(),
         version: predictions::VERSION,
@@ -677,54 +781,26 @@ pub fn compute_with(
             lone_slot_zero: args.lone_slot_zero.name().to_owned(),
             object_threshold: args.object_threshold,
             top_k_relationships: args.top_k_relationships,
+            merger: summary.merger.to_owned(),
+            predicted_filter: name(&args.predicted_filter),
+            keyframes: KeyframeRecord {
+                strategy: summary.strategy.to_owned(),
+                interval: kf_interval,
+                translation: kf_translation,
+                rotation: kf_rotation,
+                iou_threshold: kf_iou_threshold,
+                mode: name(&args.kf_mode),
+            },
         },
         num_object_classes: num_classes,
         num_predicates,
         object_classes: mapping.vg_classes().to_vec(),
         predicates: mapping.vg_predicates().to_vec(),
+        frame_count: summary.frames as u64,
+        keyframe_count: summary.keyframes as u64,
         scenes: out_scenes,
     };
     Ok((predictions, summary))
-}
-
-fn stats(values: &[f64]) -> (f64, f64, f64) {
-    if values.is_empty() {
-        return (0.0, 0.0, 0.0);
-    }
-    let mean = values.iter().sum::<f64>() / values.len() as f64;
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let n = sorted.len();
-    let median = if n % 2 == 1 {
-        sorted[n / 2]
-    } else {
-        (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
-    };
-    (mean, median, sorted[n - 1])
-}
-
-/// The end-of-run report: per-frame times and counts.
-#[must_use]
-pub fn summary_text(summary: &RunSummary) -> String {
-    let (lm, lmed, lmax) = stats(&summary.lift_us);
-    let (mm, mmed, mmax) = stats(&summary.merge_us);
-    format!(
-        "frames: {}\nnodes: {}\nedges: {}\nper-frame time (ms)   mean     median   max\n  lifting           {:>8.4} {:>8.4} {:>8.4}\n  merging           {:>8.4} {:>8.4} {:>8.4}\n",
-        summary.frames,
-        summary.nodes,
-        summary.edges,
-        lm / 1e3,
-        lmed / 1e3,
-        lmax / 1e3,
-        mm / 1e3,
-        mmed / 1e3,
-        mmax / 1e3
-    ) + &summary.slam_skipped.map_or_else(String::new, |skipped| {
-        format!(
-            "slam poses: {skipped} lost frames not fused (slam import --lost skip), {} fused with a held pose\n",
-            summary.slam_held
-        )
-    })
 }
 
 /// Runs the command: computes the predictions, writes them, prints the summary.
@@ -735,8 +811,16 @@ pub fn run(args: &FrossConfig) -> Result<()> {
     let (predictions, summary) = compute(args)?;
     predictions.write(&args.out)?;
     let mut out = crate::config::stdout();
-    write!(out, "{}", summary_text(&summary))?;
-    writeln!(out, "wrote {}", args.out.display())?;
+    if args.json {
+        writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&summary_json(&summary))?
+        )?;
+    } else {
+        write!(out, "{}", summary_text(&summary))?;
+        writeln!(out, "wrote {}", args.out.display())?;
+    }
     out.flush()?;
     Ok(())
 }

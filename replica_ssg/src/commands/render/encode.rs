@@ -137,6 +137,25 @@ pub fn encode_jpeg(
     Ok(bytes)
 }
 
+/// Decodes a colour JPEG (`frame-XXXXXX.color.jpg`, the reader of what [`encode_jpeg`] writes):
+/// width, height and row-major RGB bytes. Greyscale JPEGs are expanded to RGB.
+///
+/// # Errors
+/// A message naming `path` when it cannot be read or decoded.
+pub fn decode_jpeg(path: &Path) -> anyhow::Result<(u32, u32, Vec<u8>)> {
+    use anyhow::Context;
+    let reader = image::ImageReader::open(path)
+        .with_context(|| format!("reading {}", path.display()))?
+        .with_guessed_format()
+        .with_context(|| format!("reading {}", path.display()))?;
+    let image = reader
+        .decode()
+        .with_context(|| format!("{}: expected a JPEG image", path.display()))?
+        .into_rgb8();
+    let (w, h) = image.dimensions();
+    Ok((w, h, image.into_raw()))
+}
+
 /// A 16-bit greyscale PNG of instance ids.
 ///
 /// # Errors

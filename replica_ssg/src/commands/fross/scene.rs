@@ -1,0 +1,436 @@
+//! One scene of a run: the frame loop in the published `main.py` order (objects, keyframe
+//! decision, relationships, merge), with either merger, and the scene's predictions.
+
+use std::collections::{BTreeMap, HashMap};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use fross::keyframe::{KeyframeMode, KeyframeSelector, KeyframeStrategy};
+use fross::kim::{self, ColorImage, KimFrame, KimGraph, KimOptions};
+use fross::predicted::{self, FilterOptions};
+use fross::{
+    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, SceneGraph, WeightMode,
+};
+use rayon::prelude::*;
+use schema::predicted_2dsg::PredictedFrame;
+use schema::predictions::{PredictedEdge, PredictedNode, ScenePredictions};
+use schema::{DatasetLayout, Intrinsics, Pose};
+
+use super::inputs;
+use super::report::RunSummary;
+
+/// Frames whose files are read in parallel before they are processed in order.
+const READ_BATCH: usize = 32;
+
+/// One frame's input 2D scene graph.
+pub enum FrameInput<'a> {
+    /// Ground truth: boxes and relationships as FROSS takes them.
+    Gt {
+        /// Objects.
+        objects: Vec<FrameObject>,
+        /// Relationships.
+        relationships: Vec<FrameRelationship>,
+    },
+    /// A predicted line, filtered when the frame is processed.
+    Predicted(&'a PredictedFrame),
+}
+
+/// The merger of a scene.
+#[derive(Clone, Debug)]
+pub enum Merger {
+    /// FROSS's Gaussian merging.
+    Gaussian(SceneGraph),
+    /// Kim et al. 2019.
+    Kim(KimGraph),
+}
+
+impl Merger {
+    /// Nodes.
+    #[must_use]
+    pub fn node_count(&self) -> usize {
+        match self {
+            Self::Gaussian(g) => g.node_count(),
+            Self::Kim(g) => g.node_count(),
+        }
+    }
+
+    /// Edges.
+    #[must_use]
+    pub fn edge_count(&self) -> usize {
+        match self {
+            Self::Gaussian(g) => g.edge_count(),
+            Self::Kim(g) => g.edge_count(),
+        }
+    }
+}
+
+/// What every scene of a run shares.
+pub struct RunContext<'a> {
+    /// The dataset.
+    pub layout: &'a DatasetLayout,
+    /// FROSS options.
+    pub options: FrossOptions,
+    /// Kim's options, when Kim's merger runs.
+    pub kim: Option<KimOptions>,
+    /// Predicted 2D scene graph filter.
+    pub filter: FilterOptions,
+    /// Keyframe selection.
+    pub keyframes: (KeyframeStrategy, KeyframeMode),
+    /// Read `slam.pose.txt`.
+    pub slam_poses: bool,
+    /// Number of object classes (for one-hot class scores).
+    pub num_classes: usize,
+    /// Progress bar.
+    pub progress: indicatif::ProgressBar,
+}
+
+/// A keyframe ready to merge (before its images are read).
+struct Keyframe {
+    frame: u32,
+    objects: Vec<FrameObject>,
+    relationships: Vec<FrameRelationship>,
+    class_scores: Vec<Vec<f64>>,
+    pose: Pose,
+}
+
+fn one_hot(class: u32, n: usize) -> Vec<f64> {
+    let mut v = vec![0.0; n];
+    if let Some(x) = v.get_mut(class as usize) {
+        *x = 1.0;
+    }
+    v
+}
+
+fn micros(from: Instant, to: Instant) -> f64 {
+    (to - from).as_secs_f64() * 1e6
+}
+
+/// Runs one scene.
+///
+/// # Errors
+/// Unreadable frame files, named with their place.
+pub fn run_scene(
+    run: &RunContext<'_>,
+    scene: &str,
+    frames: &BTreeMap<u32, FrameInput<'_>>,
+    summary: &mut RunSummary,
+    on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
+) -> Result<Merger> {
+    let mut merger = match run.kim {
+        Some(k) => Merger::Kim(KimGraph::new(k)),
+        None => Merger::Gaussian(SceneGraph::new(run.options)),
+    };
+    let (strategy, mode) = run.keyframes;
+    if frames.is_empty() {
+        return Ok(merger);
+    }
+    let layout = run.layout;
+    let info = inputs::read_info(layout, scene)?;
+    // Every frame of the sequence goes through the keyframe decision (as the published loader
+    // iterates the sequence); without selection, frames without a 2D scene graph are no-ops.
+    let mut indices: Vec<u32> = frames.keys().copied().collect();
+    if strategy != KeyframeStrategy::None {
+        let n = u32::try_from(info.num_frames).unwrap_or(u32::MAX);
+        indices.extend(0..n);
+        indices.sort_unstable();
+        indices.dedup();
+    }
+    // With SLAM poses, a frame `slam import --lost skip` gave no pose is not fused
+    // (docs/slam.md section 5).
+    if run.slam_poses {
+        let lost = crate::commands::slam::lost::lost_frames(layout, scene)?;
+        let before = indices.len();
+        indices.retain(|&f| !lost.is_skipped(f as usize));
+        *summary.slam_skipped.get_or_insert(0) += before - indices.len();
+        summary.slam_held += indices
+            .iter()
+            .filter(|&&f| lost.is_lost(f as usize))
+            .count();
+    }
+    run.progress
+        .inc_length((indices.len() - frames.len().min(indices.len())) as u64);
+    let mut selector = KeyframeSelector::new(strategy, mode);
+    let (color_w, color_h) = (info.color.width, info.color.height);
+    for batch in indices.chunks(READ_BATCH) {
+        let poses: Vec<Pose> = batch
+            .par_iter()
+            .map(|&f| inputs::read_pose(layout, scene, f, run.slam_poses))
+            .collect::<Result<_>>()?;
+        let mut keyframes = Vec::new();
+        for (&f, pose) in batch.iter().zip(poses) {
+            summary.frames += 1;
+            let start = Instant::now();
+            let input = frames.get(&f);
+            let detections = match input {
+                Some(FrameInput::Predicted(p)) => {
+                    Some(predicted::detect(p, color_w, color_h, &run.filter))
+                }
+                _ => None,
+            };
+            let detected = Instant::now();
+            if detections.is_some() {
+                summary.object_us.push(micros(start, detected));
+            }
+            let objects: Vec<FrameObject> = match (input, &detections) {
+                (Some(FrameInput::Gt { objects, .. }), _) => objects.clone(),
+                (_, Some(d)) => d.objects.clone(),
+                _ => Vec::new(),
+            };
+            let classes: Vec<u32> = objects.iter().map(|o| o.class).collect();
+            let keep = selector.is_keyframe(&pose, &classes);
+            let decided = Instant::now();
+            if !keep {
+                summary.processing_us += micros(start, decided);
+                continue;
+            }
+            summary.keyframes += 1;
+            let (relationships, class_scores) = match (input, &detections) {
+                (Some(FrameInput::Predicted(p)), Some(d)) => {
+                    let r = predicted::relations(p, d, &run.filter);
+                    let scores = if run.kim.is_some() {
+                        predicted::class_probabilities(p, d)
+                    } else {
+                        Vec::new()
+                    };
+                    (r, scores)
+                }
+                (Some(FrameInput::Gt { relationships, .. }), _) => {
+                    let scores = if run.kim.is_some() {
+                        objects
+                            .iter()
+                            .map(|o| one_hot(o.class, run.num_classes))
+                            .collect()
+                    } else {
+                        Vec::new()
+                    };
+                    (relationships.clone(), scores)
+                }
+                _ => (Vec::new(), Vec::new()),
+            };
+            let related = Instant::now();
+            if detections.is_some() {
+                summary.relation_us.push(micros(decided, related));
+            }
+            summary.processing_us += micros(start, related);
+            if input.is_some() {
+                keyframes.push(Keyframe {
+                    frame: f,
+                    objects,
+                    relationships,
+                    class_scores,
+                    pose,
+                });
+            }
+        }
+        merge_batch(
+            run,
+            scene,
+            &info,
+            &keyframes,
+            &mut merger,
+            summary,
+            on_frame,
+        )?;
+        run.progress.inc(batch.len() as u64);
+    }
+    Ok(merger)
+}
+
+/// Images of one keyframe.
+struct Images {
+    depth: Vec<f64>,
+    intrinsics: Intrinsics,
+    color: Option<(u32, u32, Vec<u8>)>,
+}
+
+fn merge_batch(
+    run: &RunContext<'_>,
+    scene: &str,
+    info: &schema::sequence::SequenceInfo,
+    keyframes: &[Keyframe],
+    merger: &mut Merger,
+    summary: &mut RunSummary,
+    on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
+) -> Result<()> {
+    let layout = run.layout;
+    let want_color = run.kim.is_some();
+    let loaded: Vec<Images> = keyframes
+        .par_iter()
+        .map(|k| -> Result<Images> {
+            let mut depth = Vec::new();
+            inputs::read_depth(layout, scene, k.frame, info, &mut depth)?;
+            let (width, height) = (info.depth.width, info.depth.height);
+            let mut intrinsics = if want_color { info.color } else { info.depth };
+            intrinsics.width = width;
+            intrinsics.height = height;
+            let color = if want_color {
+                let c = inputs::read_color(layout, scene, k.frame)?;
+                if (c.0, c.1) != (width, height) {
+                    bail!(
+                        "scene {scene}, frame {}: the colour image is {} x {} but the depth image is {width} x {height}; Kim's merger needs them equal",
+                        k.frame,
+                        c.0,
+                        c.1
+                    );
+                }
+                Some(c)
+            } else {
+                None
+            };
+            Ok(Images {
+                depth,
+                intrinsics,
+                color,
+            })
+        })
+        .collect::<Result<_>>()?;
+    for (k, images) in keyframes.iter().zip(&loaded) {
+        let depth = DepthImage {
+            width: images.intrinsics.width,
+            height: images.intrinsics.height,
+            depth_meters: &images.depth,
+        };
+        match merger {
+            Merger::Gaussian(graph) => {
+                let frame = Frame {
+                    objects: &k.objects,
+                    relationships: &k.relationships,
+                    depth,
+                    pose: k.pose,
+                    intrinsics: images.intrinsics,
+                };
+                let start = Instant::now();
+                let lifted = graph.lift(&frame);
+                let lifted_at = Instant::now();
+                graph
+                    .insert(lifted)
+                    .with_context(|| format!("scene {scene}, frame {}", k.frame))?;
+                let merged_at = Instant::now();
+                summary.lift_us.push(micros(start, lifted_at));
+                summary.merge_us.push(micros(lifted_at, merged_at));
+                summary.processing_us += micros(start, merged_at);
+                on_frame(scene, k.frame, graph);
+            }
+            Merger::Kim(graph) => {
+                let Some((w, h, rgb)) = &images.color else {
+                    continue;
+                };
+                let frame = KimFrame {
+                    objects: &k.objects,
+                    class_scores: &k.class_scores,
+                    relationships: &k.relationships,
+                    depth,
+                    color: ColorImage {
+                        width: *w,
+                        height: *h,
+                        rgb,
+                    },
+                    pose: k.pose,
+                    intrinsics: images.intrinsics,
+                };
+                let start = Instant::now();
+                graph
+                    .update(&frame)
+                    .with_context(|| format!("scene {scene}, frame {}", k.frame))?;
+                let merged_at = Instant::now();
+                summary.merge_us.push(micros(start, merged_at));
+                summary.processing_us += micros(start, merged_at);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The predictions of one scene's graph; Kim nodes keep every `kim_point_stride`-th point.
+#[must_use]
+pub fn scene_predictions(
+    scene: &str,
+    merger: &Merger,
+    kim_point_stride: usize,
+) -> ScenePredictions {
+    match merger {
+        Merger::Gaussian(graph) => gaussian_predictions(scene, graph),
+        Merger::Kim(graph) => kim_predictions(scene, graph, kim_point_stride),
+    }
+}
+
+fn edges_by_id(edges: Vec<fross::Edge<'_>>, id_of_slot: &HashMap<u32, u64>) -> Vec<PredictedEdge> {
+    edges
+        .into_iter()
+        .filter_map(|e| {
+            Some(PredictedEdge {
+                subject: *id_of_slot.get(&e.subject)?,
+                object: *id_of_slot.get(&e.object)?,
+                counts: e.counts.to_vec(),
+            })
+        })
+        .collect()
+}
+
+/// The predictions of one FROSS graph.
+#[must_use]
+pub fn gaussian_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions {
+    let weights = graph.options().weights;
+    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
+    let nodes = graph
+        .nodes()
+        .map(|n| {
+            id_of_slot.insert(n.slot, n.id);
+            PredictedNode {
+                id: n.id,
+                class: n.class,
+                mean: n.gaussian.mean.to_array(),
+                covariance: fross::gaussian::to_rows(&n.gaussian.covariance),
+                weight: match weights {
+                    WeightMode::Points => n.points.len() as f64,
+                    WeightMode::Detections => n.detections as f64,
+                },
+                detections: n.detections,
+                points: n.points.iter().map(|p| p.to_array()).collect(),
+                class_scores: None,
+            }
+        })
+        .collect();
+    let edges = edges_by_id(graph.edges(), &id_of_slot);
+    ScenePredictions {
+        scene: scene.to_owned(),
+        frames: graph.frame_count(),
+        nodes,
+        edges,
+    }
+}
+
+fn kim_predictions(scene: &str, graph: &KimGraph, stride: usize) -> ScenePredictions {
+    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
+    let nodes = graph
+        .nodes()
+        .map(|n| {
+            id_of_slot.insert(n.slot, n.id);
+            PredictedNode {
+                id: n.id,
+                class: n.top_class(),
+                mean: n.gaussian.mean.to_array(),
+                covariance: fross::gaussian::to_rows(&n.gaussian.covariance),
+                weight: n.points.len() as f64,
+                detections: n.detections,
+                points: n
+                    .points
+                    .iter()
+                    .step_by(stride.max(1))
+                    .map(|p| p.to_array())
+                    .collect(),
+                class_scores: Some(n.class_scores.to_vec()),
+            }
+        })
+        .collect();
+    let edges = edges_by_id(graph.edges(), &id_of_slot);
+    ScenePredictions {
+        scene: scene.to_owned(),
+        frames: graph.frame_count(),
+        nodes,
+        edges,
+    }
+}
+
+/// `main.py`'s point subsampling of Kim nodes (`[::2500]`).
+pub const KIM_OUTPUT_POINT_STRIDE: usize = kim::OUTPUT_POINT_STRIDE;
