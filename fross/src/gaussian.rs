@@ -1,4 +1,4 @@
-//! 3D Gaussians and their weighted merge (paper eqs. 10-11, fross-spec.md section 3).
+//! 3D Gaussians and their weighted merge (paper eqs. 10-11, docs/fross-spec.md section 3).
 
 use glam::{DMat3, DVec3};
 
@@ -19,7 +19,7 @@ impl Gaussian {
         Self { mean, covariance }
     }
 
-    /// Merges two Gaussians with weights `weight_a` and `weight_b` (fross-spec.md section 3):
+    /// Merges two Gaussians with weights `weight_a` and `weight_b` (docs/fross-spec.md section 3):
     /// `mu = (w_a mu_a + w_b mu_b) / (w_a + w_b)` and
     /// `Sigma = (w_a S_a + w_b S_b) / (w_a + w_b) + w_a w_b d d^T / (w_a + w_b)^2` with
     /// `d = mu_a - mu_b`. The caller guarantees `w_a + w_b > 0`.

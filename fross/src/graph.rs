@@ -1,5 +1,5 @@
 //! The online global 3D scene graph: nodes, predicate votes and Hellinger merging
-//! (fross-spec.md section 3).
+//! (docs/fross-spec.md section 3).
 //!
 //! Nodes live in slots. A node keeps its slot (and a stable id) for its lifetime; the slots of
 //! merged nodes are reused for later nodes, lowest free slot first, and nodes are reported in slot
@@ -25,7 +25,7 @@ pub const DEFAULT_HELLINGER_THRESHOLD: f64 = 0.85;
 /// Number of predicates of ReplicaSSG / Visual Genome (`VisualGenome_rel`).
 pub const DEFAULT_NUM_PREDICATES: usize = 50;
 
-/// Which weights the Gaussian merge uses (fross-spec.md section 3).
+/// Which weights the Gaussian merge uses (docs/fross-spec.md section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum WeightMode {
     /// The published code: the number of sample points each node holds (both 1 if both hold
@@ -49,10 +49,10 @@ impl WeightMode {
 
 /// What happens when a node's only merge candidate sits in slot 0.
 ///
-/// The published code skips the merge: it tests its array of candidate slots for truth, and
-/// `[0]` is false. This is not in the paper nor in fross-spec.md; it was found by replaying the
-/// published per-frame trace of the golden fixture (`reference/fross_hell0.85_trace.json`), whose
-/// first scene's table is a lone candidate in slot 0 at a Hellinger distance of 0.59 and is not
+/// The published code skips the merge: it counts the non-zero entries of its array of candidate
+/// slots, and `[0]` has none (docs/fross-spec.md section 5.1). This is not in the paper; it was
+/// found by replaying the published per-frame trace of the golden fixture
+/// (`reference/fross_hell0.85_trace.json`), whose first scene's table is a lone candidate in slot 0 at a Hellinger distance of 0.59 and is not
 /// merged until a second table node exists.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum LoneSlotZero {
@@ -289,7 +289,7 @@ impl SceneGraph {
 
     /// Adds a lifted frame: its objects become new nodes, its relationships add one vote each
     /// (a triplet repeated within the frame counts once), then the merge queue runs
-    /// (fross-spec.md section 3).
+    /// (docs/fross-spec.md section 3).
     ///
     /// # Errors
     /// [`FrossError`] when a relationship names a predicate outside the count vector, or the

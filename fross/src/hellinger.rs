@@ -1,4 +1,4 @@
-//! The Hellinger distance between two 3D Gaussians (paper eqs. 8-9, fross-spec.md section 3).
+//! The Hellinger distance between two 3D Gaussians (paper eqs. 8-9, docs/fross-spec.md section 3).
 
 use glam::{DMat3, DVec3};
 

@@ -1,4 +1,4 @@
-//! Lifting one frame's 2D scene graph to 3D Gaussians (paper eqs. 1-7, fross-spec.md section 2).
+//! Lifting one frame's 2D scene graph to 3D Gaussians (paper eqs. 1-7, docs/fross-spec.md section 2).
 //!
 //! Pixel coordinates `(u, v)` have `u` to the right and `v` down; camera axes are OpenCV's (x
 //! right, y down, z forward); the pose maps camera to world (`P_world = R P_cam + t`).
@@ -82,7 +82,7 @@ impl FrameObject {
     /// `[0, width]` and `[0, height]`, and the centre recomputed by the same rule. A box inside
     /// the image is returned unchanged (ground-truth boxes always are); `None` for a box with a
     /// negative size, or with a positive size but nothing inside the image. This bounds the
-    /// sample points of any box by the image size (fross-spec.md section 5.6).
+    /// sample points of any box by the image size (docs/fross-spec.md section 5.6).
     #[must_use]
     pub fn clipped_to(&self, width: u32, height: u32) -> Option<Self> {
         fn axis(center: i64, size: i64, limit: u32) -> Option<(i64, i64)> {
@@ -161,7 +161,7 @@ pub struct Frame<'a> {
     pub intrinsics: Intrinsics,
 }
 
-/// Which Jacobian of the projection the covariance lifting uses (fross-spec.md section 2.4).
+/// Which Jacobian of the projection the covariance lifting uses (docs/fross-spec.md section 2.4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum JacobianMode {
     /// The published implementation: `j13 = -x fx / z^2`, `j23 = -y fy / z^2` with `x, y` the
@@ -183,7 +183,7 @@ impl JacobianMode {
     }
 }
 
-/// How the sample points of a frame are shared out among its objects (fross-spec.md section 2).
+/// How the sample points of a frame are shared out among its objects (docs/fross-spec.md section 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SampleCountMode {
     /// Each object keeps the points it produced (the default).
@@ -227,7 +227,7 @@ pub struct LiftedFrame {
     pub relationships: Vec<FrameRelationship>,
 }
 
-/// The camera-frame covariance `S'` of a box (steps 3-6 of fross-spec.md section 2) at
+/// The camera-frame covariance `S'` of a box (steps 3-6 of docs/fross-spec.md section 2) at
 /// normalised image coordinates `(x, y)` and depth `z`: `J+ diag(w^2, h^2)/12 J+^T` plus the
 /// mean of its first two diagonal entries added to the depth variance.
 #[must_use]
@@ -394,7 +394,7 @@ pub fn sample_points(
     )
 }
 
-/// Lifts a frame (fross-spec.md section 2): clips every box to the depth image
+/// Lifts a frame (docs/fross-spec.md section 2): clips every box to the depth image
 /// ([`FrameObject::clipped_to`], dropping boxes entirely outside), drops the objects without
 /// depth at their centre and
 /// the relationships touching them (re-indexing the rest), lifts the others to Gaussians and

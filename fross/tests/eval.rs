@@ -1,5 +1,5 @@
 //! Evaluation on constructed cases: the matching rules, the one-to-one step, tie rules, ranks
-//! and recalls (fross-spec.md section 4).
+//! and recalls (docs/fross-spec.md section 4).
 
 use fross::eval::{
     GtObject, GtScene, GtTriplet, MatchOptions, PredictedEdge, PredictedNode, PredictedScene,

@@ -1,6 +1,6 @@
 //! Each FROSS formula against values computed by hand or independently.
 //!
-//! Values marked "python" were computed with a plain-Python transcription of fross-spec.md
+//! Values marked "python" were computed with a plain-Python transcription of docs/fross-spec.md
 //! (no numpy), run once while writing these tests; the others are closed forms.
 
 #![expect(

@@ -1,5 +1,5 @@
 //! The global graph: merge queue order, tie rules, slot reuse, weights and votes
-//! (fross-spec.md section 3), on constructed frames.
+//! (docs/fross-spec.md section 3), on constructed frames.
 
 use fross::gaussian::{Gaussian, at};
 use fross::graph::{FrossError, LoneSlotZero, majority_vote};

@@ -1,5 +1,5 @@
 //! Per-instance 2D boxes of an instance image, as `frame-XXXXXX.bb.txt` holds them
-//! (replica-format.md section 6.5): for every id in the image, 0 and single pixels included,
+//! (docs/replica-format.md section 6.5): for every id in the image, 0 and single pixels included,
 //! ascending, the inclusive extremes of its pixels. The render command writes them and the
 //! annotator's 3D view draws them.
 

@@ -2,7 +2,7 @@
 //! `habitat/sorted_faces.bin`, the per-sub-mesh adjacency table, and a CPU reference of the
 //! neighbour-aware bilinear fetch and habitat-sim's tone mapping (the oracle of the GPU shader).
 //!
-//! Everything follows `replica-format.md` section 4:
+//! Everything follows `docs/replica-format.md` section 4:
 //! - a sub-mesh `i` is textured by atlas `i`; the face id `j` of a quad is its position in its
 //!   `sorted_faces.bin` block (or its file index when `splitSize == 0`, one sub-mesh);
 //! - face `j` owns the `S x S` tile at `((j mod W) S, (j div W) S)`, `W = dim div S`;
@@ -355,7 +355,7 @@ pub fn parse_sorted_faces(bytes: &[u8], path: &Path) -> Result<Vec<Vec<u32>>, Pt
     Ok(blocks)
 }
 
-/// Builds the adjacency table of one sub-mesh (`replica-format.md` 4.5).
+/// Builds the adjacency table of one sub-mesh (`docs/replica-format.md` 4.5).
 ///
 /// `faces[j]` is the `quads` index of the sub-mesh's face `j`. Entry `4 j + e` describes edge
 /// `e` (corner `e` to corner `(e + 1) mod 4`) of face `j`:
@@ -407,7 +407,7 @@ pub fn build_adjacency(quads: &[[u32; 4]], faces: &[u32]) -> Vec<u32> {
     adjacency
 }
 
-/// Tone mapping of filtered PTex texels (`replica-format.md` 4.6).
+/// Tone mapping of filtered PTex texels (`docs/replica-format.md` 4.6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ToneMapping {
     /// Multiplier applied to the texel.
@@ -516,7 +516,7 @@ pub fn rotate_texel(x: i32, y: i32, rot: u32, tile_size: i32) -> (i32, i32) {
 }
 
 /// The neighbour-aware addressing of integer texel (x, y) of face `face`
-/// (`replica-format.md` 4.5, including the quirk of a missing diagonal neighbour).
+/// (`docs/replica-format.md` 4.5, including the quirk of a missing diagonal neighbour).
 #[must_use]
 pub fn resolve_texel(
     adjacency: &[u32],

@@ -74,7 +74,7 @@ impl MeshBuilder {
 }
 
 /// The Replica convention for an un-rotated habitat agent: optical axis = world +Y, image down =
-/// world -Z (`replica-format.md` 5.3), translated off the origin.
+/// world -Z (`docs/replica-format.md` 5.3), translated off the origin.
 fn replica_pose() -> Pose {
     Pose {
         rotation: DMat3::from_cols(DVec3::X, DVec3::new(0.0, 0.0, -1.0), DVec3::Y),

@@ -1,4 +1,4 @@
-//! Replica PLY writer and reader: exact header text and byte sizes (replica-format.md 2.2/2.3),
+//! Replica PLY writer and reader: exact header text and byte sizes (docs/replica-format.md 2.2/2.3),
 //! round trips through the quad reader and the triangle loaders.
 
 use std::path::Path;
@@ -32,7 +32,7 @@ fn two_quads() -> ReplicaQuadMesh {
     }
 }
 
-// The header text of replica-format.md 2.2 and 2.3, typed from the spec.
+// The header text of docs/replica-format.md 2.2 and 2.3, typed from the spec.
 const MESH_HEADER: &str = "ply
 format binary_little_endian 1.0
 element vertex 6

@@ -11,7 +11,7 @@ fn fixture(path: &str) -> serde_json::Value {
 
 #[test]
 fn pnoise1_spec_values() {
-    // replica-format.md section 6.4 (values of the PyPI `noise` 1.2.2 build), 8 digits.
+    // docs/replica-format.md section 6.4 (values of the PyPI `noise` 1.2.2 build), 8 digits.
     let cases = [
         (0.025, 0.07992929),
         (0.5, 0.7),

@@ -63,7 +63,7 @@ fn usizes(v: &serde_json::Value) -> Vec<usize> {
 
 #[test]
 fn frame_counts_of_the_18_real_scenes() {
-    // replica-format.md sections 6.1 (keyframes) and 6.2 (F per scene, numpy 1.26.4).
+    // docs/replica-format.md sections 6.1 (keyframes) and 6.2 (F per scene, numpy 1.26.4).
     let expected = [
         ("apartment_0", 99, 8997),
         ("apartment_1", 23, 3600),

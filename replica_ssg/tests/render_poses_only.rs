@@ -42,7 +42,7 @@ fn frame_files(dir: &Path, suffix: &str) -> usize {
 
 #[test]
 fn poses_only_writes_every_frame_of_all_18_scenes() {
-    // Frame counts: replica-format.md section 6.2 (F per scene, computed with numpy 1.26.4).
+    // Frame counts: docs/replica-format.md section 6.2 (F per scene, computed with numpy 1.26.4).
     let expected = [
         ("apartment_0", 8997),
         ("apartment_1", 3600),

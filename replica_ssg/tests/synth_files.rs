@@ -1,5 +1,5 @@
 //! `replica-ssg synth`: every file of the scene folder and of `ReplicaSSG/` has the layout of
-//! replica-format.md and replicassg-formats.md.
+//! docs/replica-format.md and docs/replicassg-formats.md.
 
 mod synth_common;
 
@@ -149,7 +149,7 @@ fn info_semantic_ids_and_classes() {
     ] {
         assert!(names.contains(required), "no {required}");
     }
-    // Fixed anchors of the class list (replica-format.md 3: room_0's book has category 13).
+    // Fixed anchors of the class list (docs/replica-format.md 3: room_0's book has category 13).
     assert_eq!(classes.iter().position(|c| c == "book"), Some(12));
     assert_eq!(info["classes"].as_array().unwrap().len(), 101);
 
@@ -251,7 +251,7 @@ fn ptex_files() {
         "a permutation of the faces"
     );
 
-    // Each block is the SDK's Morton chunk of splitSize cells (replica-format.md 4.2): faces of
+    // Each block is the SDK's Morton chunk of splitSize cells (docs/replica-format.md 4.2): faces of
     // one block share the smallest cell code of their corners; here the cells differ along the
     // longest axis only, so the chunk with the lower cell comes first.
     let min = (0..3)

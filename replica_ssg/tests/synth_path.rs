@@ -1,5 +1,5 @@
 //! `replica-ssg synth`: the keyframes (habitat frame, `w, x, y, z`) see every annotated object
-//! from several keyframes and sides, checked through the frame chain of replica-format.md 5.3:
+//! from several keyframes and sides, checked through the frame chain of docs/replica-format.md 5.3:
 //! `R_pose = H^T R_q F`, `t_pose = H^T p`, with `H = [[1,0,0],[0,0,1],[0,-1,0]]`,
 //! `F = diag(1, -1, -1)`, and the 960 x 540, 90 degree pinhole (fx = fy = 480, cx = 480, cy = 270).
 

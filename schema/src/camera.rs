@@ -118,7 +118,7 @@ mod tests {
 
     #[test]
     fn published_intrinsics_are_exact() {
-        // replica-format.md 5.4: 960 x 540 at 90 degrees gives fx = fy = 480, cx = 480, cy = 270.
+        // docs/replica-format.md 5.4: 960 x 540 at 90 degrees gives fx = fy = 480, cx = 480, cy = 270.
         let k = Intrinsics::from_hfov(960, 540, 90.0);
         assert_eq!((k.fx, k.fy, k.cx, k.cy), (480.0, 480.0, 480.0, 270.0));
         // 60 degrees: f = 480 / tan(30 deg) = 480 * sqrt(3).

@@ -1,5 +1,5 @@
 //! Replica's `habitat/info_semantic.json`: classes, object instances with oriented boxes, and the
-//! instance-to-class table `id_to_label` (see replica-format.md section 3).
+//! instance-to-class table `id_to_label` (see docs/replica-format.md section 3).
 
 use std::path::Path;
 

@@ -1,4 +1,4 @@
-//! Where the files of a dataset root live (replicassg-formats.md):
+//! Where the files of a dataset root live (docs/replicassg-formats.md):
 //!
 //! ```text
 //! <root>/data/<scene>/...                 Replica scene, sequence/, labels.instances.annotated.v2.ply

@@ -1,7 +1,7 @@
 //! The render manifest of a sequence folder (`data/<scene>/sequence/`), beside `_info.txt`:
 //! `_render.json`, every setting that changes the rendered bytes, and `_frames.jsonl`, one line
 //! per completed frame with the size of each of its files. Neither file is part of the published
-//! layout; readers of the published files ignore them. Documented in replicassg-formats.md
+//! layout; readers of the published files ignore them. Documented in docs/replicassg-formats.md
 //! section "Render manifest".
 //!
 //! `_render.json` (compact JSON, one object, fields in this order):

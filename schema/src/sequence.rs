@@ -1,6 +1,6 @@
 //! The files of a rendered sequence (`data/<scene>/sequence/`, 3RScan style): `_info.txt`,
 //! `frame-XXXXXX.pose.txt`, `frame-XXXXXX.bb.txt` and the 16-bit PGM depth
-//! `frame-XXXXXX.depth.pgm` (replica-format.md sections 5.3 to 5.5 and 6.5).
+//! `frame-XXXXXX.depth.pgm` (docs/replica-format.md sections 5.3 to 5.5 and 6.5).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -722,7 +722,7 @@ mod tests {
 
     #[test]
     fn published_info_text() {
-        // The exact text of replica-format.md section 5.4 for 3599 frames.
+        // The exact text of docs/replica-format.md section 5.4 for 3599 frames.
         let expected = "m_colorWidth = 960\nm_colorHeight = 540\nm_depthWidth = 960\n\
             m_depthHeight = 540\nm_depthShift = 1000\n\
             m_calibrationColorIntrinsic = 480.0 0 480.0 0 0 480.0 270.0 0 0 0 1 0 0 0 0 1\n\

@@ -41,7 +41,7 @@ fn relationships_json_round_trips_byte_identical() {
     relationships.write(&out).unwrap();
     assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
 
-    // Counts published in replicassg-formats.md.
+    // Counts published in docs/replicassg-formats.md.
     assert_eq!(relationships.scans.len(), 18);
     assert_eq!(relationships.num_relationships(), 581);
     let mut counts = BTreeMap::new();
@@ -98,7 +98,7 @@ fn trajectories_round_trip_byte_identical() {
         .iter()
         .map(|scene| (scene.scene.as_str(), scene.keyframes.len()))
         .collect();
-    // Keyframe counts from replica-format.md section 6.1.
+    // Keyframe counts from docs/replica-format.md section 6.1.
     let expected = BTreeMap::from([
         ("apartment_0", 99),
         ("apartment_1", 23),

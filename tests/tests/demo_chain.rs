@@ -179,7 +179,7 @@ fn demo_chain_on_a_tiny_scene_meets_the_ground_truth_bounds() {
     // Lower bounds. FROSS merges only nodes of the same class, so an object whose Visual Genome
     // class no other object of the scene has is never merged with another object, and every
     // node of that class comes from its own boxes. Depth and poses are exact (rendered). The
-    // evaluation matches a node through its sample points (fross-spec.md 2: the pixels
+    // evaluation matches a node through its sample points (docs/fross-spec.md 2: the pixels
     // (trunc(u - w/4) + 50 i, trunc(v - h/4) + 50 j) inside the central half of each box, each
     // back-projected with its own depth). When at least 80 % of the object's sample pixels show
     // the object itself in the instance image, at least 80 % of its node's points lie on its

@@ -1,4 +1,4 @@
-//! One-to-one matching of predicted nodes to ground-truth objects (fross-spec.md section 4).
+//! One-to-one matching of predicted nodes to ground-truth objects (docs/fross-spec.md section 4).
 //!
 //! 1. For each predicted node with sample points `P`: each point's nearest ground-truth point
 //!    within the radius (0.1 m); `count[g]` = how many of `P`'s points have theirs in object `g`,

@@ -1,5 +1,5 @@
 //! Evaluation of predicted 3D scene graphs against ground truth (paper 4.1.3-4.1.4, supplement
-//! A; fross-spec.md section 4): one-to-one matching of predicted nodes to ground-truth objects
+//! A; docs/fross-spec.md section 4): one-to-one matching of predicted nodes to ground-truth objects
 //! through their sample points ([`matching`]), then object, predicate and relationship recall
 //! and their per-class means ([`recall`]).
 

@@ -1,4 +1,4 @@
-//! Object, predicate and relationship recall and their per-class means (fross-spec.md section 4).
+//! Object, predicate and relationship recall and their per-class means (docs/fross-spec.md section 4).
 //!
 //! Recalls are summed over all scenes, then divided. A predicted node's class scores are one-hot
 //! and an edge's predicate scores are its votes; ranks sort scores in descending order with ties

@@ -9,7 +9,7 @@
 //! Hellinger threshold, 0.85, here). A merge sums the class probabilities, takes the merged-in
 //! node's colour, concatenates the points, combines the Gaussians weighted by point counts and
 //! adds the relationship votes, exactly as FROSS does; the merge queue and slot reuse are FROSS's
-//! (fross-spec.md section 3).
+//! (docs/fross-spec.md section 3).
 
 pub mod colour;
 pub mod points;

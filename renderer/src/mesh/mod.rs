@@ -6,10 +6,10 @@
 //!   `habitat/mesh_semantic.ply` (per-face `object_id`, `ushort`, `int` or `uint`);
 //!   `binary_little_endian` required. [`load_ply`] accepts any PLY encoding and triangles or
 //!   polygons too. Faces: quad `k` becomes triangles `2k` = (v0, v1, v2) and `2k + 1` =
-//!   (v0, v2, v3); other sizes are fan-triangulated (v0, vi, vi+1) (replica-format.md 2.1).
+//!   (v0, v2, v3); other sizes are fan-triangulated (v0, vi, vi+1) (docs/replica-format.md 2.1).
 //! - [`ReplicaQuadMesh::read_ply`] reads the same files into quads in file order (PTex, per-face
 //!   centroids); [`ReplicaQuadMesh::write_mesh_ply`] / [`ReplicaQuadMesh::write_semantic_ply`]
-//!   write them byte for byte in the layout of replica-format.md 2.2/2.3.
+//!   write them byte for byte in the layout of docs/replica-format.md 2.2/2.3.
 //!
 //! - [`load_gltf`]: glTF 2.0 nodes and primitives, instance ids from node `extras`
 //!   `{"instance_id": n}`; details on [`load_gltf`].

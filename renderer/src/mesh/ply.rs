@@ -11,7 +11,7 @@
 //!   properties and other elements are skipped.
 //!
 //! The fast path takes over when the file is `binary_little_endian` with exactly the layout of
-//! replica-format.md 2.2/2.3 (27- or 28-byte vertices, `list uchar int|uint vertex_indices`,
+//! docs/replica-format.md 2.2/2.3 (27- or 28-byte vertices, `list uchar int|uint vertex_indices`,
 //! optional `ushort|int|uint object_id`) and every face is a quad; it gives the same result.
 
 use std::fs::File;

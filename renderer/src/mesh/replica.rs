@@ -1,5 +1,5 @@
 //! Replica's quad meshes (`mesh.ply`, `habitat/mesh_semantic.ply`): the in-memory quad type, the
-//! writer with the byte layout of replica-format.md 2.2/2.3, and the reader.
+//! writer with the byte layout of docs/replica-format.md 2.2/2.3, and the reader.
 
 use std::path::Path;
 
@@ -9,7 +9,7 @@ use super::cpu_mesh::{MeshBounds, check_finite, check_indices, check_len, vertex
 use super::ply::{PlyData, PlyFaces, PlyOptions, read_ply_data};
 use super::{CpuMesh, MeshError, SanityError};
 
-/// Header of `mesh.ply` (replica-format.md 2.2), without the counts.
+/// Header of `mesh.ply` (docs/replica-format.md 2.2), without the counts.
 const VERTEX_PROPERTIES: &str = "property float x\nproperty float y\nproperty float z\n\
 property float nx\nproperty float ny\nproperty float nz\n\
 property uchar red\nproperty uchar green\nproperty uchar blue\n";
@@ -230,7 +230,7 @@ impl ReplicaQuadMesh {
         })
     }
 
-    /// Writes `mesh.ply` (replica-format.md 2.2): `binary_little_endian`, 27-byte vertices
+    /// Writes `mesh.ply` (docs/replica-format.md 2.2): `binary_little_endian`, 27-byte vertices
     /// (x y z nx ny nz float, red green blue uchar), 17-byte faces
     /// (`property list uchar int vertex_indices`, always 4). The object ids are not written.
     /// Atomic: a temporary file in the same folder is renamed over `path`.
@@ -242,7 +242,7 @@ impl ReplicaQuadMesh {
         self.write(path, false)
     }
 
-    /// Writes `habitat/mesh_semantic.ply` (replica-format.md 2.3): as [`Self::write_mesh_ply`]
+    /// Writes `habitat/mesh_semantic.ply` (docs/replica-format.md 2.3): as [`Self::write_mesh_ply`]
     /// plus `property ushort object_id` after the index list, 19-byte faces.
     ///
     /// # Errors

@@ -1,4 +1,4 @@
-// Colour pass from PTex atlases (replica-format.md section 4).
+// Colour pass from PTex atlases (docs/replica-format.md section 4).
 //
 // Each quad is four vertices (corners in file order, each carrying the quad's face id j within
 // its sub-mesh) drawn with indices (0,1,2, 0,2,3), so vertex_index % 4 is the corner. The atlas is
@@ -146,7 +146,7 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
         t11 = fetch_texel(in.face, p + vec2<i32>(1, 1));
     }
     let texel = mix(mix(t00, t10, f.x), mix(t01, t11, f.x), f.y);
-    // Tone mapping (replica-format.md 4.6): exposure, saturation, clamp at 0, pow.
+    // Tone mapping (docs/replica-format.md 4.6): exposure, saturation, clamp at 0, pow.
     let c = texel * params.exposure;
     let luminance = sqrt(dot(c * c, vec3<f32>(0.299, 0.587, 0.114)));
     let saturated = vec3<f32>(luminance) + (c - vec3<f32>(luminance)) * params.saturation;

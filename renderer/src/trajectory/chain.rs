@@ -1,6 +1,6 @@
 //! From habitat-sim's camera pose (y-up world, camera looking along -z) to what `pose.txt`
 //! holds: camera-to-world in the Replica z-up world with OpenCV camera axes (x right, y down,
-//! z forward). replica-format.md section 5.3: `R_pose = H^T R_q F`, `t_pose = H^T p`, with
+//! z forward). docs/replica-format.md section 5.3: `R_pose = H^T R_q F`, `t_pose = H^T p`, with
 //! `H = [[1,0,0],[0,0,1],[0,-1,0]]` (Replica to habitat) and `F = diag(1, -1, -1)`.
 
 use glam::{DMat3, DMat4, DQuat, DVec3};
@@ -198,7 +198,7 @@ mod tests {
 
     #[test]
     fn identity_habitat_rotation() {
-        // replica-format.md 5.3: identity habitat rotation -> R_pose = [[1,0,0],[0,0,1],[0,-1,0]].
+        // docs/replica-format.md 5.3: identity habitat rotation -> R_pose = [[1,0,0],[0,0,1],[0,-1,0]].
         let pose = pose_from_habitat(&HabitatPose {
             position: DVec3::new(1.0, 2.0, 3.0),
             rotation: DQuat::IDENTITY,
@@ -216,7 +216,7 @@ mod tests {
 
     #[test]
     fn keyframe_round_trip_and_sign() {
-        // replica-format.md 5.3 again through the keyframe form: t_pose = (p_x, -p_z, p_y).
+        // docs/replica-format.md 5.3 again through the keyframe form: t_pose = (p_x, -p_z, p_y).
         let k = Keyframe::from_arrays([1.0, 2.0, 3.0], [1.0, 0.0, 0.0, 0.0]);
         let pose = pose_from_keyframe(&k).expect("unit quaternion");
         assert_eq!(pose.translation, DVec3::new(1.0, -3.0, 2.0));
@@ -236,7 +236,7 @@ mod tests {
             rotation: DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0),
         };
         assert!(pose_from_keyframe(&zero).is_none());
-        // The point conversions are H and H^T (replica-format.md 5.1: p_h = (x, z, -y)).
+        // The point conversions are H and H^T (docs/replica-format.md 5.1: p_h = (x, z, -y)).
         let p = DVec3::new(0.25, -1.5, 2.0);
         assert_eq!(habitat_from_replica(p), HABITAT_FROM_REPLICA * p);
         assert_eq!(replica_from_habitat(habitat_from_replica(p)), p);

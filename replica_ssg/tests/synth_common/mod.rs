@@ -1,5 +1,5 @@
 //! Helpers shared by the `synth_*` tests: plain byte readers of the generated files, written
-//! from replica-format.md (not from the code under test).
+//! from docs/replica-format.md (not from the code under test).
 
 #![expect(
     clippy::unwrap_used,
@@ -10,7 +10,7 @@ use std::path::Path;
 
 use replica_ssg::commands::synth::SynthConfig;
 
-/// The vertex block of `mesh.ply` / `mesh_semantic.ply` (replica-format.md 2.2/2.3).
+/// The vertex block of `mesh.ply` / `mesh_semantic.ply` (docs/replica-format.md 2.2/2.3).
 pub const VERTEX_PROPERTIES: &str = "property float x\nproperty float y\nproperty float z\n\
 property float nx\nproperty float ny\nproperty float nz\n\
 property uchar red\nproperty uchar green\nproperty uchar blue\n";
@@ -35,7 +35,7 @@ fn f32_at(bytes: &[u8], offset: usize) -> f32 {
     f32::from_le_bytes(bytes[offset..offset + 4].try_into().unwrap())
 }
 
-/// Reads a PLY with the exact layout of replica-format.md: 27-byte vertices, 17-byte faces
+/// Reads a PLY with the exact layout of docs/replica-format.md: 27-byte vertices, 17-byte faces
 /// (`mesh.ply`) or 19-byte faces with a trailing u16 id (`semantic`).
 pub fn read_ply(path: &Path, semantic: bool) -> Ply {
     let bytes = std::fs::read(path).unwrap();

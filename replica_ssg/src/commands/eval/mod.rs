@@ -1,5 +1,5 @@
 //! `replica-ssg eval`: evaluates FROSS predictions against a split's ground truth
-//! (fross-spec.md section 4): one-to-one matching of predicted nodes to ground-truth objects
+//! (docs/fross-spec.md section 4): one-to-one matching of predicted nodes to ground-truth objects
 //! through their sample points, then relationship, object and predicate recall, their per-class
 //! means, and the per-class tables laid out as in the paper.
 //!

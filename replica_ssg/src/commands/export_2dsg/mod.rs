@@ -2,7 +2,7 @@
 //! `2DSG/{train,val,test}.json` (COCO detection files) and `2DSG/rel.json`, from every rendered
 //! sequence's `frame-XXXXXX.bb.txt`.
 //!
-//! The semantics are the published `boxes2coco.py` (replicassg-formats.md, "2D scene graphs"):
+//! The semantics are the published `boxes2coco.py` (docs/replicassg-formats.md, "2D scene graphs"):
 //! scenes are the folders of `data/` in sorted order, each in the first split list that names it
 //! (train, validation, test; folders in none are skipped); image ids and annotation ids run from 0
 //! over all scenes; a box goes in when its object's label maps to a Visual Genome class and its

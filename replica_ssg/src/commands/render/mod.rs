@@ -1,5 +1,5 @@
 //! `replica-ssg render`: renders a scene's sequence along its `trajectories.json` keyframes into
-//! `data/<scene>/sequence/`, exactly in the published layout (replicassg-formats.md):
+//! `data/<scene>/sequence/`, exactly in the published layout (docs/replicassg-formats.md):
 //! `_info.txt`, and per frame `color.jpg`, `depth.pgm`, `depth.jpg`, `pose.txt`, `bb.txt`, plus
 //! `instance.png` (16-bit instance ids, which the published tools never wrote).
 //!

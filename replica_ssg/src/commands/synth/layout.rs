@@ -212,7 +212,7 @@ pub struct Layout {
 pub const SLAB_M: f64 = 0.1;
 
 /// Replica's class list: ids 1..=101 in this order (the keys of the published mapping's
-/// `Replica2VisualGenome`, in file order; replica-format.md 3).
+/// `Replica2VisualGenome`, in file order; docs/replica-format.md 3).
 pub const REPLICA_CLASSES: [&str; 101] = [
     "backpack",
     "base-cabinet",
@@ -875,7 +875,7 @@ mod tests {
 
     #[test]
     fn class_ids_follow_the_replica_list() {
-        // replica-format.md 3: backpack is 1 and book is 13 (habitat's room_0 test).
+        // docs/replica-format.md 3: backpack is 1 and book is 13 (habitat's room_0 test).
         assert_eq!(class_id("backpack"), Some(1));
         assert_eq!(class_id("book"), Some(13));
         assert_eq!(class_id("set-of-clothing"), Some(101));

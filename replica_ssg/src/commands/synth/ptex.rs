@@ -1,6 +1,6 @@
 //! PTex textures: the split into sub-meshes (the ReplicaSDK's Morton-code chunks, dumped as
 //! `habitat/sorted_faces.bin`) and one headerless half-float RGB atlas per sub-mesh, one
-//! `tile_size` x `tile_size` tile per quad (replica-format.md 4.1-4.3).
+//! `tile_size` x `tile_size` tile per quad (docs/replica-format.md 4.1-4.3).
 
 use std::collections::BTreeMap;
 
