@@ -160,7 +160,7 @@ impl KeyframeSelector {
         self.seen += 1;
         let keep = match self.strategy {
             KeyframeStrategy::None => true,
-            KeyframeStrategy::Periodic { interval } => index % interval.max(1) as u64 == 0,
+            KeyframeStrategy::Periodic { interval } => index.is_multiple_of(interval.max(1) as u64),
             KeyframeStrategy::Spatial {
                 translation,
                 rotation,
