@@ -8,6 +8,7 @@ pub mod frame;
 pub mod gpu;
 pub mod mesh;
 pub mod ptex;
+pub mod raycast;
 pub mod trajectory;
 
 pub use frame::RenderedFrame;

@@ -42,6 +42,11 @@ pub enum Command {
     /// SLAM trajectories: export for ORB-SLAM3, import its poses, simulate, trajectory error.
     #[command(subcommand_required = true)]
     Slam(commands::slam::SlamArgs),
+    /// Render a 3RScan scan as `rio_renderer_render_all <data> <scan> sequence 0` does.
+    #[command(name = "render-3rscan")]
+    Render3rscan(commands::rscan::render::Render3rscanArgs),
+    /// Derive label sets: `3dssg-to-scannet` writes `3DSSG_subset/relationships20.json`.
+    Labels(commands::rscan::labels::LabelsArgs),
     /// The whole chain on a generated scene: synth, render, export, FROSS, evaluate, print the table.
     Demo(commands::demo::DemoArgs),
 }
@@ -70,6 +75,8 @@ impl Command {
             Self::Eval(args) => eval::run(&args.try_into()?).map(done),
             Self::Slam(args) => slam::run(&args.try_into()?).map(done),
             Self::Sweep(args) => sweep::run(&args.try_into()?).map(done),
+            Self::Render3rscan(args) => commands::rscan::render::run(&args.try_into()?).map(done),
+            Self::Labels(args) => commands::rscan::labels::run(&args.into()).map(done),
             Self::Demo(args) => demo::run(&args.try_into()?).map(done),
         }
     }

@@ -53,6 +53,7 @@ pub mod predicted_2dsg;
 pub mod predictions;
 pub mod relationships;
 pub mod render_manifest;
+pub mod rscan;
 pub mod sequence;
 pub mod slam;
 pub mod splits;

@@ -285,6 +285,42 @@ pub enum MeshError {
         /// The file.
         path: PathBuf,
     },
+    /// The OBJ's material library (`mtllib`) is missing or malformed.
+    #[error(
+        "cannot load the material library {mtl:?} of the OBJ (needed for its texture): {message} in {path:?}"
+    )]
+    ObjMaterial {
+        /// The `mtllib` named in the OBJ (empty if it names none).
+        mtl: String,
+        /// What tobj reported.
+        message: String,
+        /// The OBJ file.
+        path: PathBuf,
+    },
+    /// A texture image (`map_Kd`) is missing or cannot be decoded.
+    #[error("cannot load texture {texture:?} of material {material:?}: {message} (OBJ {path:?})")]
+    Texture {
+        /// The texture file.
+        texture: PathBuf,
+        /// The material naming it.
+        material: String,
+        /// What went wrong.
+        message: String,
+        /// The OBJ file.
+        path: PathBuf,
+    },
+    /// A textured object has no texture coordinates (`vt`) on its faces.
+    #[error(
+        "object {object:?} uses texture {texture:?} but its faces have no texture coordinates (`f v/vt`) in {path:?}"
+    )]
+    TexCoords {
+        /// The object/group name.
+        object: String,
+        /// The texture file.
+        texture: PathBuf,
+        /// The OBJ file.
+        path: PathBuf,
+    },
     /// The OBJ instance sidecar JSON is malformed.
     #[error(
         "invalid OBJ instance sidecar (expected a JSON object mapping object/group names to unsigned integer instance ids): {message} in {path:?}"

@@ -13,6 +13,8 @@
 //!
 //! - [`load_gltf`]: glTF 2.0 nodes and primitives, instance ids from node `extras`
 //!   `{"instance_id": n}`; details on [`load_gltf`].
+//! - [`load_textured_obj`]: a textured OBJ (3RScan's `mesh.refined.v2.obj`), colours sampled
+//!   from its `map_Kd` texture per vertex; [`TexturedObj`] writes one.
 //! - [`load_obj`]: one instance per object/group, ids from the sidecar
 //!   `<file>.instances.json` (`{"name": id, ...}`), else 1, 2, 3, ... in file order.
 //!
@@ -24,6 +26,7 @@ mod cpu_mesh;
 mod error;
 mod gltf;
 mod obj;
+mod obj_write;
 mod ply;
 mod replica;
 
@@ -32,7 +35,8 @@ use std::path::Path;
 pub use self::gltf::load_gltf;
 pub use cpu_mesh::{CpuMesh, MeshBounds};
 pub use error::{MeshError, SanityError};
-pub use obj::{load_obj, obj_sidecar_path};
+pub use obj::{load_obj, load_textured_obj, obj_sidecar_path};
+pub use obj_write::{TexturedObj, TexturedObjFiles};
 pub use ply::PlyOptions;
 pub use replica::{
     MESH_FACE_RECORD_BYTES, ReplicaQuadMesh, SEMANTIC_FACE_RECORD_BYTES, VERTEX_RECORD_BYTES,

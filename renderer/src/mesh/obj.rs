@@ -67,6 +67,94 @@ fn read_sidecar(path: &Path) -> Result<Option<BTreeMap<String, u32>>, MeshError>
 /// sidecar, [`MeshError::FaceIndexOutOfRange`] / [`MeshError::FaceSize`] for bad faces,
 /// [`MeshError::Sanity`] if the result is inconsistent (e.g. non-finite positions).
 pub fn load_obj(path: &Path) -> Result<CpuMesh, MeshError> {
+    load_obj_with(path, false)
+}
+
+/// Loads a textured OBJ such as 3RScan's `mesh.refined.v2.obj` (docs/3rscan.md section 3): as
+/// [`load_obj`], but every vertex of an object whose material has a diffuse texture (`map_Kd`,
+/// relative to the OBJ's folder) takes the texel under its texture coordinate (nearest texel,
+/// `v` up, coordinates wrapped into `[0, 1)`). Colours are per vertex, so texture detail finer
+/// than the mesh is lost (3RScan's meshes are dense; docs/3rscan.md section 4 says what this
+/// changes in the rendered colour image).
+///
+/// # Errors
+/// As [`load_obj`], and [`MeshError::ObjMaterial`] for a missing or malformed `mtllib`,
+/// [`MeshError::Texture`] for a missing or undecodable texture, [`MeshError::TexCoords`] for
+/// a textured object without `vt`.
+pub fn load_textured_obj(path: &Path) -> Result<CpuMesh, MeshError> {
+    load_obj_with(path, true)
+}
+
+/// The `mtllib` an OBJ names (for error messages), empty if none.
+fn mtllib_name(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| {
+            text.lines().find_map(|line| {
+                line.trim()
+                    .strip_prefix("mtllib")
+                    .map(|rest| rest.trim().to_owned())
+            })
+        })
+        .unwrap_or_default()
+}
+
+/// A decoded texture, RGB8, row 0 at the top.
+struct Texture {
+    width: u32,
+    height: u32,
+    rgb: Vec<u8>,
+}
+
+impl Texture {
+    fn load(texture: &Path, material: &str, obj: &Path) -> Result<Self, MeshError> {
+        let error = |message: String| MeshError::Texture {
+            texture: texture.to_path_buf(),
+            material: material.to_owned(),
+            message,
+            path: obj.to_path_buf(),
+        };
+        let image = image::ImageReader::open(texture)
+            .map_err(|e| error(e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| error(e.to_string()))?
+            .decode()
+            .map_err(|e| error(e.to_string()))?
+            .into_rgb8();
+        if image.width() == 0 || image.height() == 0 {
+            return Err(error("the image is empty".to_owned()));
+        }
+        Ok(Self {
+            width: image.width(),
+            height: image.height(),
+            rgb: image.into_raw(),
+        })
+    }
+
+    /// The texel under `(u, v)`: `v = 0` is the bottom row, coordinates wrap.
+    fn sample(&self, u: f32, v: f32) -> [u8; 3] {
+        let wrap = |t: f32| {
+            if t.is_finite() {
+                t.rem_euclid(1.0)
+            } else {
+                0.0
+            }
+        };
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "wrapped into [0, 1) and clamped to the image"
+        )]
+        let (x, y) = (
+            ((wrap(u) * self.width as f32) as u32).min(self.width - 1),
+            (((1.0 - wrap(v)) * self.height as f32) as u32).min(self.height - 1),
+        );
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+}
+
+fn load_obj_with(path: &Path, textured: bool) -> Result<CpuMesh, MeshError> {
     let path_buf = || path.to_path_buf();
     let sidecar = read_sidecar(path)?;
     let options = tobj::LoadOptions {
@@ -79,7 +167,18 @@ pub fn load_obj(path: &Path) -> Result<CpuMesh, MeshError> {
         source,
         path: path_buf(),
     })?;
-    let materials = materials.unwrap_or_default();
+    let materials = match materials {
+        Ok(materials) => materials,
+        Err(error) if textured => {
+            return Err(MeshError::ObjMaterial {
+                mtl: mtllib_name(path),
+                message: error.to_string(),
+                path: path_buf(),
+            });
+        }
+        Err(_) => Vec::new(),
+    };
+    let mut textures: BTreeMap<PathBuf, Texture> = BTreeMap::new();
 
     let mut ids_by_name: Vec<(String, u32)> = Vec::new();
     let mut mesh = CpuMesh::default();
@@ -164,7 +263,29 @@ pub fn load_obj(path: &Path) -> Result<CpuMesh, MeshError> {
         } else {
             vertex_normals(&positions, &triangles)
         };
-        let colors = if m.vertex_color.len() == m.positions.len() {
+        let material = m.material_id.and_then(|i| materials.get(i));
+        let texture_file = material
+            .and_then(|mat| mat.diffuse_texture.as_deref())
+            .filter(|_| textured)
+            .map(|name| path.parent().unwrap_or(Path::new("")).join(name));
+        let colors = if let (Some(texture_file), Some(material)) = (texture_file, material) {
+            if m.texcoords.len() != 2 * num_vertices {
+                return Err(MeshError::TexCoords {
+                    object: model.name.clone(),
+                    texture: texture_file,
+                    path: path_buf(),
+                });
+            }
+            if !textures.contains_key(&texture_file) {
+                let texture = Texture::load(&texture_file, &material.name, path)?;
+                textures.insert(texture_file.clone(), texture);
+            }
+            let texture = &textures[&texture_file];
+            m.texcoords
+                .chunks_exact(2)
+                .map(|uv| texture.sample(uv[0], uv[1]))
+                .collect()
+        } else if m.vertex_color.len() == m.positions.len() {
             m.vertex_color
                 .chunks_exact(3)
                 .map(|c| [unit_to_u8(c[0]), unit_to_u8(c[1]), unit_to_u8(c[2])])

@@ -67,6 +67,22 @@ pub struct DemoArgs {
     /// FROSS's Hellinger merging threshold.
     #[arg(long, default_value_t = DEFAULT_HELLINGER)]
     pub hellinger: f64,
+    /// `replica` (the chain above) or `3rscan` (a generated 3RScan scan: synth --format 3rscan,
+    /// render-3rscan, labels, export-2dsg --label-set scannet20, fross and eval on ScanNet
+    /// classes, 24 frames; `--out`, `--seed` and `--hellinger` apply).
+    #[arg(long, value_enum, default_value_t = DatasetKind::Replica)]
+    pub dataset_kind: DatasetKind,
+}
+
+/// Which chain `demo` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DatasetKind {
+    /// ReplicaSSG.
+    #[value(name = "replica")]
+    Replica,
+    /// 3RScan + 3DSSG.
+    #[value(name = "3rscan")]
+    Rscan,
 }
 
 /// What `replica-ssg demo` runs: the configuration of every stage.
@@ -80,6 +96,9 @@ pub struct DemoConfig {
     pub fross: FrossConfig,
     /// Evaluation of FROSS's predictions.
     pub eval: EvalConfig,
+    /// Which chain runs: ReplicaSSG (the stages above) or 3RScan (its own chain into the same
+    /// root, with the seed and the Hellinger threshold above).
+    pub dataset_kind: DatasetKind,
 }
 
 impl DemoConfig {
@@ -123,6 +142,7 @@ impl DemoConfig {
                 ..FrossConfig::new(&out, &predictions)
             },
             eval: EvalConfig::new(&out, predictions),
+            dataset_kind: DatasetKind::Replica,
         }
     }
 
@@ -143,7 +163,7 @@ impl TryFrom<DemoArgs> for DemoConfig {
     type Error = ConfigError;
 
     fn try_from(args: DemoArgs) -> Result<Self, ConfigError> {
-        let config = Self::with(
+        let mut config = Self::with(
             args.out,
             &args.scene,
             args.seed,
@@ -151,6 +171,7 @@ impl TryFrom<DemoArgs> for DemoConfig {
             (args.fps, args.seconds),
             args.hellinger,
         );
+        config.dataset_kind = args.dataset_kind;
         config.render.check()?;
         config.fross.check()?;
         Ok(config)
@@ -321,6 +342,14 @@ pub fn run_demo(config: &DemoConfig, quiet: bool) -> anyhow::Result<DemoReport> 
 /// # Errors
 /// See [`run_demo`]; a failure to write to stdout.
 pub fn run(config: &DemoConfig) -> anyhow::Result<()> {
+    if config.dataset_kind == DatasetKind::Rscan {
+        return super::rscan::demo::run(
+            config.dataset(),
+            config.synth.seed,
+            super::rscan::synth::DEFAULT_FRAMES,
+            config.fross.hellinger,
+        );
+    }
     let start = Instant::now();
     let report = run_demo(config, false)?;
     let mut out = crate::config::stdout();

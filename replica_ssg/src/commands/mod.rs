@@ -9,5 +9,6 @@ pub mod objects;
 pub mod render;
 pub mod slam;
 pub mod sweep;
+pub mod rscan;
 pub mod synth;
 pub mod validate;

@@ -23,6 +23,7 @@ use schema::predictions::Predictions;
 use serde_json::{Value, json};
 
 use super::fross::inputs;
+use super::rscan::LabelCategories;
 use crate::config::{ConfigError, SplitArg};
 use schema::{ClassMapping, DatasetLayout, ObjectsFile, RelationshipsFile, Split};
 
@@ -41,6 +42,10 @@ pub struct EvalArgs {
     /// Print the results as JSON (the published `evaluate.py` fields) instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// `replica` (a ReplicaSSG root) or `scannet` (a 3RScan root: 3DSSG with the 20 ScanNet
+    /// classes; docs/3rscan.md section 7).
+    #[arg(long, value_enum, default_value_t = LabelCategories::Replica)]
+    pub label_categories: LabelCategories,
 }
 
 /// What `replica-ssg eval` evaluates.
@@ -54,6 +59,8 @@ pub struct EvalConfig {
     pub predictions: PathBuf,
     /// Print the results as JSON instead of tables.
     pub json: bool,
+    /// ReplicaSSG or 3DSSG with the 20 ScanNet classes.
+    pub label_categories: LabelCategories,
 }
 
 impl EvalConfig {
@@ -65,6 +72,7 @@ impl EvalConfig {
             split: Split::Test,
             predictions: predictions.into(),
             json: false,
+            label_categories: LabelCategories::Replica,
         }
     }
 }
@@ -78,6 +86,7 @@ impl TryFrom<EvalArgs> for EvalConfig {
             split: args.split.into(),
             predictions: args.predictions,
             json: args.json,
+            label_categories: args.label_categories,
         })
     }
 }
@@ -153,7 +162,7 @@ fn gt_scene(
 }
 
 /// The predictions of one scene, as the evaluation takes them.
-fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedScene {
+pub(crate) fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedScene {
     let index_of_id: HashMap<u64, usize> = scene
         .nodes
         .iter()
@@ -188,6 +197,9 @@ fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedSc
 /// # Errors
 /// Unreadable or inconsistent files, named with their place.
 pub fn compute(args: &EvalConfig) -> Result<Evaluation> {
+    if args.label_categories == LabelCategories::Scannet {
+        return super::rscan::evaluate::compute(args);
+    }
     let layout = DatasetLayout::new(&args.dataset);
     let scenes = inputs::read_split(&layout, args.split)?;
     let mapping = inputs::read_mapping(&layout)?;

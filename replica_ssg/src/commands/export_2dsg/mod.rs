@@ -36,6 +36,21 @@ pub struct Export2dsgArgs {
     /// out. The published export drops `w * h < 1`.
     #[arg(long, default_value_t = DEFAULT_MIN_BOX_AREA)]
     pub min_box_area: f64,
+    /// `replicassg`: `2DSG/` of a ReplicaSSG root; `scannet20`: `2DSG20/` of a 3RScan root
+    /// with the 20 ScanNet classes (FROSS's `boxes2coco.py --label_categories scannet`).
+    #[arg(long, value_enum, default_value_t = LabelSet::Replicassg)]
+    pub label_set: LabelSet,
+}
+
+/// The label set (and dataset kind) of an export.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum LabelSet {
+    /// ReplicaSSG: Visual Genome classes and predicates, `2DSG/`.
+    #[value(name = "replicassg")]
+    Replicassg,
+    /// 3RScan + 3DSSG: the 20 ScanNet classes and 7 predicates, `2DSG20/`.
+    #[value(name = "scannet20")]
+    Scannet20,
 }
 
 /// Default of `--min-box-area`, pixels: the published export drops `w * h < 1`.
@@ -63,6 +78,8 @@ pub struct Export2dsgConfig {
     pub dataset: PathBuf,
     /// How boxes are selected.
     pub options: Export2dsgOptions,
+    /// ReplicaSSG (`2DSG/`) or 3DSSG with the 20 ScanNet classes (`2DSG20/`).
+    pub label_set: LabelSet,
 }
 
 impl TryFrom<Export2dsgArgs> for Export2dsgConfig {
@@ -80,6 +97,7 @@ impl TryFrom<Export2dsgArgs> for Export2dsgConfig {
             options: Export2dsgOptions {
                 min_box_area: args.min_box_area,
             },
+            label_set: args.label_set,
         })
     }
 }
@@ -379,6 +397,9 @@ fn list_box_files(sequence: &Path) -> Result<Vec<(u64, String, PathBuf)>, Export
 /// # Errors
 /// See [`export_2dsg`]; a failure to write to stdout.
 pub fn run(args: &Export2dsgConfig) -> anyhow::Result<()> {
+    if args.label_set == LabelSet::Scannet20 {
+        return crate::commands::rscan::export::run(&args.dataset);
+    }
     let start = Instant::now();
     let summary = export_2dsg(&args.dataset, &args.options)?;
     let mut out = crate::config::stdout();

@@ -39,10 +39,17 @@ fn parse_file_name(name: &str) -> Option<(&str, u32)> {
 
 /// Reads `2DSG/<split>.json` and `2DSG/rel.json`: per scene, its frames sorted by index.
 pub fn read_gt_2dsg(layout: &DatasetLayout, split: Split) -> Result<HashMap<String, Vec<GtFrame>>> {
-    let coco_path = layout.coco_json(split);
-    let coco = CocoFile::read(&coco_path)?;
-    let rel_path = layout.rel_json();
-    let rel = RelFile::read(&rel_path)?;
+    read_gt_2dsg_files(&layout.coco_json(split), &layout.rel_json(), split)
+}
+
+/// As [`read_gt_2dsg`], from the COCO file and `rel.json` given (`2DSG20/` of a 3RScan root).
+pub fn read_gt_2dsg_files(
+    coco_path: &Path,
+    rel_path: &Path,
+    split: Split,
+) -> Result<HashMap<String, Vec<GtFrame>>> {
+    let coco = CocoFile::read(coco_path)?;
+    let rel = RelFile::read(rel_path)?;
     let rel_split = rel.split(split);
 
     let mut by_image: HashMap<u64, (String, GtFrame)> = HashMap::with_capacity(coco.images.len());

@@ -35,8 +35,10 @@ use fross::{
 };
 use schema::predicted_2dsg;
 use schema::predictions::{self, KeyframeRecord, PredictionOptions, Predictions};
+use schema::rscan::RscanLayout;
 use schema::{DatasetLayout, Split};
 
+use super::rscan::{LabelCategories, fross_inputs};
 use crate::config::{ConfigError, SplitArg};
 
 pub use report::{RunSummary, summary_json, summary_text};
@@ -301,6 +303,10 @@ pub struct FrossArgs {
     /// The predictions file to write.
     #[arg(long)]
     pub out: PathBuf,
+    /// `replica` (a ReplicaSSG root) or `scannet` (a 3RScan root: `2DSG20/`, rendered depth,
+    /// the loader's quarter turn; docs/3rscan.md section 7).
+    #[arg(long, value_enum, default_value_t = LabelCategories::Replica)]
+    pub label_categories: LabelCategories,
 }
 
 /// Where the 2D scene graphs of a FROSS run come from.
@@ -365,6 +371,8 @@ pub struct FrossConfig {
     pub no_progress: bool,
     /// The predictions file to write.
     pub out: PathBuf,
+    /// ReplicaSSG or 3DSSG with the 20 ScanNet classes.
+    pub label_categories: LabelCategories,
 }
 
 impl FrossConfig {
@@ -392,6 +400,7 @@ impl FrossConfig {
             json: false,
             no_progress: false,
             out: out.into(),
+            label_categories: LabelCategories::Replica,
         }
     }
 
@@ -550,6 +559,7 @@ impl TryFrom<FrossArgs> for FrossConfig {
             json: args.json,
             no_progress: args.no_progress,
             out: args.out,
+            label_categories: args.label_categories,
         };
         config.check()?;
         Ok(config)
@@ -678,9 +688,32 @@ pub fn compute_with(
     let layout = DatasetLayout::new(&args.dataset);
     let split = args.split.short_name();
     args.check()?;
-    let scenes = inputs::read_split(&layout, args.split)?;
-    let mapping = inputs::read_mapping(&layout)?;
-    let (num_classes, num_predicates) = (mapping.vg_classes().len(), mapping.vg_predicates().len());
+    let rscan = (args.label_categories == LabelCategories::Scannet)
+        .then(|| RscanLayout::new(&args.dataset));
+    if rscan.is_some() && matches!(args.merger, MergerKind::Kim(_)) {
+        bail!(
+            "--merger kim needs colour images in the Replica layout; it is not available with --label-categories scannet"
+        );
+    }
+    let (scenes, classes, predicates) = match &rscan {
+        Some(rscan) => {
+            let (classes, predicates) = fross_inputs::read_labels(rscan)?;
+            (
+                fross_inputs::read_split(rscan, args.split)?,
+                classes,
+                predicates,
+            )
+        }
+        None => {
+            let mapping = inputs::read_mapping(&layout)?;
+            (
+                inputs::read_split(&layout, args.split)?,
+                mapping.vg_classes().to_vec(),
+                mapping.vg_predicates().to_vec(),
+            )
+        }
+    };
+    let (num_classes, num_predicates) = (classes.len(), predicates.len());
     let predicted_lines;
     let mut gt_by_scene: HashMap<String, Vec<InputFrame>> = HashMap::new();
     let mut by_scene: HashMap<String, BTreeMap<u32, scene::FrameInput<'_>>> = HashMap::new();
@@ -694,7 +727,11 @@ pub fn compute_with(
         }
         "predictions"
     } else {
-        for (scene, frames) in inputs::read_gt_2dsg(&layout, args.split)? {
+        let gt = match &rscan {
+            Some(rscan) => fross_inputs::read_gt_2dsg(rscan, args.split)?,
+            None => inputs::read_gt_2dsg(&layout, args.split)?,
+        };
+        for (scene, frames) in gt {
             check_gt_predicates(&layout, args.split, &scene, &frames, num_predicates)?;
             check_gt_classes(&layout, args.split, &scene, &frames, num_classes)?;
             gt_by_scene.insert(scene, gt_frames(&frames));
@@ -731,6 +768,7 @@ pub fn compute_with(
     );
     let run = scene::RunContext {
         layout: &layout,
+        rscan,
         options: args.options(num_predicates),
         kim: args.kim_options(num_predicates),
         filter: args.filter_options(),
@@ -794,8 +832,8 @@ pub fn compute_with(
         },
         num_object_classes: num_classes,
         num_predicates,
-        object_classes: mapping.vg_classes().to_vec(),
-        predicates: mapping.vg_predicates().to_vec(),
+        object_classes: classes,
+        predicates,
         frame_count: summary.frames as u64,
         keyframe_count: summary.keyframes as u64,
         scenes: out_scenes,

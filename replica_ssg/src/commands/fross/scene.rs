@@ -14,9 +14,11 @@ use fross::{
 use rayon::prelude::*;
 use schema::predicted_2dsg::PredictedFrame;
 use schema::predictions::{PredictedEdge, PredictedNode, ScenePredictions};
+use schema::rscan::RscanLayout;
 use schema::{DatasetLayout, Intrinsics, Pose};
 
 use super::inputs;
+use crate::commands::rscan::fross_inputs;
 use super::report::RunSummary;
 
 /// Frames whose files are read in parallel before they are processed in order.
@@ -68,6 +70,8 @@ impl Merger {
 pub struct RunContext<'a> {
     /// The dataset.
     pub layout: &'a DatasetLayout,
+    /// A 3RScan root (`--label-categories scannet`): frames are read from it instead.
+    pub rscan: Option<RscanLayout>,
     /// FROSS options.
     pub options: FrossOptions,
     /// Kim's options, when Kim's merger runs.
@@ -125,7 +129,10 @@ pub fn run_scene(
         return Ok(merger);
     }
     let layout = run.layout;
-    let info = inputs::read_info(layout, scene)?;
+    let info = match &run.rscan {
+        Some(rscan) => fross_inputs::read_info(rscan, scene)?,
+        None => inputs::read_info(layout, scene)?,
+    };
     // Every frame of the sequence goes through the keyframe decision (as the published loader
     // iterates the sequence); without selection, frames without a 2D scene graph are no-ops.
     let mut indices: Vec<u32> = frames.keys().copied().collect();
@@ -154,7 +161,10 @@ pub fn run_scene(
     for batch in indices.chunks(READ_BATCH) {
         let poses: Vec<Pose> = batch
             .par_iter()
-            .map(|&f| inputs::read_pose(layout, scene, f, run.slam_poses))
+            .map(|&f| match &run.rscan {
+                Some(rscan) => fross_inputs::read_pose(rscan, scene, f),
+                None => inputs::read_pose(layout, scene, f, run.slam_poses),
+            })
             .collect::<Result<_>>()?;
         let mut keyframes = Vec::new();
         for (&f, pose) in batch.iter().zip(poses) {
@@ -258,6 +268,14 @@ fn merge_batch(
         .par_iter()
         .map(|k| -> Result<Images> {
             let mut depth = Vec::new();
+            if let Some(rscan) = &run.rscan {
+                let intrinsics = fross_inputs::read_depth(rscan, scene, k.frame, info, &mut depth)?;
+                return Ok(Images {
+                    depth,
+                    intrinsics,
+                    color: None,
+                });
+            }
             inputs::read_depth(layout, scene, k.frame, info, &mut depth)?;
             let (width, height) = (info.depth.width, info.depth.height);
             let mut intrinsics = if want_color { info.color } else { info.depth };

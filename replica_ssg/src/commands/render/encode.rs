@@ -127,8 +127,22 @@ pub fn encode_jpeg(
     height: u32,
     path: &Path,
 ) -> Result<Vec<u8>, RenderCommandError> {
+    encode_jpeg_with_quality(rgb, width, height, JPEG_QUALITY, path)
+}
+
+/// An RGB JPEG of quality `quality` (1..=100).
+///
+/// # Errors
+/// [`RenderCommandError::Encode`] naming `path`.
+pub fn encode_jpeg_with_quality(
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+    quality: u8,
+    path: &Path,
+) -> Result<Vec<u8>, RenderCommandError> {
     let mut bytes = Vec::with_capacity(rgb.len() / 8);
-    JpegEncoder::new_with_quality(&mut bytes, JPEG_QUALITY)
+    JpegEncoder::new_with_quality(&mut bytes, quality)
         .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
         .map_err(|e| RenderCommandError::Encode {
             path: path.to_path_buf(),
@@ -167,7 +181,7 @@ pub fn encode_instance_png(
     height: u32,
     path: &Path,
 ) -> Result<Vec<u8>, RenderCommandError> {
-    let mut samples = Vec::with_capacity(ids.len() * 2);
+    let mut samples = Vec::with_capacity(ids.len());
     for &id in ids {
         let Ok(id16) = u16::try_from(id) else {
             return Err(RenderCommandError::InstanceIdTooLarge {
@@ -175,9 +189,23 @@ pub fn encode_instance_png(
                 id,
             });
         };
-        // image's 16-bit encoders take native-endian samples.
-        samples.extend_from_slice(&id16.to_ne_bytes());
+        samples.push(id16);
     }
+    encode_gray16_png(&samples, width, height, path)
+}
+
+/// A 16-bit greyscale PNG.
+///
+/// # Errors
+/// [`RenderCommandError::Encode`] naming `path`.
+pub fn encode_gray16_png(
+    values: &[u16],
+    width: u32,
+    height: u32,
+    path: &Path,
+) -> Result<Vec<u8>, RenderCommandError> {
+    // image's 16-bit encoders take native-endian samples.
+    let samples: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
     let mut bytes = Vec::new();
     PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Adaptive)
         .write_image(&samples, width, height, image::ExtendedColorType::L16)

@@ -52,7 +52,8 @@ struct Finished<'a> {
     rendered: RenderedFrame,
 }
 
-fn progress_bar(len: usize) -> ProgressBar {
+/// The frames progress bar of `render` (also used by `render-3rscan`).
+pub(crate) fn progress_bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     if let Some(style) = progress_style() {
         bar.set_style(style);

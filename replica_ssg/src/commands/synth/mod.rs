@@ -96,6 +96,13 @@ pub struct SynthArgs {
     /// Split file that lists the scene, unless a split already lists it.
     #[arg(long, value_enum, default_value_t = SplitArg::Test)]
     pub split: SplitArg,
+    /// File format: `replica` (a Replica scene with ReplicaSSG annotations) or `3rscan` (a
+    /// 3RScan scan with 3DSSG annotations; needs a GPU for its raw frames).
+    #[arg(long, value_enum, default_value_t = SynthFormat::Replica)]
+    pub format: SynthFormat,
+    /// Frames of the sequence (`--format 3rscan` only).
+    #[arg(long, default_value_t = crate::commands::rscan::synth::DEFAULT_FRAMES)]
+    pub frames: usize,
 }
 
 /// What `replica-ssg synth` generates and where.
@@ -111,6 +118,21 @@ pub struct SynthConfig {
     pub scale: Scale,
     /// Split file that lists the scene, unless a split already lists it.
     pub split: Split,
+    /// File format.
+    pub format: SynthFormat,
+    /// Frames of the sequence (`SynthFormat::Rscan` only).
+    pub frames: usize,
+}
+
+/// The file format `synth` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SynthFormat {
+    /// Replica's scene folder and ReplicaSSG's annotations.
+    #[value(name = "replica")]
+    Replica,
+    /// A 3RScan scan folder and 3DSSG's annotations (docs/3rscan.md).
+    #[value(name = "3rscan")]
+    Rscan,
 }
 
 impl SynthConfig {
@@ -123,6 +145,8 @@ impl SynthConfig {
             seed,
             scale: Scale::Small,
             split: Split::Test,
+            format: SynthFormat::Replica,
+            frames: crate::commands::rscan::synth::DEFAULT_FRAMES,
         }
     }
 }
@@ -138,6 +162,8 @@ impl TryFrom<SynthArgs> for SynthConfig {
             seed: args.seed,
             scale: args.scale.into(),
             split: args.split.into(),
+            format: args.format,
+            frames: args.frames,
         })
     }
 }
@@ -348,6 +374,9 @@ pub fn synthesize(args: &SynthConfig) -> Result<(SynthScene, WrittenFiles), Synt
 /// Any failure of [`synthesize`], with the scene named.
 pub fn run(args: &SynthConfig) -> anyhow::Result<()> {
     use anyhow::Context as _;
+    if args.format == SynthFormat::Rscan {
+        return crate::commands::rscan::synth::run(&args.clone().into());
+    }
     let (scene, files) = synthesize(args)
         .with_context(|| format!("synthesize scene {:?} into {:?}", args.scene, args.out))?;
     let total_bytes: u64 = files

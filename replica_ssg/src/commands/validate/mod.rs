@@ -105,6 +105,17 @@ pub fn run(args: &ValidateConfig) -> anyhow::Result<ExitCode> {
         "dataset folder {} does not exist",
         args.dataset.display()
     );
+    if !args.dataset.join("ReplicaSSG").exists()
+        && schema::rscan::RscanLayout::looks_like(&args.dataset)
+    {
+        let failed =
+            crate::commands::rscan::doctor::run(&args.dataset, args.json, args.deny_warnings)?;
+        return Ok(if failed {
+            ExitCode::FAILURE
+        } else {
+            ExitCode::SUCCESS
+        });
+    }
     let layout = DatasetLayout::detect(&args.dataset);
     let report = validate(&layout);
     let text = if args.json {

@@ -1,0 +1,142 @@
+//! The inputs of `fross --label-categories scannet` on a 3RScan root, as FROSS's
+//! `Merging/sg_loader.py` reads them (docs/3rscan.md section 7): `2DSG20/<split>.json` +
+//! `2DSG20/rel.json`, the split from `3DSSG_subset/`, the 20 classes and 7 predicates of
+//! `3dssg_to_scannet.json`, depth from `frame-XXXXXX.rendered.depth.png` (portrait, millimetres
+//! over `m_depthShift`, rio's 9999 background kept as the script keeps it) and the colour
+//! intrinsics and camera turned a quarter clockwise like the images.
+
+use std::collections::HashMap;
+
+use anyhow::{Context as _, Result};
+use glam::{DMat3, DVec3};
+use schema::rscan::{RscanLayout, ScanNetMapping};
+use schema::sequence::{SequenceInfo, read_pose_txt};
+use schema::splits::{SceneList, Split};
+use schema::{Intrinsics, Pose};
+
+use crate::commands::fross::inputs::{GtFrame, read_gt_2dsg_files};
+use crate::commands::render::encode::frame_file_name;
+
+/// The scans of a split.
+///
+/// # Errors
+/// A missing or malformed split file.
+pub fn read_split(layout: &RscanLayout, split: Split) -> Result<Vec<String>> {
+    Ok(SceneList::read(&layout.split_file(split))?.scenes)
+}
+
+/// `ScanNet_list` and `ScanNet_rel`.
+///
+/// # Errors
+/// A missing or malformed `3dssg_to_scannet.json`.
+pub fn read_labels(layout: &RscanLayout) -> Result<(Vec<String>, Vec<String>)> {
+    let mapping = ScanNetMapping::read(&layout.scannet_mapping())?;
+    Ok((mapping.scannet_list, mapping.scannet_rel))
+}
+
+/// `2DSG20/<split>.json` and `2DSG20/rel.json`: per scan, its frames by index.
+///
+/// # Errors
+/// As `fross::inputs::read_gt_2dsg`.
+pub fn read_gt_2dsg(layout: &RscanLayout, split: Split) -> Result<HashMap<String, Vec<GtFrame>>> {
+    let dir = layout.sg2d20_dir();
+    read_gt_2dsg_files(
+        &dir.join(format!("{}.json", split.short_name())),
+        &dir.join(schema::coco::RelFile::FILE_NAME),
+        split,
+    )
+}
+
+/// `sequence/_info.txt` of a scan.
+///
+/// # Errors
+/// A missing or malformed file.
+pub fn read_info(layout: &RscanLayout, scan: &str) -> Result<SequenceInfo> {
+    Ok(SequenceInfo::read(
+        &layout.sequence_dir(scan).join(SequenceInfo::FILE_NAME),
+    )?)
+}
+
+/// The loader's quarter turn of the camera (`camera_rot @ [[0, 1, 0], [-1, 0, 0], [0, 0, 1]]`).
+#[must_use]
+pub fn turned_pose(pose: Pose) -> Pose {
+    let turn = DMat3::from_cols(DVec3::new(0.0, -1.0, 0.0), DVec3::X, DVec3::Z);
+    Pose {
+        rotation: pose.rotation * turn,
+        translation: pose.translation,
+    }
+}
+
+/// The loader's turned colour intrinsics: `fx, fy = fy, fx`, `cx, cy = H - cy, cx`, for an
+/// image `width x height` (the portrait depth image).
+#[must_use]
+pub fn turned_intrinsics(color: &Intrinsics, width: u32, height: u32) -> Intrinsics {
+    Intrinsics {
+        width,
+        height,
+        fx: color.fy,
+        fy: color.fx,
+        cx: f64::from(color.height) - color.cy,
+        cy: color.cx,
+    }
+}
+
+/// One frame's pose, turned as the loader does.
+///
+/// # Errors
+/// A missing or malformed `pose.txt` (named).
+pub fn read_pose(layout: &RscanLayout, scan: &str, frame: u32) -> Result<Pose> {
+    let dir = layout.sequence_dir(scan);
+    let pose = read_pose_txt(&dir.join(frame_file_name(frame as usize, "pose.txt")))?;
+    Ok(turned_pose(pose))
+}
+
+/// One frame's depth (metres, row-major, into `out`) and its turned intrinsics.
+///
+/// # Errors
+/// A missing or undecodable `rendered.depth.png` (named).
+pub fn read_depth(
+    layout: &RscanLayout,
+    scan: &str,
+    frame: u32,
+    info: &SequenceInfo,
+    out: &mut Vec<f64>,
+) -> Result<Intrinsics> {
+    let dir = layout.sequence_dir(scan);
+    let depth_path = dir.join(frame_file_name(frame as usize, "rendered.depth.png"));
+    let image = image::open(&depth_path)
+        .with_context(|| {
+            format!(
+                "cannot read {} (render the scan with render-3rscan)",
+                depth_path.display()
+            )
+        })?
+        .into_luma16();
+    let shift = f64::from(info.depth_shift.max(1));
+    out.clear();
+    out.extend(image.as_raw().iter().map(|&v| f64::from(v) / shift));
+    Ok(turned_intrinsics(&info.color, image.width(), image.height()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quarter_turn_of_the_camera_and_intrinsics() {
+        // The turned camera's x axis is the original's -y, its y axis the original's x.
+        let turned = turned_pose(Pose::IDENTITY);
+        assert_eq!(turned.rotation * DVec3::X, DVec3::new(0.0, -1.0, 0.0));
+        assert_eq!(turned.rotation * DVec3::Y, DVec3::X);
+        let k = Intrinsics {
+            width: 960,
+            height: 540,
+            fx: 877.5,
+            fy: 870.0,
+            cx: 479.75,
+            cy: 269.75,
+        };
+        let t = turned_intrinsics(&k, 540, 960);
+        assert_eq!((t.fx, t.fy, t.cx, t.cy), (870.0, 877.5, 270.25, 479.75));
+    }
+}
