@@ -26,10 +26,10 @@ use schema::rscan::{SsgScanObjects, VisibilityRow};
 use schema::sequence::{InstanceBox, boxes_text};
 
 use crate::commands::render::RenderCommandError;
-use renderer::boxes::instance_boxes;
 use crate::commands::render::encode::{
     encode_gray16_png, encode_jpeg_with_quality, frame_file_name, write_atomic,
 };
+use renderer::boxes::instance_boxes;
 
 /// Near clip plane of rio_renderer, metres (`kNearPlane`).
 pub const NEAR_M: f32 = 0.1;
