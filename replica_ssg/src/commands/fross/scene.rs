@@ -18,8 +18,8 @@ use schema::rscan::RscanLayout;
 use schema::{DatasetLayout, Intrinsics, Pose};
 
 use super::inputs;
-use crate::commands::rscan::fross_inputs;
 use super::report::RunSummary;
+use crate::commands::rscan::fross_inputs;
 
 /// Frames whose files are read in parallel before they are processed in order.
 const READ_BATCH: usize = 32;

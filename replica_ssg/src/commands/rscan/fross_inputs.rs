@@ -115,7 +115,11 @@ pub fn read_depth(
     let shift = f64::from(info.depth_shift.max(1));
     out.clear();
     out.extend(image.as_raw().iter().map(|&v| f64::from(v) / shift));
-    Ok(turned_intrinsics(&info.color, image.width(), image.height()))
+    Ok(turned_intrinsics(
+        &info.color,
+        image.width(),
+        image.height(),
+    ))
 }
 
 #[cfg(test)]
