@@ -312,8 +312,6 @@ pub enum FrossInput {
     Predictions(PathBuf),
 }
 
-/// What `replica-ssg fross` runs: the input, the split, the algorithm's options.
-
 /// The merger of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MergerKind {

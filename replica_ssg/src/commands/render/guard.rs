@@ -71,7 +71,7 @@ pub fn acquire(
     match file.try_lock() {
         Ok(()) => {
             let existing =
-                RenderSettings::read_if_exists(&manifest_path).map_err(|e| Box::new(e))?;
+                RenderSettings::read_if_exists(&manifest_path).map_err(Box::new)?;
             if let Some(existing) = existing {
                 let differences = existing.differences(settings);
                 if !differences.is_empty() && !overwrite {

@@ -516,7 +516,7 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
             )?;
         }
         return Ok(RenderSummary {
-            num_frames: num_frames,
+            num_frames,
             selected: range.clone(),
             rendered: range.len(),
             skipped: 0,
@@ -542,7 +542,7 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
     let skipped = range.len() - todo.len();
     if todo.is_empty() {
         return Ok(RenderSummary {
-            num_frames: num_frames,
+            num_frames,
             selected: range,
             rendered: 0,
             skipped,
@@ -567,7 +567,7 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
     };
     let timing = pipeline::run(&job)?;
     Ok(RenderSummary {
-        num_frames: num_frames,
+        num_frames,
         selected: range,
         rendered: todo.len(),
         skipped,
