@@ -120,6 +120,9 @@ fn selftest_edits(root: &std::path::Path, scene: &str, edits: usize) -> anyhow::
 }
 
 fn main() -> ExitCode {
+    // Before eframe or the renderer create a wgpu instance (the Vulkan loader's spurious
+    // `error: XDG_RUNTIME_DIR ...` lines).
+    let _ = renderer::environment::prepare_process_environment();
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

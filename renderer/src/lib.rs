@@ -3,10 +3,12 @@
 #![warn(missing_docs)]
 
 pub mod boxes;
+pub mod environment;
 pub mod frame;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod mesh;
+pub mod overlay;
 pub mod ptex;
 pub mod trajectory;
 

@@ -42,6 +42,14 @@ pub enum Command {
     /// SLAM trajectories: export for ORB-SLAM3, import its poses, simulate, trajectory error.
     #[command(subcommand_required = true)]
     Slam(commands::slam::SlamArgs),
+    /// Dataset statistics per split and scene (classes, predicates, visibility), with plots.
+    Stats(commands::stats::StatsArgs),
+    /// Export FROSS predictions as graphviz DOT or node-link JSON.
+    #[command(name = "export-graph")]
+    ExportGraph(commands::export_graph::ExportGraphArgs),
+    /// A scene rendered from a view with its 3D scene graph drawn over it, or a frame with its
+    /// 2D scene graph (PNG and SVG).
+    Figure(commands::figure::FigureArgs),
     /// The whole chain on a generated scene: synth, render, export, FROSS, evaluate, print the table.
     Demo(commands::demo::DemoArgs),
 }
@@ -55,8 +63,8 @@ impl Command {
     /// the file or scene involved.
     pub fn run(self) -> anyhow::Result<ExitCode> {
         use commands::{
-            demo, eval, export_2dsg, fross, instance_cloud, objects, render, slam, sweep, synth,
-            validate,
+            demo, eval, export_2dsg, export_graph, figure, fross, instance_cloud, objects, render,
+            slam, stats, sweep, synth, validate,
         };
         let done = |()| ExitCode::SUCCESS;
         match self {
@@ -70,6 +78,9 @@ impl Command {
             Self::Eval(args) => eval::run(&args.try_into()?).map(done),
             Self::Slam(args) => slam::run(&args.try_into()?).map(done),
             Self::Sweep(args) => sweep::run(&args.try_into()?).map(done),
+            Self::Stats(args) => stats::run(&args.into()).map(done),
+            Self::ExportGraph(args) => export_graph::run(&args.into()).map(done),
+            Self::Figure(args) => figure::run(&args.try_into()?).map(done),
             Self::Demo(args) => demo::run(&args.try_into()?).map(done),
         }
     }

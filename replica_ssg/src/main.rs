@@ -8,6 +8,9 @@ use clap::Parser as _;
 const BROKEN_PIPE_EXIT: u8 = 141;
 
 fn main() -> ExitCode {
+    // First, while the process has one thread: a private XDG_RUNTIME_DIR when it is unset, so
+    // that wgpu's Vulkan loader prints no spurious `error:` lines.
+    let _ = renderer::environment::prepare_process_environment();
     let cli = replica_ssg::cli::Cli::parse();
     replica_ssg::init_logging();
     match replica_ssg::run(cli) {

@@ -64,6 +64,22 @@ impl Intrinsics {
         let p = point_in_camera;
         DVec2::new(self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy)
     }
+
+    /// [`Self::project`] for points in front of the camera: `None` for points at or behind
+    /// `min_depth` along the optical axis.
+    #[must_use]
+    pub fn project_in_front(&self, point_in_camera: DVec3, min_depth: f64) -> Option<DVec2> {
+        (point_in_camera.z > min_depth).then(|| self.project(point_in_camera))
+    }
+
+    /// Whether a continuous pixel coordinate lies inside the image.
+    #[must_use]
+    pub fn contains(&self, pixel: DVec2) -> bool {
+        pixel.x >= 0.0
+            && pixel.y >= 0.0
+            && pixel.x < f64::from(self.width)
+            && pixel.y < f64::from(self.height)
+    }
 }
 
 /// A rigid camera-to-world transform in the Replica world frame (z up) with OpenCV camera axes
@@ -100,6 +116,29 @@ impl Pose {
     pub fn transform_point(&self, point_in_camera: DVec3) -> DVec3 {
         self.rotation * point_in_camera + self.translation
     }
+
+    /// Maps a point from world to camera coordinates (the inverse of [`Self::transform_point`]
+    /// for a rotation: `R^T (p - t)`).
+    #[must_use]
+    pub fn camera_point(&self, point_in_world: DVec3) -> DVec3 {
+        self.rotation.transpose() * (point_in_world - self.translation)
+    }
+
+    /// A camera without roll at `position`, heading `yaw_rad` about world z (0 looks along +x,
+    /// positive turns left towards +y) and pitched up by `pitch_rad`: the annotator's fly camera
+    /// and `replica-ssg figure --camera x,y,z,yaw,pitch` (degrees there).
+    #[must_use]
+    pub fn from_yaw_pitch(position: DVec3, yaw_rad: f64, pitch_rad: f64) -> Self {
+        let (sy, cy) = yaw_rad.sin_cos();
+        let (sp, cp) = pitch_rad.sin_cos();
+        let forward = DVec3::new(cp * cy, cp * sy, sp);
+        let right = DVec3::new(sy, -cy, 0.0);
+        let down = forward.cross(right);
+        Self {
+            rotation: DMat3::from_cols(right, down, forward),
+            translation: position,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -124,5 +163,34 @@ mod tests {
         // 60 degrees: f = 480 / tan(30 deg) = 480 * sqrt(3).
         let k = Intrinsics::from_hfov(960, 540, 60.0);
         assert!((k.fx - 480.0 * 3f64.sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn yaw_pitch_pose_projects_as_expected() {
+        // Looking along +x from the origin: a point 2 m ahead and 1 m to the left (+y) and 0.5 m
+        // up lands at u = 480 - 480 * 1 / 2 = 240, v = 270 - 480 * 0.5 / 2 = 150.
+        let k = Intrinsics::from_hfov(960, 540, 90.0);
+        let pose = Pose::from_yaw_pitch(DVec3::ZERO, 0.0, 0.0);
+        let pixel = k
+            .project_in_front(pose.camera_point(DVec3::new(2.0, 1.0, 0.5)), 0.01)
+            .expect("in front");
+        assert!(
+            (pixel - DVec2::new(240.0, 150.0)).length() < 1e-9,
+            "{pixel}"
+        );
+        assert!(k.contains(pixel));
+        // Behind the camera: no pixel.
+        assert!(
+            k.project_in_front(pose.camera_point(DVec3::new(-2.0, 0.0, 0.0)), 0.01)
+                .is_none()
+        );
+        // Camera and world round trip; the rotation is proper.
+        let pose = Pose::from_yaw_pitch(DVec3::new(1.0, 2.0, 3.0), 0.7, -0.3);
+        let p = DVec3::new(0.3, -0.2, 5.0);
+        assert!((pose.transform_point(pose.camera_point(p)) - p).length() < 1e-12);
+        assert!((pose.rotation.determinant() - 1.0).abs() < 1e-12);
+        // Yaw 90 degrees looks along +y.
+        let pose = Pose::from_yaw_pitch(DVec3::ZERO, std::f64::consts::FRAC_PI_2, 0.0);
+        assert!((pose.rotation.z_axis - DVec3::Y).length() < 1e-12);
     }
 }

@@ -42,7 +42,9 @@
 
 pub mod camera;
 pub mod coco;
+pub mod dataset_stats;
 pub mod error;
+pub mod graph_export;
 pub mod info_semantic;
 pub mod instance_cloud;
 pub mod io;

@@ -41,6 +41,14 @@ pub struct Export2dsgArgs {
 /// Default of `--min-box-area`, pixels: the published export drops `w * h < 1`.
 pub const DEFAULT_MIN_BOX_AREA: f64 = 1.0;
 
+/// The area `w * h` of a `bb.txt` box as the 2D scene graphs count it: `w = x2 - x1`,
+/// `h = y2 - y1` (the published export's width, one less than the pixel count).
+#[must_use]
+pub fn box_area(bb: &schema::sequence::InstanceBox) -> u64 {
+    // `read_boxes` guarantees x1 <= x2 and y1 <= y2.
+    u64::from(bb.x2 - bb.x1) * u64::from(bb.y2 - bb.y1)
+}
+
 /// Options of [`export_2dsg`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Export2dsgOptions {
@@ -289,7 +297,7 @@ pub fn export_2dsg(
                 };
                 // `read_boxes` guarantees x1 <= x2 and y1 <= y2.
                 let (w, h) = (bb.x2 - bb.x1, bb.y2 - bb.y1);
-                let area = u64::from(w) * u64::from(h);
+                let area = box_area(bb);
                 #[expect(clippy::cast_precision_loss, reason = "pixel areas are far below 2^52")]
                 if (area as f64) < options.min_box_area {
                     continue;
@@ -346,7 +354,9 @@ pub fn export_2dsg(
 
 /// The frames of a sequence folder: `(frame number, digits as in the name, path)` of every
 /// `frame-XXXXXX.bb.txt`, in frame order.
-fn list_box_files(sequence: &Path) -> Result<Vec<(u64, String, PathBuf)>, Export2dsgError> {
+pub(crate) fn list_box_files(
+    sequence: &Path,
+) -> Result<Vec<(u64, String, PathBuf)>, Export2dsgError> {
     let list_error = |source| Export2dsgError::List {
         path: sequence.to_path_buf(),
         source,

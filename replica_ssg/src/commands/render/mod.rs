@@ -11,7 +11,7 @@
 pub mod encode;
 pub mod frames;
 pub mod guard;
-mod pipeline;
+pub(crate) mod pipeline;
 
 use std::io::Write as _;
 use std::path::PathBuf;

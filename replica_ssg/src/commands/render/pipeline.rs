@@ -9,10 +9,10 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use rayon::iter::{ParallelBridge as _, ParallelIterator as _};
-use renderer::RenderedFrame;
 use renderer::gpu::{CameraView, ColorSource, FrameRenderer, GpuContext, Outputs, SceneGpu};
 use renderer::mesh::load_replica_ply;
 use renderer::ptex::PtexScene;
+use renderer::{CpuMesh, RenderedFrame};
 use schema::layout::DatasetLayout;
 use schema::{Intrinsics, Pose};
 
@@ -76,20 +76,41 @@ fn progress_style() -> Option<ProgressStyle> {
     ))
 }
 
-/// Loads the scene, renders `job.frames` and writes them.
-pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
-    let semantic_path = job.layout.mesh_semantic_ply(job.scene);
-    let semantic = load_replica_ply(&semantic_path).map_err(|source| RenderCommandError::Mesh {
+/// The scene's semantic mesh `habitat/mesh_semantic.ply` (depth and instance ids).
+pub(crate) fn load_semantic_mesh(
+    layout: &DatasetLayout,
+    scene: &str,
+) -> Result<CpuMesh, RenderCommandError> {
+    let semantic_path = layout.mesh_semantic_ply(scene);
+    load_replica_ply(&semantic_path).map_err(|source| RenderCommandError::Mesh {
         path: semantic_path.clone(),
         source: Box::new(source),
-    })?;
-    let scene_dir = job.layout.scene_dir(job.scene);
-    let mesh_path = job.layout.mesh_ply(job.scene);
+    })
+}
+
+/// A scene on the GPU: its device and its uploaded meshes.
+pub(crate) struct UploadedScene {
+    pub ctx: GpuContext,
+    pub scene: SceneGpu,
+    /// Whether colour comes from the PTex textures (else from vertex colours).
+    pub ptex: bool,
+}
+
+/// Loads the colour source the mode asks for (`mesh.ply`, PTex textures) and uploads it with the
+/// semantic mesh to a headless device.
+pub(crate) fn upload_scene(
+    layout: &DatasetLayout,
+    scene: &str,
+    color: ColorMode,
+    semantic: &CpuMesh,
+) -> Result<UploadedScene, RenderCommandError> {
+    let scene_dir = layout.scene_dir(scene);
+    let mesh_path = layout.mesh_ply(scene);
     let color_mesh = load_replica_ply(&mesh_path).map_err(|source| RenderCommandError::Mesh {
         path: mesh_path.clone(),
         source: Box::new(source),
     })?;
-    let use_ptex = match job.color {
+    let use_ptex = match color {
         ColorMode::Auto => PtexScene::is_available(&scene_dir),
         ColorMode::Ptex => true,
         ColorMode::Vertex => false,
@@ -109,6 +130,19 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
         None => ColorSource::VertexColors(&color_mesh),
     };
     let ctx = GpuContext::new_headless().map_err(Box::new)?;
+    let uploaded = SceneGpu::upload(&ctx, semantic, source).map_err(Box::new)?;
+    Ok(UploadedScene {
+        ctx,
+        scene: uploaded,
+        ptex: use_ptex,
+    })
+}
+
+/// Loads the scene, renders `job.frames` and writes them.
+pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
+    let semantic = load_semantic_mesh(job.layout, job.scene)?;
+    let UploadedScene { ctx, scene, ptex } =
+        upload_scene(job.layout, job.scene, job.color, &semantic)?;
     tracing::info!(
         "rendering {} frames of {} at {} x {} on {} ({} colour)",
         job.frames.len(),
@@ -116,12 +150,9 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
         job.intrinsics.width,
         job.intrinsics.height,
         ctx.adapter_name(),
-        if ptex.is_some() { "PTex" } else { "vertex" }
+        if ptex { "PTex" } else { "vertex" }
     );
-    let scene = SceneGpu::upload(&ctx, &semantic, source).map_err(Box::new)?;
     // The GPU holds its own copies now.
-    drop(ptex);
-    drop(color_mesh);
     drop(semantic);
     let mut renderer =
         FrameRenderer::new(&ctx, job.intrinsics.width, job.intrinsics.height).map_err(Box::new)?;
