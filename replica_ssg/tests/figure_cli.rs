@@ -28,6 +28,7 @@ fn node(id: u64, class: u32, mean: [f64; 3], sigma_m: f64) -> PredictedNode {
         weight: 1.0,
         detections: 1,
         points: Vec::new(),
+        class_scores: None,
     }
 }
 

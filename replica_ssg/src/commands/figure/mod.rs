@@ -333,6 +333,7 @@ fn ground_truth_graph(
                 weight: *area,
                 detections: 0,
                 points: Vec::new(),
+                class_scores: None,
             })
         })
         .collect();
