@@ -106,7 +106,7 @@ fn a_nan_in_a_pose_is_an_error_naming_the_file_and_line() {
     assert!(!out.exists(), "nothing may be written");
 
     for word in ["inf", "-infinity", "NaN"] {
-        let mut words: Vec<&str> = text.lines().nth(0).expect("row").split(' ').collect();
+        let mut words: Vec<&str> = text.lines().next().expect("row").split(' ').collect();
         words[0] = word;
         let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
         lines[0] = words.join(" ");

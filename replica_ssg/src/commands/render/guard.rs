@@ -70,8 +70,7 @@ pub fn acquire(
         .map_err(io(&lock_path))?;
     match file.try_lock() {
         Ok(()) => {
-            let existing =
-                RenderSettings::read_if_exists(&manifest_path).map_err(Box::new)?;
+            let existing = RenderSettings::read_if_exists(&manifest_path).map_err(Box::new)?;
             if let Some(existing) = existing {
                 let differences = existing.differences(settings);
                 if !differences.is_empty() && !overwrite {
