@@ -42,11 +42,21 @@ pub enum Command {
     /// SLAM trajectories: export for ORB-SLAM3, import its poses, simulate, trajectory error.
     #[command(subcommand_required = true)]
     Slam(commands::slam::SlamArgs),
+<<<<<<< HEAD
     /// Render a 3RScan scan as `rio_renderer_render_all <data> <scan> sequence 0` does.
     #[command(name = "render-3rscan")]
     Render3rscan(commands::rscan::render::Render3rscanArgs),
     /// Derive label sets: `3dssg-to-scannet` writes `3DSSG_subset/relationships20.json`.
     Labels(commands::rscan::labels::LabelsArgs),
+=======
+    /// Dataset statistics per split and scene (classes, predicates, visibility), with plots.
+    Stats(commands::stats::StatsArgs),
+    /// Export FROSS predictions as graphviz DOT or node-link JSON.
+    #[command(name = "export-graph")]
+    ExportGraph(commands::export_graph::ExportGraphArgs),
+    /// A scene rendered from a view with its 3D scene graph drawn over it, or a frame with its
+    /// 2D scene graph (PNG and SVG).
+    Figure(commands::figure::FigureArgs),
     /// The whole chain on a generated scene: synth, render, export, FROSS, evaluate, print the table.
     Demo(commands::demo::DemoArgs),
 }
@@ -60,8 +70,8 @@ impl Command {
     /// the file or scene involved.
     pub fn run(self) -> anyhow::Result<ExitCode> {
         use commands::{
-            demo, eval, export_2dsg, fross, instance_cloud, objects, render, slam, sweep, synth,
-            validate,
+            demo, eval, export_2dsg, export_graph, figure, fross, instance_cloud, objects, render,
+            slam, stats, sweep, synth, validate,
         };
         let done = |()| ExitCode::SUCCESS;
         match self {
@@ -75,8 +85,13 @@ impl Command {
             Self::Eval(args) => eval::run(&args.try_into()?).map(done),
             Self::Slam(args) => slam::run(&args.try_into()?).map(done),
             Self::Sweep(args) => sweep::run(&args.try_into()?).map(done),
+<<<<<<< HEAD
             Self::Render3rscan(args) => commands::rscan::render::run(&args.try_into()?).map(done),
             Self::Labels(args) => commands::rscan::labels::run(&args.into()).map(done),
+=======
+            Self::Stats(args) => stats::run(&args.into()).map(done),
+            Self::ExportGraph(args) => export_graph::run(&args.into()).map(done),
+            Self::Figure(args) => figure::run(&args.try_into()?).map(done),
             Self::Demo(args) => demo::run(&args.try_into()?).map(done),
         }
     }
