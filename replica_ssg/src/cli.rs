@@ -42,13 +42,11 @@ pub enum Command {
     /// SLAM trajectories: export for ORB-SLAM3, import its poses, simulate, trajectory error.
     #[command(subcommand_required = true)]
     Slam(commands::slam::SlamArgs),
-<<<<<<< HEAD
     /// Render a 3RScan scan as `rio_renderer_render_all <data> <scan> sequence 0` does.
     #[command(name = "render-3rscan")]
     Render3rscan(commands::rscan::render::Render3rscanArgs),
     /// Derive label sets: `3dssg-to-scannet` writes `3DSSG_subset/relationships20.json`.
     Labels(commands::rscan::labels::LabelsArgs),
-=======
     /// Dataset statistics per split and scene (classes, predicates, visibility), with plots.
     Stats(commands::stats::StatsArgs),
     /// Export FROSS predictions as graphviz DOT or node-link JSON.
@@ -85,10 +83,8 @@ impl Command {
             Self::Eval(args) => eval::run(&args.try_into()?).map(done),
             Self::Slam(args) => slam::run(&args.try_into()?).map(done),
             Self::Sweep(args) => sweep::run(&args.try_into()?).map(done),
-<<<<<<< HEAD
             Self::Render3rscan(args) => commands::rscan::render::run(&args.try_into()?).map(done),
             Self::Labels(args) => commands::rscan::labels::run(&args.into()).map(done),
-=======
             Self::Stats(args) => stats::run(&args.into()).map(done),
             Self::ExportGraph(args) => export_graph::run(&args.into()).map(done),
             Self::Figure(args) => figure::run(&args.try_into()?).map(done),
