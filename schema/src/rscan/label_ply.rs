@@ -300,7 +300,8 @@ mod tests {
         assert_eq!(LabelMesh::parse(&text, path).expect("parses"), mesh);
         let bad = text.replace("3 0 1 2", "3 0 1 9");
         let message = LabelMesh::parse(&bad, path).expect_err("index").to_string();
-        assert!(message.contains("line 20"), "{message}");
+        // 17 header lines (11 vertex properties), 3 vertices, then the face on line 21.
+        assert!(message.contains("line 21"), "{message}");
         let binary = text.replace("format ascii", "format binary_little_endian");
         assert!(LabelMesh::parse(&binary, path).is_err());
         let without_id = text.replace("property ushort objectId\n", "");
