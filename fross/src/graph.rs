@@ -52,8 +52,8 @@ impl WeightMode {
 /// The published code skips the merge: it counts the non-zero entries of its array of candidate
 /// slots, and `[0]` has none (docs/fross-spec.md section 5.1). This is not in the paper; it was
 /// found by replaying the published per-frame trace of the golden fixture
-/// (`reference/fross_hell0.85_trace.json`), whose first scene's table is a lone candidate in slot 0 at a Hellinger distance of 0.59 and is not
-/// merged until a second table node exists.
+/// (`reference/fross_hell0.85_trace.json`), whose first scene's table is a lone candidate in
+/// slot 0 at a Hellinger distance of 0.59 and is not merged until a second table node exists.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum LoneSlotZero {
     /// A lone candidate in slot 0 is no candidate (the published behaviour, the default).
