@@ -10,6 +10,32 @@ pub mod config;
 pub mod plot;
 pub mod slam;
 
+/// The exit status of a Unix tool killed by SIGPIPE (128 + 13).
+pub const BROKEN_PIPE_EXIT: u8 = 141;
+
+/// The whole `replica-ssg` program: parses the process's command line, runs it and turns the
+/// outcome into the exit status (the error chain on stderr; a closed stdout exits quietly with
+/// [`BROKEN_PIPE_EXIT`]). The `replica-ssg` binary is this function, and so is the copy that the
+/// workspace end-to-end tests run (`tests/src/bin/replica_ssg_e2e.rs`).
+#[must_use]
+pub fn main() -> ExitCode {
+    use clap::Parser as _;
+    // First, while the process has one thread: a private XDG_RUNTIME_DIR when it is unset, so
+    // that wgpu's Vulkan loader prints no spurious `error:` lines.
+    let _ = renderer::environment::prepare_process_environment();
+    let cli = cli::Cli::parse();
+    init_logging();
+    match run(cli) {
+        Ok(code) => code,
+        // `replica-ssg eval ... | head` closes stdout early: exit quietly, as `cat` would.
+        Err(err) if is_broken_pipe(&err) => ExitCode::from(BROKEN_PIPE_EXIT),
+        Err(err) => {
+            eprintln!("error: {}", schema::error::display_chain(err.as_ref()));
+            ExitCode::FAILURE
+        }
+    }
+}
+
 /// Runs one parsed command line. Returns the process exit code (1 when `validate` finds errors).
 ///
 /// # Errors

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use replica_ssg::commands::fross::{FrossConfig, compute_with};
 
 fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+    workspace_tests::fross_fixture()
 }
 
 /// The published code's settings, its sample-count bug included.

@@ -219,7 +219,7 @@ fn killed_process_resumes_to_the_same_files() {
         "--frames",
         "0..24",
     ];
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let mut child = std::process::Command::new(crate::REPLICA_SSG)
         .args(args)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
@@ -252,7 +252,7 @@ fn killed_process_resumes_to_the_same_files() {
             schema::sequence::DepthImage::read_pgm(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         }
     }
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let status = std::process::Command::new(crate::REPLICA_SSG)
         .args(args)
         .stdout(std::process::Stdio::null())
         .status()

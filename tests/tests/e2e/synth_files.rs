@@ -1,9 +1,7 @@
 //! `replica-ssg synth`: every file of the scene folder and of `ReplicaSSG/` has the layout of
 //! docs/replica-format.md and docs/replicassg-formats.md.
 
-mod synth_common;
-
-use std::path::Path;
+use crate::synth_common;
 
 use synth_common::{VERTEX_PROPERTIES, read_json, read_ply, replica_class_names, synth};
 
@@ -322,7 +320,7 @@ fn annotation_files_merge_with_existing_ones() {
     let folder = dir.path().join("ReplicaSSG");
     std::fs::create_dir_all(&folder).unwrap();
     // Start from the published annotation files.
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    let data = workspace_tests::published_data();
     for name in [
         "objects.json",
         "relationships.json",
@@ -395,10 +393,9 @@ fn fresh_root_gets_the_published_mapping_and_all_split_files() {
     replica_ssg::commands::synth::run(&args).unwrap();
     let folder = dir.path().join("ReplicaSSG");
     let mapping = std::fs::read(folder.join("replica_to_visual_genome.json")).unwrap();
-    let published = std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/replica_to_visual_genome.json"),
-    )
-    .unwrap();
+    let published =
+        std::fs::read(workspace_tests::published_data().join("replica_to_visual_genome.json"))
+            .unwrap();
     assert_eq!(mapping, published);
     assert_eq!(
         std::fs::read_to_string(folder.join("validation_scans.txt")).unwrap(),

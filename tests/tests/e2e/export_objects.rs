@@ -7,7 +7,7 @@ use replica_ssg::commands::objects::write_objects;
 use serde_json::{Value, json};
 
 fn published_objects() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/objects.json")
+    workspace_tests::published_data().join("objects.json")
 }
 
 /// An `info_semantic.json` with `id_to_label` of `len` entries and one object per `(id, name)`.

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use clap::Parser as _;
 
 fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/3rscan")
+    workspace_tests::tests_dir().join("fixtures/3rscan")
 }
 
 fn copy_tree(from: &Path, to: &Path) {

@@ -1,14 +1,14 @@
 //! `export-2dsg` on the golden fixture dataset (byte-identical to the published `boxes2coco.py`
 //! output), its options, its errors, and one run of the real `replica-ssg` binary.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 use replica_ssg::commands::export_2dsg::{Export2dsgOptions, export_2dsg};
 use schema::splits::Split;
 
 fn fixture_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+    workspace_tests::fross_fixture()
 }
 
 /// Copies what export-2dsg reads (annotations, `_info.txt`, `bb.txt`) of the fixture dataset
@@ -149,7 +149,7 @@ fn binary_reports_malformed_box_file_and_exits_nonzero() {
         .path()
         .join("data/synth_office/sequence/frame-000010.bb.txt");
     std::fs::write(&path, "1 0 0 10 10\n2 0 0 10\n").expect("write");
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .arg("export-2dsg")
         .arg("--dataset")
         .arg(dataset.path())
@@ -166,7 +166,7 @@ fn binary_reports_malformed_box_file_and_exits_nonzero() {
 #[test]
 fn binary_exports_fixture() {
     let dataset = copy_fixture_dataset();
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args(["export-2dsg", "--min-box-area", "1", "--dataset"])
         .arg(dataset.path())
         .output()

@@ -12,7 +12,7 @@ use replica_ssg::config::SplitArg;
 use schema::predicted_2dsg::{Predicted2dsgFrame, PredictedBox, PredictedRelationship};
 
 fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+    workspace_tests::fross_fixture()
 }
 
 fn parse(args: &[&str]) -> Result<Cli, clap::Error> {

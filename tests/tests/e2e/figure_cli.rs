@@ -15,7 +15,7 @@ use schema::predictions::{PredictedEdge, PredictedNode, ScenePredictions};
 use schema::{Intrinsics, Pose};
 
 fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+    workspace_tests::fross_fixture()
 }
 
 fn node(id: u64, class: u32, mean: [f64; 3], sigma_m: f64) -> PredictedNode {
@@ -165,7 +165,7 @@ fn frame_boxes_land_on_their_pixels() {
 }
 
 fn run(args: &[&str], envs_removed: &[&str]) -> std::process::Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_replica-ssg"));
+    let mut command = Command::new(crate::REPLICA_SSG);
     command.args(args);
     for name in envs_removed {
         command.env_remove(name);
@@ -277,7 +277,7 @@ fn rendered_figures_and_a_quiet_terminal() {
         assert!(svg.contains("<text"), "{name}: labels");
     }
     // A bad camera is an argument error.
-    let out = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let out = Command::new(crate::REPLICA_SSG)
         .args([
             "figure",
             "--dataset",

@@ -12,8 +12,7 @@ use replica_ssg::commands::synth::{Scale, generate};
 fn every_seed_gives_a_complete_room() {
     let mapping: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("data/replica_to_visual_genome.json"),
+            workspace_tests::published_data().join("replica_to_visual_genome.json"),
         )
         .expect("read the published mapping"),
     )

@@ -4,12 +4,12 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data")
+    workspace_tests::published_data()
 }
 
 #[test]
 fn validate_published_annotations_json() {
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args(["validate", "--json", "--dataset"])
         .arg(data_dir())
         .output()
@@ -40,7 +40,7 @@ fn validate_published_annotations_json() {
 
 #[test]
 fn validate_text_report_and_error_exit() {
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args(["validate", "--dataset"])
         .arg(data_dir())
         .output()
@@ -63,7 +63,7 @@ fn validate_text_report_and_error_exit() {
         r#"{"scans": [{"scan": "room_0", "relationships": [[1, 2, 5, "beside"]]}]}"#,
     )
     .unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args(["validate", "--dataset"])
         .arg(dir.path())
         .output()
@@ -79,7 +79,7 @@ fn validate_text_report_and_error_exit() {
 #[test]
 fn closed_stdout_exits_quietly_with_141() {
     use std::os::unix::process::ExitStatusExt as _;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let mut child = Command::new(crate::REPLICA_SSG)
         .args(["validate", "--json", "--dataset"])
         .arg(data_dir())
         .stdout(std::process::Stdio::piped())

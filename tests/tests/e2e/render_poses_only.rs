@@ -11,7 +11,7 @@ fn real_root() -> tempfile::TempDir {
     let annotations = root.path().join("ReplicaSSG");
     std::fs::create_dir_all(&annotations).expect("mkdir");
     std::fs::copy(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/data/trajectories.json"),
+        workspace_tests::published_data().join("trajectories.json"),
         annotations.join("trajectories.json"),
     )
     .expect("copy trajectories.json");
@@ -91,16 +91,13 @@ fn poses_only_writes_every_frame_of_all_18_scenes() {
     }
 }
 
-fn read_json(path: &str) -> serde_json::Value {
+fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).expect("fixture")).expect("JSON")
 }
 
 #[test]
 fn room_1_files_equal_the_published_ones() {
-    let fixture = read_json(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../tests/fixtures/poses/room_1.json"
-    ));
+    let fixture = read_json(&workspace_tests::tests_dir().join("fixtures/poses/room_1.json"));
     let root = real_root();
     let root_str = root.path().to_str().expect("utf-8 path");
     run(&["--dataset", root_str, "--scene", "room_1", "--poses-only"])
@@ -195,9 +192,7 @@ fn frame_ranges_shard_a_scene_and_the_vendored_folder_layout_works() {
     let flat = tempfile::tempdir().expect("temp dir");
     for name in ["trajectories.json", "relationships.json"] {
         std::fs::copy(
-            Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("data")
-                .join(name),
+            workspace_tests::published_data().join(name),
             flat.path().join(name),
         )
         .expect("copy");

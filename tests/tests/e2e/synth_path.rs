@@ -3,8 +3,7 @@
 //! `R_pose = H^T R_q F`, `t_pose = H^T p`, with `H = [[1,0,0],[0,0,1],[0,-1,0]]`,
 //! `F = diag(1, -1, -1)`, and the 960 x 540, 90 degree pinhole (fx = fy = 480, cx = 480, cy = 270).
 
-#[expect(dead_code, reason = "this test uses part of the shared helpers")]
-mod synth_common;
+use crate::synth_common;
 
 use synth_common::{instance_bounds, published_mapping, read_json, read_ply, synth};
 

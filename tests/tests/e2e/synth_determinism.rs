@@ -1,7 +1,6 @@
 //! `replica-ssg synth`: the same seed gives the same bytes; another seed another room.
 
-#[expect(dead_code, reason = "this test uses part of the shared helpers")]
-mod synth_common;
+use crate::synth_common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -1,15 +1,14 @@
 //! `instance-cloud`: the evaluation point cloud written from a semantic mesh, in the layout and
 //! number format of the fixture's `labels.instances.annotated.v2.ply`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use renderer::mesh::ReplicaQuadMesh;
 use replica_ssg::commands::instance_cloud::{cloud_of_mesh, instance_color, write_instance_cloud};
 use schema::instance_cloud::{InstanceCloud, InstancePoint};
 
 fn fixture_cloud() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../tests/fixtures/fross/data/synth_room/labels.instances.annotated.v2.ply")
+    workspace_tests::fross_fixture().join("data/synth_room/labels.instances.annotated.v2.ply")
 }
 
 /// Two quads: a unit square on z = 0 (id 5) and a quad with x = 0.1, 0.2, 0.3, 0.7 and

@@ -10,11 +10,11 @@ use schema::graph_export::{NodeLinkFile, parse_dot};
 use schema::predictions::Predictions;
 
 fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+    workspace_tests::fross_fixture()
 }
 
 fn run(args: &[&str]) -> std::process::Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let out = Command::new(crate::REPLICA_SSG)
         .args(args)
         .output()
         .expect("replica-ssg runs");
@@ -142,7 +142,7 @@ fn node_link_json_holds_means_covariances_and_votes() {
         assert_eq!(link.label, p.predicates[link.predicate as usize]);
     }
     // A scene not in the file is an error naming the scenes it has.
-    let out = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let out = Command::new(crate::REPLICA_SSG)
         .args([
             "export-graph",
             "--predictions",

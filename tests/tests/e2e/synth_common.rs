@@ -100,7 +100,7 @@ pub fn read_ply(path: &Path, semantic: bool) -> Ply {
 /// The Replica class list order (1-based ids) from the published mapping file's key order.
 pub fn replica_class_names() -> Vec<String> {
     let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/replica_to_visual_genome.json"),
+        workspace_tests::published_data().join("replica_to_visual_genome.json"),
     )
     .unwrap();
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -115,7 +115,7 @@ pub fn replica_class_names() -> Vec<String> {
 /// The published mapping as JSON.
 pub fn published_mapping() -> serde_json::Value {
     let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/replica_to_visual_genome.json"),
+        workspace_tests::published_data().join("replica_to_visual_genome.json"),
     )
     .unwrap();
     serde_json::from_str(&text).unwrap()

@@ -7,7 +7,7 @@ use std::process::Command;
 fn demo_binary_runs_the_whole_chain() {
     let temp = tempfile::tempdir().expect("temp dir");
     let out = temp.path().join("demo");
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args([
             "demo",
             "--width",
@@ -64,7 +64,7 @@ fn demo_binary_runs_the_whole_chain() {
 #[test]
 fn demo_binary_reports_a_bad_size() {
     let temp = tempfile::tempdir().expect("temp dir");
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args(["demo", "--width", "0", "--out"])
         .arg(temp.path().join("demo"))
         .output()

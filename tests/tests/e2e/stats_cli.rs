@@ -9,7 +9,7 @@ use std::process::Command;
 use serde_json::Value;
 
 fn replica_ssg(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    Command::new(crate::REPLICA_SSG)
         .args(args)
         .output()
         .expect("replica-ssg runs")
@@ -358,7 +358,8 @@ fn counts_agree_with_an_independent_count_of_the_raw_files() {
 
 #[test]
 fn published_annotations_have_581_relationships_309_near() {
-    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/data");
+    let data = workspace_tests::published_data();
+    let data = data.to_str().expect("utf-8");
     let printed = ok(&["stats", "--dataset", data, "--json"]);
     let stats: Value = serde_json::from_str(&printed).expect("json");
     let total = &stats["total"];

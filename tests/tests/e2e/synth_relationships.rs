@@ -2,8 +2,7 @@
 //! semantic mesh's vertices, independently of the generator), follow the published
 //! annotator's rules, and cover the predicates the issue asks for.
 
-#[expect(dead_code, reason = "this test uses part of the shared helpers")]
-mod synth_common;
+use crate::synth_common;
 
 use std::collections::{BTreeMap, BTreeSet};
 

@@ -11,7 +11,7 @@ use replica_ssg::commands::fross::{self, FrossConfig};
 use serde_json::Value;
 
 fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/fross")
+    workspace_tests::fross_fixture()
 }
 
 fn reference(name: &str) -> Value {
