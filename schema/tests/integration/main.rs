@@ -1,0 +1,7 @@
+//! The schema crate's integration tests, one binary: every reader and writer on the fixture
+//! files, the published annotations and malformed input.
+
+mod fixture_files;
+mod malformed;
+mod published;
+mod sequence_files;
