@@ -33,6 +33,7 @@ use schema::splits::{SceneList, Split};
 use schema::{Intrinsics, Pose};
 
 use crate::commands::render::encode::{encode_jpeg, frame_file_name};
+use crate::commands::synth::layout::SynthObject;
 use crate::commands::synth::{self, Scale, SynthScene, relations};
 
 /// Default number of frames of a generated sequence.
@@ -165,9 +166,27 @@ fn ply_colors(count: usize) -> Vec<[u8; 3]> {
     colors
 }
 
+/// The object of one of `classes` whose box is nearest `object`'s (the surface it sits on or
+/// in): smallest gap between the world boxes, then nearest centre, then first in the layout.
+fn support_of(objects: &[SynthObject], object: &SynthObject, classes: &[&str]) -> Option<u16> {
+    let bounds = object.world_bounds();
+    let key = |other: &SynthObject| {
+        let b = other.world_bounds();
+        (bounds.gap(&b), bounds.center().distance(b.center()))
+    };
+    objects
+        .iter()
+        .filter(|o| o.id != object.id && classes.contains(&o.class_name))
+        .map(|o| (key(o), o.id))
+        .min_by(|(a, _), (b, _)| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal))
+        .map(|(_, id)| id)
+}
+
 /// The 3DSSG relationships of the room: the geometric ones of `synth` in 3DSSG's vocabulary,
-/// plus what the layout builds in (windows and doors in the wall, the vent and the picture on
-/// it, the lamp hanging from the ceiling). Sorted, without duplicates.
+/// plus what the layout builds in: each window and door in the wall it is set in, the picture
+/// hanging on its wall, the vent attached to the wall or ceiling it is in, the lamp hanging from
+/// the ceiling (the wall or ceiling whose box is nearest the object's, [`support_of`]). Sorted,
+/// without duplicates.
 fn ssg_relationships(scene: &SynthScene) -> Vec<(u16, u16, &'static str)> {
     let objects = &scene.layout.objects;
     let class_of = |id: u16| {
@@ -176,7 +195,6 @@ fn ssg_relationships(scene: &SynthScene) -> Vec<(u16, u16, &'static str)> {
             .find(|o| o.id == id)
             .map_or("", |o| o.class_name)
     };
-    let first_of = |class: &str| objects.iter().find(|o| o.class_name == class).map(|o| o.id);
     let mut out = BTreeSet::new();
     for r in relations::derive_relationships(&scene.layout, |_| true) {
         let (s, o) = (r.subject, r.object);
@@ -201,25 +219,19 @@ fn ssg_relationships(scene: &SynthScene) -> Vec<(u16, u16, &'static str)> {
             _ => {}
         }
     }
-    if let Some(wall) = first_of("wall") {
-        for object in objects {
-            match object.class_name {
-                "window" | "door" => {
-                    out.insert((object.id, wall, "attached to"));
-                    out.insert((object.id, wall, "build in"));
-                }
-                "vent" => {
-                    out.insert((object.id, wall, "attached to"));
-                }
-                "picture" => {
-                    out.insert((object.id, wall, "hanging on"));
-                }
-                _ => {}
+    for object in objects {
+        let (supports, predicates): (&[&str], &[&str]) = match object.class_name {
+            "window" | "door" => (&["wall"], &["attached to", "build in"]),
+            "vent" => (&["wall", "ceiling"], &["attached to"]),
+            "picture" => (&["wall"], &["hanging on"]),
+            "lamp" => (&["ceiling"], &["hanging on"]),
+            _ => continue,
+        };
+        if let Some(support) = support_of(objects, object, supports) {
+            for &predicate in predicates {
+                out.insert((object.id, support, predicate));
             }
         }
-    }
-    if let (Some(ceiling), Some(lamp)) = (first_of("ceiling"), first_of("lamp")) {
-        out.insert((lamp, ceiling, "hanging on"));
     }
     out.into_iter().collect()
 }
@@ -647,4 +659,56 @@ pub fn run(config: &RscanSynthConfig) -> anyhow::Result<()> {
             .display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_objects_relate_to_the_wall_or_ceiling_they_touch() {
+        // Expected from the layout (synth/layout.rs): the window is set in the front wall
+        // (y = 0), the door in the right wall (x = length), the picture hangs on the back wall
+        // (y = width), the vent and the lamp's cord are in the ceiling; each touches its support
+        // (box gap 0), and no other wall.
+        for seed in 0..4 {
+            let scene = synth::generate("test", seed, Scale::Small);
+            let objects = &scene.layout.objects;
+            let object = |id: u16| objects.iter().find(|o| o.id == id).expect("object");
+            let (lx, ly) = (scene.layout.length_m, scene.layout.width_m);
+            let mut seen = BTreeSet::new();
+            for (s, o, predicate) in ssg_relationships(&scene) {
+                if !matches!(predicate, "attached to" | "build in" | "hanging on") {
+                    continue;
+                }
+                let (subject, support) = (object(s), object(o));
+                assert_eq!(
+                    subject.world_bounds().gap(&support.world_bounds()),
+                    0.0,
+                    "seed {seed}: {} {predicate} {}",
+                    subject.class_name,
+                    support.class_name
+                );
+                let c = support.world_bounds().center();
+                let expected = match subject.class_name {
+                    "window" => support.class_name == "wall" && c.y < 0.0,
+                    "door" => support.class_name == "wall" && c.x > lx,
+                    "picture" => support.class_name == "wall" && c.y > ly,
+                    "vent" | "lamp" => support.class_name == "ceiling",
+                    other => panic!("seed {seed}: unexpected subject {other}"),
+                };
+                assert!(
+                    expected,
+                    "seed {seed}: {} {predicate} the {} at {c}",
+                    subject.class_name, support.class_name
+                );
+                seen.insert(subject.class_name);
+            }
+            assert_eq!(
+                seen.into_iter().collect::<Vec<_>>(),
+                ["door", "lamp", "picture", "vent", "window"],
+                "seed {seed}"
+            );
+        }
+    }
 }
