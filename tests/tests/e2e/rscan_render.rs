@@ -108,7 +108,9 @@ fn rendered_depth_and_instances_agree_with_a_cpu_ray_cast() {
                 let far = f64::from(frame::FAR_M);
                 let expected_depth = obj_caster
                     .cast(pose.translation, direction, near, far)
-                    .map_or(9999, |hit| (hit.t * 1000.0) as u16);
+                    .map_or(frame::BACKGROUND_DEPTH_MM, |hit| {
+                        (hit.t * f64::from(frame::RENDERED_DEPTH_UNITS_PER_M)) as u16
+                    });
                 let expected_id = label_caster
                     .cast(pose.translation, direction, near, far)
                     .map_or(0, |hit| {

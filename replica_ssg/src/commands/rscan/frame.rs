@@ -37,6 +37,9 @@ pub const NEAR_M: f32 = 0.1;
 pub const FAR_M: f32 = 10.0;
 /// Grey of the cleared framebuffer (`glClearColor(0.05, ...)` read back as 13).
 pub const BACKGROUND_GREY: u8 = 13;
+/// Units of `rendered.depth.png` per metre: rio writes `trunc(1000 z)`, millimetres
+/// (docs/3rscan.md section 4; the `m_depthShift = 1000` of 3RScan's `_info.txt`).
+pub const RENDERED_DEPTH_UNITS_PER_M: f32 = 1000.0;
 /// `rendered.depth.png` where nothing is hit (the far plane in float32, truncated).
 pub const BACKGROUND_DEPTH_MM: u16 = 9999;
 /// The field-of-view scale of the truncation render (mode 0).
@@ -292,7 +295,7 @@ pub fn frame_outputs(scene: &LabelScene, renders: &FrameRenders) -> FrameOutputs
                 BACKGROUND_DEPTH_MM
             } else {
                 // Truncation toward zero, as rio's `unsigned short = 1000 * ze`.
-                (d * 1000.0).clamp(0.0, 65535.0) as u16
+                (d * RENDERED_DEPTH_UNITS_PER_M).clamp(0.0, 65535.0) as u16
             }
         })
         .collect();
