@@ -5,10 +5,18 @@
 //! `tests/fixtures/3rscan/expected/` were written by the published `relationship2scannet.py` and
 //! `boxes2coco.py --label_categories scannet` (FROSS 645153b) run on the same input in a scratch
 //! Python environment; ours must be byte-identical.
+//!
+//! `fross --label-categories scannet` and `eval --label-categories scannet` on
+//! `tests/fixtures/3rscan/fross/input` (two generated scans, 8 frames each) against the published
+//! `Merging/main.py --use_gt_sg` and `Merging/evaluate.py --label_categories scannet` (FROSS
+//! 645153b) run on the same root: `tests/fixtures/3rscan/fross/published/`, produced as that
+//! folder's README says (`tests/fixtures/3rscan/README.md`).
 
 use std::path::{Path, PathBuf};
 
 use clap::Parser as _;
+use replica_ssg::commands::eval::{self, EvalConfig};
+use replica_ssg::commands::rscan::LabelCategories;
 
 fn fixture() -> PathBuf {
     workspace_tests::tests_dir().join("fixtures/3rscan")
@@ -90,4 +98,216 @@ fn a_label_missing_from_the_mapping_is_an_error_naming_it() {
         message.contains("no such class") && message.contains("3DSSG2NYUv2"),
         "{message}"
     );
+}
+
+fn fross_fixture() -> PathBuf {
+    fixture().join("fross")
+}
+
+fn published(name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(fross_fixture().join("published").join(name))
+        .expect("published output of the fixture");
+    serde_json::from_str(&text).expect("JSON")
+}
+
+fn number(v: &serde_json::Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+/// Means, covariances and sample points: equal to 1e-9 relative (both sides compute in f64; the
+/// order of a few sums differs), or exactly equal (zeros).
+fn assert_close(actual: f64, expected: f64, what: &str) {
+    let error = (actual - expected).abs() / expected.abs().max(f64::MIN_POSITIVE);
+    assert!(
+        error <= 1e-9 || actual == expected,
+        "{what}: {actual} vs published {expected} (relative error {error:e})"
+    );
+}
+
+/// Runs `fross` and `eval` through the command line on a copy of the fixture and compares them
+/// with the published outputs at `hellinger`: graphs (classes, point counts, means, covariances,
+/// points in slot order; edges with their raw predicate counts) and evaluation (the three
+/// recalls and the per-class recalls exactly, every ground-truth object's and triplet's rank).
+fn check_against_published(hellinger: &str) {
+    let root = tempfile::tempdir().expect("temp dir");
+    copy_tree(&fross_fixture().join("input"), root.path());
+    let path = root.path().to_str().expect("utf-8");
+    let predictions = root.path().join("predictions.json");
+    run(&[
+        "replica-ssg",
+        "fross",
+        "--dataset",
+        path,
+        "--split",
+        "test",
+        "--gt-2dsg",
+        "--label-categories",
+        "scannet",
+        "--sample-count",
+        "published",
+        "--hellinger",
+        hellinger,
+        "--no-progress",
+        "--out",
+        predictions.to_str().expect("utf-8"),
+    ]);
+    let ours = schema::predictions::Predictions::read(&predictions).expect("predictions");
+    let theirs = published(&format!("fross_hell{hellinger}.json"));
+    assert_eq!(
+        ours.scenes
+            .iter()
+            .map(|s| s.scene.as_str())
+            .collect::<Vec<_>>(),
+        ["scan-a", "scan-b"]
+    );
+    for scene in &ours.scenes {
+        let expected = &theirs["scenes"][&scene.scene];
+        let objects = expected["objects"].as_array().expect("objects");
+        assert_eq!(scene.nodes.len(), objects.len(), "{}: nodes", scene.scene);
+        let mut index_of_id = std::collections::HashMap::new();
+        for (i, (node, object)) in scene.nodes.iter().zip(objects).enumerate() {
+            index_of_id.insert(node.id, i);
+            let place = format!("{} node {i}", scene.scene);
+            assert_eq!(
+                Some(u64::from(node.class)),
+                object["class"].as_u64(),
+                "{place}"
+            );
+            let points = object["points"].as_array().expect("points");
+            assert_eq!(node.points.len(), points.len(), "{place}: points");
+            for axis in 0..3 {
+                assert_close(node.mean[axis], number(&object["mean"][axis]), &place);
+                for col in 0..3 {
+                    assert_close(
+                        node.covariance[axis][col],
+                        number(&object["cov"][axis][col]),
+                        &format!("{place} cov"),
+                    );
+                }
+            }
+            for (p, q) in node.points.iter().zip(points) {
+                for axis in 0..3 {
+                    assert_close(p[axis], number(&q[axis]), &format!("{place} point"));
+                }
+            }
+        }
+        let mut our_edges: Vec<(usize, usize, Vec<u64>)> = scene
+            .edges
+            .iter()
+            .map(|e| {
+                let counts = e.counts.iter().map(|&c| u64::from(c)).collect();
+                (index_of_id[&e.subject], index_of_id[&e.object], counts)
+            })
+            .collect();
+        let mut their_edges: Vec<(usize, usize, Vec<u64>)> = expected["edges"]
+            .as_array()
+            .expect("edges")
+            .iter()
+            .map(|e| {
+                let counts = e["counts"].as_array().expect("counts");
+                (
+                    e["subject"].as_u64().expect("s") as usize,
+                    e["object"].as_u64().expect("o") as usize,
+                    counts.iter().map(|c| c.as_u64().expect("count")).collect(),
+                )
+            })
+            .collect();
+        our_edges.sort();
+        their_edges.sort();
+        assert!(
+            !their_edges.is_empty(),
+            "{}: the fixture has edges",
+            scene.scene
+        );
+        assert_eq!(our_edges, their_edges, "{}: edges and counts", scene.scene);
+    }
+
+    let mut config = EvalConfig::new(root.path(), &predictions);
+    config.label_categories = LabelCategories::Scannet;
+    let ours = eval::json_report(&eval::compute(&config).expect("eval"));
+    let theirs = published(&format!("eval_hell{hellinger}.json"));
+    // The recalls recorded from evaluate.py's ranks are the ones it printed (Object, Predicate,
+    // Relationship, in that order, full precision).
+    let stdout = theirs["stdout"].as_str().expect("stdout");
+    let printed: Vec<f64> = stdout
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("Recall@1: "))
+        .map(|v| v.parse().expect("a printed recall"))
+        .collect();
+    assert_eq!(
+        printed,
+        [
+            number(&theirs["object_recall_at_1"]),
+            number(&theirs["predicate_recall_at_1"]),
+            number(&theirs["relationship_recall_at_1"]),
+        ]
+    );
+    for key in [
+        "object_recall_at_1",
+        "predicate_recall_at_1",
+        "relationship_recall_at_1",
+        "object_mean_per_class",
+        "predicate_mean_per_class",
+    ] {
+        assert_eq!(number(&ours[key]), number(&theirs[key]), "{key}");
+    }
+    for key in ["object_per_class", "predicate_per_class"] {
+        let (o, t) = (
+            ours[key].as_object().expect("per class"),
+            theirs[key].as_object().expect("per class"),
+        );
+        assert_eq!(
+            o.keys().collect::<Vec<_>>(),
+            t.keys().collect::<Vec<_>>(),
+            "{key}"
+        );
+        for (name, value) in t {
+            assert_eq!(number(&o[name]), number(value), "{key}.{name}");
+        }
+    }
+    let (o, t) = (&ours["ranks"]["objects"], &theirs["ranks"]["objects"]);
+    let (o, t) = (o.as_array().expect("ranks"), t.as_array().expect("ranks"));
+    assert_eq!(o.len(), t.len());
+    for (o, t) in o.iter().zip(t) {
+        for field in ["scan", "id", "class", "rank"] {
+            assert_eq!(o[field], t[field], "object {t}: {field}");
+        }
+    }
+    let (o, t) = (
+        &ours["ranks"]["relationships"],
+        &theirs["ranks"]["relationships"],
+    );
+    let (o, t) = (o.as_array().expect("ranks"), t.as_array().expect("ranks"));
+    assert_eq!(o.len(), t.len());
+    for (o, t) in o.iter().zip(t) {
+        for field in [
+            "scan",
+            "subject_id",
+            "object_id",
+            "predicate",
+            "predicate_rank",
+        ] {
+            assert_eq!(o[field], t[field], "triplet {t}: {field}");
+        }
+        assert_eq!(
+            o["relationship_hit"].as_bool(),
+            Some(t["relationship_rank"].as_u64() == Some(0)),
+            "triplet {t}: relationship hit"
+        );
+    }
+}
+
+#[test]
+fn fross_and_eval_on_3dssg_equal_the_published_code_at_hellinger_085() {
+    check_against_published("0.85");
+    // The published evaluate.py's figures on this fixture: 50 ground-truth triplets (25 per
+    // scan), 10 recalled; 28 objects (14 per scan), 18 matched with their class.
+    let theirs = published("eval_hell0.85.json");
+    assert_eq!(number(&theirs["relationship_recall_at_1"]), 10.0 / 50.0);
+    assert_eq!(number(&theirs["object_recall_at_1"]), 18.0 / 28.0);
+}
+
+#[test]
+fn fross_and_eval_on_3dssg_equal_the_published_code_at_hellinger_07() {
+    check_against_published("0.7");
 }
