@@ -37,6 +37,8 @@ pub const DEFAULT_HEIGHT: u32 = 270;
 pub const DEFAULT_FPS: f64 = 10.0;
 /// Default of `--seconds`.
 pub const DEFAULT_SECONDS: f64 = 20.0;
+/// Default of `--rscan-frames`: the frames of `synth --format 3rscan`.
+pub const DEFAULT_RSCAN_FRAMES: usize = super::rscan::synth::DEFAULT_FRAMES;
 
 /// Arguments of `replica-ssg demo`.
 #[derive(Clone, Debug, clap::Args)]
@@ -69,9 +71,12 @@ pub struct DemoArgs {
     pub hellinger: f64,
     /// `replica` (the chain above) or `3rscan` (a generated 3RScan scan: synth --format 3rscan,
     /// render-3rscan, labels, export-2dsg --label-set scannet20, fross and eval on ScanNet
-    /// classes, 24 frames; `--out`, `--seed` and `--hellinger` apply).
+    /// classes; `--out`, `--seed`, `--hellinger` and `--rscan-frames` apply).
     #[arg(long, value_enum, default_value_t = DatasetKind::Replica)]
     pub dataset_kind: DatasetKind,
+    /// Frames of the generated 3RScan sequence (`--dataset-kind 3rscan` only; 960 x 540 each).
+    #[arg(long, default_value_t = DEFAULT_RSCAN_FRAMES)]
+    pub rscan_frames: usize,
 }
 
 /// Which chain `demo` runs.
@@ -99,6 +104,8 @@ pub struct DemoConfig {
     /// Which chain runs: ReplicaSSG (the stages above) or 3RScan (its own chain into the same
     /// root, with the seed and the Hellinger threshold above).
     pub dataset_kind: DatasetKind,
+    /// Frames of the 3RScan chain's sequence.
+    pub rscan_frames: usize,
 }
 
 impl DemoConfig {
@@ -143,6 +150,7 @@ impl DemoConfig {
             },
             eval: EvalConfig::new(&out, predictions),
             dataset_kind: DatasetKind::Replica,
+            rscan_frames: DEFAULT_RSCAN_FRAMES,
         }
     }
 
@@ -172,6 +180,17 @@ impl TryFrom<DemoArgs> for DemoConfig {
             args.hellinger,
         );
         config.dataset_kind = args.dataset_kind;
+        if !(1..=super::rscan::synth::MAX_FRAMES).contains(&args.rscan_frames) {
+            return Err(ConfigError::new(
+                "--rscan-frames",
+                format!(
+                    "1..={}, found {}",
+                    super::rscan::synth::MAX_FRAMES,
+                    args.rscan_frames
+                ),
+            ));
+        }
+        config.rscan_frames = args.rscan_frames;
         config.render.check()?;
         config.fross.check()?;
         Ok(config)
@@ -346,7 +365,7 @@ pub fn run(config: &DemoConfig) -> anyhow::Result<()> {
         return super::rscan::demo::run(
             config.dataset(),
             config.synth.seed,
-            super::rscan::synth::DEFAULT_FRAMES,
+            config.rscan_frames,
             config.fross.hellinger,
         );
     }

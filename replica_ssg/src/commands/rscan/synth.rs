@@ -38,6 +38,8 @@ use crate::commands::synth::{self, Scale, SynthScene, relations};
 
 /// Default number of frames of a generated sequence.
 pub const DEFAULT_FRAMES: usize = 24;
+/// Most frames of a generated sequence.
+pub const MAX_FRAMES: usize = 100_000;
 
 /// 3RScan's colour camera (`m_calibrationColorIntrinsic` of its Structure-sensor scans).
 pub const COLOR_INTRINSICS: Intrinsics = Intrinsics {
@@ -426,8 +428,8 @@ pub fn synthesize(config: &RscanSynthConfig) -> anyhow::Result<RscanSynthSummary
         "--scene {scan:?}: expected a scan folder name"
     );
     anyhow::ensure!(
-        (1..=100_000).contains(&config.frames),
-        "--frames {}: expected 1..=100000",
+        (1..=MAX_FRAMES).contains(&config.frames),
+        "--frames {}: expected 1..={MAX_FRAMES}",
         config.frames
     );
     let layout = RscanLayout::new(&config.out);
