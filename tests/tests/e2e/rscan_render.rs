@@ -2,7 +2,8 @@
 //! every output of rio_renderer's mode 0, and an independent CPU ray cast of the same OBJ and
 //! label PLY through the same poses agreeing with the rendered depth and instance images on at
 //! least 99.5% of the pixels (the acceptance bar; expected values come from the ray
-//! cast, the conventions from docs/3rscan.md section 4).
+//! cast, the conventions from docs/3rscan.md section 4); `validate`'s layout doctor before and
+//! after the chain.
 
 use std::path::Path;
 
@@ -10,6 +11,7 @@ use clap::Parser as _;
 use glam::DVec3;
 use renderer::mesh::{load_ply, load_textured_obj};
 use renderer::raycast::RayCaster;
+use replica_ssg::commands::rscan::doctor::{Level, Problem, diagnose};
 use replica_ssg::commands::rscan::frame::{self, LabelScene, render_intrinsics};
 use schema::rscan::visibility::read_visibility;
 use schema::rscan::{RscanLayout, SsgObjectsFile};
@@ -52,6 +54,24 @@ fn gray16(path: &Path) -> (u32, u32, Vec<u16>) {
 fn rendered_depth_and_instances_agree_with_a_cpu_ray_cast() {
     let root = generated_root();
     let path = root.path().to_str().expect("utf-8");
+    // The layout doctor (validate on a 3RScan root) before rendering: one error per rendered
+    // output, naming the command that writes it.
+    let errors = |problems: &[Problem]| -> Vec<String> {
+        problems
+            .iter()
+            .filter(|p| p.level == Level::Error)
+            .map(|p| p.message.clone())
+            .collect()
+    };
+    let before = errors(&diagnose(root.path()));
+    assert_eq!(before.len(), frame::SUFFIXES.len(), "{before:?}");
+    for (message, suffix) in before.iter().zip(frame::SUFFIXES) {
+        assert!(
+            message.starts_with(&format!("0 {suffix} files for {FRAMES} frames"))
+                && message.contains("render-3rscan"),
+            "{message}"
+        );
+    }
     run(&[
         "replica-ssg",
         "render-3rscan",
@@ -60,6 +80,41 @@ fn rendered_depth_and_instances_agree_with_a_cpu_ray_cast() {
         "--scan",
         SCAN,
     ]);
+    // After rendering, labels and export-2dsg: no error and no warning but the empty train and
+    // validation splits of the generated root (it has one test scan).
+    assert_eq!(errors(&diagnose(root.path())), Vec::<String>::new());
+    run(&[
+        "replica-ssg",
+        "labels",
+        "3dssg-to-scannet",
+        "--dataset",
+        path,
+    ]);
+    run(&[
+        "replica-ssg",
+        "export-2dsg",
+        "--dataset",
+        path,
+        "--label-set",
+        "scannet20",
+    ]);
+    let problems = diagnose(root.path());
+    assert_eq!(problems.len(), 2, "{problems:?}");
+    for (problem, split) in problems
+        .iter()
+        .zip(["train_scans.txt", "validation_scans.txt"])
+    {
+        assert_eq!(problem.level, Level::Warning);
+        assert!(problem.path.ends_with(split), "{problem:?}");
+    }
+    let cli = replica_ssg::cli::Cli::try_parse_from(["replica-ssg", "validate", "--dataset", path])
+        .expect("arguments parse");
+    let code = replica_ssg::run(cli).expect("validate runs");
+    assert_eq!(
+        code,
+        std::process::ExitCode::SUCCESS,
+        "validate finds no error"
+    );
 
     let layout = RscanLayout::new(root.path());
     let dir = layout.sequence_dir(SCAN);

@@ -154,7 +154,7 @@ pub fn diagnose(root: &Path) -> Vec<Problem> {
         let path = layout.split_file(split);
         if let Some(list) = report.read(&path, "the split file", SceneList::read) {
             if list.scenes.is_empty() {
-                report.error(&path, "the split lists no scan: its 2DSG20 file will be empty (training then fails with \"sample larger than population\")");
+                report.warning(&path, "the split lists no scan: its 2DSG20 file will be empty (training on it then fails with \"sample larger than population\")");
             }
             listed.extend(list.scenes);
         }
