@@ -311,3 +311,37 @@ fn fross_and_eval_on_3dssg_equal_the_published_code_at_hellinger_085() {
 fn fross_and_eval_on_3dssg_equal_the_published_code_at_hellinger_07() {
     check_against_published("0.7");
 }
+
+#[test]
+fn kim_on_3rscan_needs_colour_frames_of_the_rendered_size() {
+    // The fixture's raw colour frames are 1 x 1 JPEGs: Kim's merger names the file (frames are
+    // read in parallel: any of the first scan's) and the size it needs (the portrait rendered
+    // depth, 540 x 960).
+    let root = tempfile::tempdir().expect("temp dir");
+    copy_tree(&fross_fixture().join("input"), root.path());
+    let cli = replica_ssg::cli::Cli::try_parse_from([
+        "replica-ssg",
+        "fross",
+        "--dataset",
+        root.path().to_str().expect("utf-8"),
+        "--split",
+        "test",
+        "--gt-2dsg",
+        "--label-categories",
+        "scannet",
+        "--merger",
+        "kim",
+        "--no-progress",
+        "--out",
+        root.path().join("kim.json").to_str().expect("utf-8"),
+    ])
+    .expect("parse");
+    let message = format!("{:#}", replica_ssg::run(cli).expect_err("fails"));
+    assert!(
+        message.contains("scan-a/sequence/frame-0000")
+            && message.contains(".color.jpg")
+            && message.contains("1 x 1")
+            && message.contains("540 x 960"),
+        "{message}"
+    );
+}

@@ -107,6 +107,48 @@ fn rendered_depth_and_instances_agree_with_a_cpu_ray_cast() {
         assert_eq!(problem.level, Level::Warning);
         assert!(problem.path.ends_with(split), "{problem:?}");
     }
+    // Kim et al.'s merger on 3RScan (the raw colour frames turned like the depth): with one-hot
+    // ground-truth classes every node's summed class scores equal its detections, and the
+    // detections are at most the boxes of 2DSG20/test.json (boxes whose window loses its points
+    // are dropped).
+    let kim_out = root.path().join("kim.json");
+    run(&[
+        "replica-ssg",
+        "fross",
+        "--dataset",
+        path,
+        "--split",
+        "test",
+        "--gt-2dsg",
+        "--label-categories",
+        "scannet",
+        "--merger",
+        "kim",
+        "--kim-classes",
+        "positive",
+        "--no-progress",
+        "--out",
+        kim_out.to_str().expect("utf-8"),
+    ]);
+    let kim = schema::predictions::Predictions::read(&kim_out).expect("Kim predictions");
+    let boxes: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.path().join("2DSG20/test.json")).expect("test.json"),
+    )
+    .expect("COCO");
+    let annotations = boxes["annotations"].as_array().expect("annotations").len() as u64;
+    let nodes = &kim.scenes[0].nodes;
+    assert!(!nodes.is_empty());
+    let detections: u64 = nodes.iter().map(|n| n.detections).sum();
+    assert!(
+        detections >= 1 && detections <= annotations,
+        "{detections} of {annotations}"
+    );
+    for node in nodes {
+        let scores = node.class_scores.as_ref().expect("Kim class scores");
+        assert_eq!(scores.len(), 20);
+        assert_eq!(scores.iter().sum::<f64>(), node.detections as f64);
+        assert!(scores[node.class as usize] >= 1.0);
+    }
     let cli = replica_ssg::cli::Cli::try_parse_from(["replica-ssg", "validate", "--dataset", path])
         .expect("arguments parse");
     let code = replica_ssg::run(cli).expect("validate runs");

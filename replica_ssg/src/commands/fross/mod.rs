@@ -688,11 +688,6 @@ pub fn compute_with(
     args.check()?;
     let rscan = (args.label_categories == LabelCategories::Scannet)
         .then(|| RscanLayout::new(&args.dataset));
-    if rscan.is_some() && matches!(args.merger, MergerKind::Kim(_)) {
-        bail!(
-            "--merger kim needs colour images in the Replica layout; it is not available with --label-categories scannet"
-        );
-    }
     let (scenes, classes, predicates) = match &rscan {
         Some(rscan) => {
             let (classes, predicates) = fross_inputs::read_labels(rscan)?;

@@ -270,10 +270,17 @@ fn merge_batch(
             let mut depth = Vec::new();
             if let Some(rscan) = &run.rscan {
                 let intrinsics = fross_inputs::read_depth(rscan, scene, k.frame, info, &mut depth)?;
+                // Kim reads the raw colour frame, turned like the depth (docs/3rscan.md section 7).
+                let color = if want_color {
+                    let size = (intrinsics.width, intrinsics.height);
+                    Some(fross_inputs::read_color(rscan, scene, k.frame, size)?)
+                } else {
+                    None
+                };
                 return Ok(Images {
                     depth,
                     intrinsics,
-                    color: None,
+                    color,
                 });
             }
             inputs::read_depth(layout, scene, k.frame, info, &mut depth)?;

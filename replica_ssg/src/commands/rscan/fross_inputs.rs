@@ -3,7 +3,8 @@
 //! `2DSG20/rel.json`, the split from `3DSSG_subset/`, the 20 classes and 7 predicates of
 //! `3dssg_to_scannet.json`, depth from `frame-XXXXXX.rendered.depth.png` (portrait, millimetres
 //! over `m_depthShift`, rio's 9999 background kept as the script keeps it) and the colour
-//! intrinsics and camera turned a quarter clockwise like the images.
+//! intrinsics and camera turned a quarter clockwise like the images; for Kim's merger, the raw
+//! `frame-XXXXXX.color.jpg` turned the same way (`np.rot90(img, 3)`).
 
 use std::collections::HashMap;
 
@@ -122,9 +123,71 @@ pub fn read_depth(
     ))
 }
 
+/// An interleaved RGB image turned a quarter clockwise, as the loader's `np.rot90(img, 3)`:
+/// the result is `height` wide and `width` tall, its row `i`, column `j` is the input's row
+/// `height - 1 - j`, column `i`.
+#[must_use]
+pub fn turned_clockwise(width: u32, height: u32, rgb: &[u8]) -> (u32, u32, Vec<u8>) {
+    let (w, h) = (width as usize, height as usize);
+    let mut out = Vec::with_capacity(w * h * 3);
+    for i in 0..w {
+        for j in 0..h {
+            let at = 3 * ((h - 1 - j) * w + i);
+            out.extend_from_slice(&rgb[at..at + 3]);
+        }
+    }
+    (height, width, out)
+}
+
+/// One frame's raw colour image (`frame-XXXXXX.color.jpg`, landscape), turned as the loader
+/// turns it, for Kim's merger: `(width, height, rgb)` of the portrait image, which must be
+/// `size` (the rendered depth's).
+///
+/// # Errors
+/// A missing or undecodable image, or one of another size (named).
+pub fn read_color(
+    layout: &RscanLayout,
+    scan: &str,
+    frame: u32,
+    size: (u32, u32),
+) -> Result<(u32, u32, Vec<u8>)> {
+    let path = layout
+        .sequence_dir(scan)
+        .join(frame_file_name(frame as usize, "color.jpg"));
+    let (width, height, rgb) = crate::commands::render::encode::decode_jpeg(&path)?;
+    anyhow::ensure!(
+        (height, width) == size,
+        "{}: the colour image is {width} x {height}; turned a quarter it must be the rendered \
+         depth's {} x {} for Kim's merger",
+        path.display(),
+        size.0,
+        size.1
+    );
+    Ok(turned_clockwise(width, height, &rgb))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn colour_images_turn_like_np_rot90_three_times() {
+        // A 3 x 2 image, pixel value = 10 * row + column in every channel:
+        //   00 01 02
+        //   10 11 12
+        // np.rot90(img, 3) (clockwise) is 2 x 3:
+        //   10 00
+        //   11 01
+        //   12 02
+        let rgb: Vec<u8> = [0_u8, 1, 2, 10, 11, 12]
+            .iter()
+            .flat_map(|&v| [v, v, v])
+            .collect();
+        let (w, h, turned) = turned_clockwise(3, 2, &rgb);
+        assert_eq!((w, h), (2, 3));
+        let values: Vec<u8> = turned.chunks_exact(3).map(|p| p[0]).collect();
+        assert_eq!(values, [10, 0, 11, 1, 12, 2]);
+    }
 
     #[test]
     fn quarter_turn_of_the_camera_and_intrinsics() {
