@@ -99,8 +99,7 @@ fn printed_recall(stdout: &str, what: &str) -> (usize, usize) {
 }
 
 fn read_json(path: &std::path::Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).expect("JSON")
+    workspace_tests::read_json(path).expect("a JSON file of the demo")
 }
 
 #[test]
@@ -108,7 +107,7 @@ fn demo_binary_runs_the_3rscan_chain() {
     // 4 frames of the demo room (seed 0): the camera sees the door and the wall it is built in.
     let temp = tempfile::tempdir().expect("temp dir");
     let out = temp.path().join("demo3r");
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args(["demo", "--dataset-kind", "3rscan", "--rscan-frames", "4"])
         .arg("--out")
         .arg(&out)
@@ -184,7 +183,7 @@ fn demo_binary_runs_the_3rscan_chain() {
 
     // The printed figures are those of `eval --json` on the demo's predictions, and the door's
     // "build in" its wall (the wall it touches, synth --format 3rscan) is recalled.
-    let eval = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let eval = Command::new(crate::REPLICA_SSG)
         .args([
             "eval",
             "--split",
@@ -239,7 +238,7 @@ fn demo_binary_runs_the_3rscan_chain() {
 #[test]
 fn demo_binary_refuses_zero_rscan_frames() {
     let temp = tempfile::tempdir().expect("temp dir");
-    let output = Command::new(env!("CARGO_BIN_EXE_replica-ssg"))
+    let output = Command::new(crate::REPLICA_SSG)
         .args([
             "demo",
             "--dataset-kind",
