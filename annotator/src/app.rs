@@ -8,6 +8,7 @@ use egui::{Key, KeyboardShortcut, Modifiers};
 
 use annotator_model::AnnotatorState;
 use annotator_model::camera::FlyCamera;
+use annotator_model::fross_layer::FrossLayer;
 
 use crate::panels::{self, Preview, Tab, UiState};
 use crate::viewport::{HFOV_DEG, Highlight, SourceFactory, Viewport};
@@ -41,6 +42,8 @@ pub struct AnnotatorApp {
     pub frame_times: std::collections::VecDeque<Instant>,
     /// Widest 3D render in pixels.
     pub max_render_width: u32,
+    /// The FROSS layer of the open scene.
+    pub fross: FrossLayer,
 }
 
 impl AnnotatorApp {
@@ -65,6 +68,7 @@ impl AnnotatorApp {
             last_disk_check: None,
             frame_times: std::collections::VecDeque::new(),
             max_render_width,
+            fross: FrossLayer::new(),
         };
         app.open_dataset(root, scene);
         app
@@ -111,6 +115,10 @@ impl AnnotatorApp {
         self.viewport = Viewport::new(source);
         self.viewport.max_render_width = self.max_render_width;
         self.ui.preview = None;
+        if let Some(run) = &self.fross.run {
+            run.cancel();
+        }
+        self.fross = FrossLayer::new();
         // Start at the first keyframe, else looking at the scene's boxes from outside.
         let first_keyframe = state
             .keyframes()
@@ -354,7 +362,28 @@ impl AnnotatorApp {
         }
     }
 
+    /// Collects a finished FROSS run and re-evaluates the layer after annotation changes.
+    fn update_fross(&mut self, ctx: &egui::Context) {
+        if self.fross.poll() {
+            ctx.request_repaint();
+        }
+        if let Some(state) = self.state.as_ref()
+            && let Some(scene) = state.scene_name()
+        {
+            self.fross.refresh_evaluation(
+                &state.layout,
+                scene,
+                &state.docs.mapping,
+                state.objects.as_ref(),
+                state.scene_relationships(),
+            );
+        }
+        self.viewport
+            .set_tints(crate::fross_view::truth_tints(&self.fross));
+    }
+
     fn annotate_ui(&mut self, ui: &mut egui::Ui) {
+        self.update_fross(ui.ctx());
         let Some(state) = self.state.as_mut() else {
             return;
         };
@@ -384,7 +413,7 @@ impl AnnotatorApp {
             .resizable(true)
             .default_size(380.0)
             .show(ui, |ui| {
-                let a = panels::tools_ui(ui, state, &mut self.ui, &self.camera);
+                let a = panels::tools_ui(ui, state, &mut self.ui, &self.camera, &mut self.fross);
                 if !matches!(a, panels::Action::None) {
                     action = a;
                 }
@@ -401,6 +430,11 @@ impl AnnotatorApp {
             panels::Action::OpenScene(s) => self.open_scene(&s),
             panels::Action::ShowPicker => self.screen = Screen::Picker,
             panels::Action::LookAt(id) => self.look_at_object(id),
+            panels::Action::Select(id) => {
+                if let Some(state) = self.state.as_mut() {
+                    state.selected = Some(id);
+                }
+            }
             panels::Action::JumpTo(pose) => {
                 self.ui.preview = None;
                 self.camera = FlyCamera::from_pose(&pose);
@@ -420,6 +454,7 @@ impl AnnotatorApp {
     pub fn view_only_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.shortcuts(&ctx);
+        self.update_fross(&ctx);
         self.view_ui(ui);
     }
 
@@ -460,6 +495,24 @@ impl AnnotatorApp {
                 egui::FontId::proportional(14.0),
                 egui::Color32::LIGHT_GRAY,
             );
+        }
+        if self.fross.graph.is_some()
+            && let Some(state) = self.state.as_ref()
+        {
+            // The camera of the frame shown (its resolution), else the view's own.
+            let (pose, intrinsics) = match self.viewport.frame_camera {
+                Some(camera) if have => camera,
+                _ => (
+                    pose,
+                    schema::Intrinsics::from_hfov(size[0].max(1), size[1].max(1), HFOV_DEG),
+                ),
+            };
+            let view = crate::fross_view::ViewMapping {
+                pose,
+                intrinsics,
+                rect,
+            };
+            crate::fross_view::paint_fross(&ui.painter_at(rect), &view, &self.fross, state);
         }
         // Camera: left drag looks around, right drag orbits the selection, wheel moves.
         let delta = response.drag_delta();

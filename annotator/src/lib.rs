@@ -5,11 +5,13 @@
 //! egui-free crate [`annotator_model`] (state, rules, undo/redo, journal, saving through
 //! `schema`, suggestions, camera). Here: `app` implements `eframe::App` (screens, shortcuts,
 //! layout), `panels` hold the UI functions and the UI-only state they share
-//! ([`panels::UiState`]), `viewport` renders the scene through `renderer` and picks objects.
+//! ([`panels::UiState`]), `viewport` renders the scene through `renderer` and picks objects,
+//! `fross_view` draws the FROSS layer (`annotator_model::fross_layer`) over the view.
 //! Imports go one way: `app` -> `panels` -> `viewport` -> `annotator_model`.
 #![warn(missing_docs)]
 
 pub mod app;
+pub mod fross_view;
 pub mod panels;
 pub mod viewport;
 

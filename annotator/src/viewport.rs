@@ -356,6 +356,18 @@ fn blend(c: [u8; 3], with: [u8; 3], t: f32) -> [u8; 3] {
 /// Turns a rendered frame into the image of a view mode, the highlighted objects tinted.
 #[must_use]
 pub fn compose(frame: &RenderedFrame, mode: ViewMode, highlight: Highlight) -> ColorImage {
+    compose_tinted(frame, mode, highlight, &BTreeMap::new())
+}
+
+/// As [`compose`], objects in `tints` (and not highlighted) blended 40 % with their tint (the
+/// FROSS layer's matched / unmatched colouring).
+#[must_use]
+pub fn compose_tinted(
+    frame: &RenderedFrame,
+    mode: ViewMode,
+    highlight: Highlight,
+    tints: &BTreeMap<u32, [u8; 3]>,
+) -> ColorImage {
     let n = (frame.width as usize) * (frame.height as usize);
     let (mut dmin, mut dmax) = (f32::INFINITY, 0.0_f32);
     if mode == ViewMode::Depth {
@@ -396,6 +408,8 @@ pub fn compose(frame: &RenderedFrame, mode: ViewMode, highlight: Highlight) -> C
                 c = blend(c, [0, 200, 255], 0.45);
             } else if highlight.selected == Some(id) {
                 c = blend(c, [255, 255, 0], 0.45);
+            } else if let Some(&tint) = tints.get(&id) {
+                c = blend(c, tint, 0.4);
             }
         }
         pixels.push(Color32::from_rgb(c[0], c[1], c[2]));
@@ -423,6 +437,8 @@ pub struct Viewport {
     pub reduced: bool,
     /// Milliseconds of the last renders (render + readback), newest last, at most 60.
     pub render_ms: Vec<f64>,
+    /// Per-instance tints of the composed image (the FROSS layer's ground-truth colouring).
+    tints: BTreeMap<u32, [u8; 3]>,
     texture: Option<TextureHandle>,
     rendered_key: Option<(Vec<u64>, ViewMode, Highlight)>,
     composed_key: Option<(ViewMode, Highlight)>,
@@ -446,6 +462,7 @@ impl Viewport {
             max_render_width: 640,
             render_ms: Vec::new(),
             reduced: false,
+            tints: BTreeMap::new(),
             texture: None,
             rendered_key: None,
             composed_key: None,
@@ -460,6 +477,14 @@ impl Viewport {
         }
         let avg = self.render_ms.iter().sum::<f64>() / self.render_ms.len() as f64;
         Some(1000.0 / avg.max(1e-6))
+    }
+
+    /// Sets the per-instance tints (recomposing the image when they change).
+    pub fn set_tints(&mut self, tints: BTreeMap<u32, [u8; 3]>) {
+        if tints != self.tints {
+            self.tints = tints;
+            self.composed_key = None;
+        }
     }
 
     /// Forces a new render (after a scene change).
@@ -550,7 +575,7 @@ impl Viewport {
         };
         let key = (self.mode, highlight);
         if self.composed_key != Some(key) || self.texture.is_none() {
-            let image = compose(frame, self.mode, highlight);
+            let image = compose_tinted(frame, self.mode, highlight, &self.tints);
             match self.texture.as_mut() {
                 Some(t) => t.set(image, TextureOptions::LINEAR),
                 None => {

@@ -163,3 +163,59 @@ fn view_boxes_snapshot_with_selection() {
     h.run();
     h.snapshot("view_boxes");
 }
+
+/// The FROSS layer drawn over the rendered view: each node's dot lands on the pixel where its
+/// mean projects through the frame's camera (`camera::project`, i.e. `Pose::camera_point` and
+/// `Intrinsics::project_in_front`), in the node's class colour (`renderer::overlay`).
+#[test]
+fn fross_nodes_are_drawn_where_their_means_project() {
+    use annotator::model::fross_layer::LayerGraph;
+    use schema::predictions::{PredictedNode, ScenePredictions};
+    let dir = tiny();
+    let mut h = snapshot_harness(dir.path(), ViewMode::Color);
+    let node = |id: u64, class: u32, mean: [f64; 3]| PredictedNode {
+        id,
+        class,
+        mean,
+        covariance: [[0.004, 0.0, 0.0], [0.0, 0.004, 0.0], [0.0, 0.0, 0.002]],
+        weight: 1.0,
+        detections: 1,
+        points: Vec::new(),
+        class_scores: None,
+    };
+    // On the table top and beside the chair (both in view of `camera()`).
+    let means = [[0.3, 0.4, 0.76], [1.0, 0.2, 0.5]];
+    h.state_mut().fross.set_graph(LayerGraph {
+        predictions: ScenePredictions {
+            scene: "tiny".into(),
+            frames: 1,
+            nodes: vec![node(1, 5, means[0]), node(2, 9, means[1])],
+            edges: Vec::new(),
+        },
+        classes: vec!["c".into(); 10],
+        predicates: Vec::new(),
+        source: "test".into(),
+    });
+    h.state_mut().fross.show_edges = false;
+    h.run();
+    let image = h.render().expect("renders on the adapter");
+    let ppp = h.ctx.pixels_per_point();
+    let rect = h.get_by_label("3D viewport").rect();
+    let (pose, k) = h.state().viewport.frame_camera.expect("a frame");
+    for (mean, class) in means.iter().zip([5, 9]) {
+        let px = project(&pose, &k, DVec3::from_array(*mean)).expect("in front");
+        let at = Pos2::new(
+            rect.min.x + (px.x / f64::from(k.width)) as f32 * rect.width(),
+            rect.min.y + (px.y / f64::from(k.height)) as f32 * rect.height(),
+        );
+        let (x, y) = ((at.x * ppp) as u32, (at.y * ppp) as u32);
+        let pixel = image.get_pixel(x, y).0;
+        let expected = renderer::overlay::class_color(class);
+        for c in 0..3 {
+            assert!(
+                pixel[c].abs_diff(expected[c]) <= 12,
+                "node of class {class} at {at:?}: pixel {pixel:?}, expected {expected:?}"
+            );
+        }
+    }
+}

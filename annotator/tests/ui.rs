@@ -439,3 +439,103 @@ fn enter_with_an_incomplete_draft_says_what_is_missing() {
     );
     assert!(!text.contains("expected `subject_id"), "{text}");
 }
+
+/// Waits (up to 20 s) for the FROSS layer's background run to finish.
+fn wait_for_fross(h: &mut Harness<'_, AnnotatorApp>) {
+    // While it runs the tab repaints (its progress bar): step, not run.
+    for _ in 0..400 {
+        if h.state().fross.run.is_none() {
+            h.run();
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.step();
+    }
+    panic!("the FROSS run did not finish");
+}
+
+#[test]
+fn fross_tab_runs_fross_and_says_why_relationships_are_missed() {
+    // The tiny sequence (testing::write_tiny_sequence): three frames boxing the table and the
+    // chair with `table near chair`; the book is in no frame.
+    let dir = tiny();
+    annotator::model::testing::write_tiny_sequence(dir.path()).unwrap();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    {
+        let state = h.state_mut().state.as_mut().unwrap();
+        // `near` adds `3 near 1` too.
+        state.add_relationship(1, "near", 3).unwrap();
+        state.add_relationship(2, "on", 1).unwrap();
+    }
+    h.get_by_label("FROSS").click();
+    h.run();
+    h.get_by_label("Run FROSS on the rendered sequence").click();
+    h.step();
+    wait_for_fross(&mut h);
+    assert!(
+        h.state().fross.error.is_none(),
+        "{:?}",
+        h.state().fross.error
+    );
+    assert!(
+        shows(&h, "Graph: 2 nodes, 1 edges"),
+        "the graph is summarised"
+    );
+    // Table and chair matched, the book not (the bathtub has no Visual Genome class).
+    let evaluated = h.state().fross.evaluation.clone().unwrap().unwrap();
+    let total = evaluated.report.objects.len();
+    assert!(shows(
+        &h,
+        &format!("Objects matched: 2 / {total}   Relationships recalled: 1 / 3")
+    ));
+    h.get_by_label("recalled: 1 near 3");
+    // The reverse `near` has no edge of its own; the book has no node.
+    h.get_by_label("missed: 3 near 1").click();
+    h.run();
+    assert!(shows(&h, "Why: edge missing: no votes from node"));
+    assert!(shows(&h, "(the edge the other way has votes)"));
+    h.get_by_label("missed: 2 on 1").click();
+    h.run();
+    assert!(shows(
+        &h,
+        "Why: subject unmatched (no node has points on it)"
+    ));
+    assert_eq!(h.state().fross.selected_triplet, Some(2));
+    assert_eq!(h.state().state.as_ref().unwrap().selected, Some(2));
+    // Fixing the annotation re-evaluates at once: delete `2 on 1`.
+    h.state_mut()
+        .state
+        .as_mut()
+        .unwrap()
+        .delete_relationship(&triplet(2, 1, 30, "on"));
+    h.run();
+    assert!(shows(&h, "Relationships recalled: 1 / 2"));
+}
+
+#[test]
+fn fross_tab_names_a_bad_predictions_file() {
+    let dir = tiny();
+    let mut h = harness(dir.path(), Some("tiny"));
+    h.run();
+    h.get_by_label("FROSS").click();
+    h.run();
+    h.get_by_label("Predictions file").click();
+    h.run();
+    h.get_by_label("Predictions file")
+        .type_text(&dir.path().join("missing.json").display().to_string());
+    h.run();
+    h.get_by_label("Load").click();
+    h.run();
+    assert!(shows(&h, "FROSS layer: "), "an error line");
+    assert!(shows(&h, "missing.json"), "naming the file");
+    // Without a rendered sequence, a run says what is missing.
+    h.get_by_label("Run FROSS on the rendered sequence").click();
+    h.step();
+    wait_for_fross(&mut h);
+    assert!(
+        shows(&h, "is in no split file"),
+        "{:?}",
+        h.state().fross.error
+    );
+}

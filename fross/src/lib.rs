@@ -14,7 +14,9 @@
 //! - [`predicted`]: predicted 2D scene graphs filtered as the published `sg_prediction.py`
 //!   (docs/fross-variants.md section 2);
 //! - [`kim`]: the Kim et al. 2019 baseline merger (docs/fross-variants.md section 3);
-//! - [`eval`]: one-to-one matching of predicted nodes to ground-truth objects and the recalls.
+//! - [`output`]: a graph as the predictions file's scene (`schema::predictions`);
+//! - [`eval`]: one-to-one matching of predicted nodes to ground-truth objects, the recalls, and
+//!   why a relationship was missed.
 #![warn(missing_docs)]
 
 pub mod eval;
@@ -24,6 +26,7 @@ pub mod hellinger;
 pub mod keyframe;
 pub mod kim;
 pub mod lift;
+pub mod output;
 pub mod predicted;
 
 pub use gaussian::Gaussian;

@@ -45,6 +45,38 @@ impl FrameObject {
     }
 }
 
+/// A ground-truth 2D scene graph frame (`schema::frames::GtFrame`: COCO boxes
+/// `(category_id, [x, y, w, h])` and `[subject, object, predicate]` indexing them) as FROSS takes
+/// it: boxes [`FrameObject::from_coco`] refuses are dropped, with the relationships naming them.
+#[must_use]
+pub fn gt_frame_input(
+    frame: &schema::frames::GtFrame,
+) -> (Vec<FrameObject>, Vec<FrameRelationship>) {
+    let mut index = Vec::with_capacity(frame.boxes.len());
+    let mut objects = Vec::with_capacity(frame.boxes.len());
+    for &(category, [x, y, w, h]) in &frame.boxes {
+        match FrameObject::from_coco(category, x, y, w, h) {
+            Some(o) => {
+                index.push(Some(objects.len() as u32));
+                objects.push(o);
+            }
+            None => index.push(None),
+        }
+    }
+    let relationships = frame
+        .relationships
+        .iter()
+        .filter_map(|&[s, o, p]| {
+            Some(FrameRelationship {
+                subject: (*index.get(s as usize)?)?,
+                object: (*index.get(o as usize)?)?,
+                predicate: p,
+            })
+        })
+        .collect();
+    (objects, relationships)
+}
+
 /// The largest distance of a box corner from the image origin that [`FrameObject::from_corners`]
 /// keeps, in pixels: far outside any image (16384 pixels at most), small enough that the integer
 /// centres and sizes can never overflow. Boxes are clipped to the image before lifting anyway.

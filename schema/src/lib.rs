@@ -44,6 +44,7 @@ pub mod camera;
 pub mod coco;
 pub mod dataset_stats;
 pub mod error;
+pub mod frames;
 pub mod graph_export;
 pub mod info_semantic;
 pub mod instance_cloud;

@@ -32,28 +32,20 @@ impl FlyCamera {
     /// Unit viewing direction.
     #[must_use]
     pub fn forward(&self) -> DVec3 {
-        let (sy, cy) = self.yaw_rad.sin_cos();
-        let (sp, cp) = self.pitch_rad.sin_cos();
-        DVec3::new(cp * cy, cp * sy, sp)
+        self.pose().rotation.z_axis
     }
 
     /// Unit right vector (horizontal).
     #[must_use]
     pub fn right(&self) -> DVec3 {
-        let (sy, cy) = self.yaw_rad.sin_cos();
-        DVec3::new(sy, -cy, 0.0)
+        self.pose().rotation.x_axis
     }
 
-    /// The camera pose: `world_from_camera` with OpenCV axes (columns right, down, forward).
+    /// The camera pose: `world_from_camera` with OpenCV axes (columns right, down, forward),
+    /// schema's [`Pose::from_yaw_pitch`] (the convention `replica-ssg figure --camera` shares).
     #[must_use]
     pub fn pose(&self) -> Pose {
-        let forward = self.forward();
-        let right = self.right();
-        let down = forward.cross(right);
-        Pose {
-            rotation: DMat3::from_cols(right, down, forward),
-            translation: self.position,
-        }
+        Pose::from_yaw_pitch(self.position, self.yaw_rad, self.pitch_rad)
     }
 
     /// The camera looking along `pose`'s optical axis from its centre (roll is dropped).
@@ -135,17 +127,14 @@ impl FlyCamera {
     }
 }
 
-/// Projects a world point to continuous pixel coordinates; `None` behind or too near the camera.
+/// Nearest depth along the optical axis that [`project`] projects (metres).
+pub const MIN_PROJECT_DEPTH_M: f64 = 0.01;
+
+/// Projects a world point to continuous pixel coordinates; `None` behind or too near the camera
+/// (schema's [`Pose::camera_point`] and [`Intrinsics::project_in_front`]).
 #[must_use]
 pub fn project(pose: &Pose, intrinsics: &Intrinsics, point_in_world: DVec3) -> Option<DVec2> {
-    let p = pose.rotation.transpose() * (point_in_world - pose.translation);
-    if p.z < 0.01 {
-        return None;
-    }
-    Some(DVec2::new(
-        intrinsics.fx * p.x / p.z + intrinsics.cx,
-        intrinsics.fy * p.y / p.z + intrinsics.cy,
-    ))
+    intrinsics.project_in_front(pose.camera_point(point_in_world), MIN_PROJECT_DEPTH_M)
 }
 
 #[cfg(test)]

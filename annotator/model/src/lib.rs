@@ -7,12 +7,15 @@
 //!   programs, merging them;
 //! - [`rules`]: the published labeller's rules; [`history`]: edits and undo/redo; [`journal`]:
 //!   the write-ahead journal; [`files`]: the annotator's own sidecar files;
+//! - [`fross_layer`]: FROSS's graph of the open scene (a background run or a predictions file)
+//!   and its evaluation against the annotation, with why each missed relationship is missed;
 //! - [`suggestions`]: proposals from the geometry and their evaluation; [`camera`]: the fly
 //!   camera; [`testing`]: tiny datasets for tests and demos.
 #![warn(missing_docs)]
 
 pub mod camera;
 pub mod files;
+pub mod fross_layer;
 pub mod history;
 pub mod journal;
 pub mod rules;

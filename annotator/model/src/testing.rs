@@ -107,3 +107,94 @@ pub fn write_tiny_meshes(root: &Path, scene: &str) -> Result<(), String> {
     mesh.write_semantic_ply(&dir.join("habitat").join("mesh_semantic.ply"))
         .map_err(|e| e.to_string())
 }
+
+/// Width and height of [`write_tiny_sequence`]'s frames (90 degrees: `fx = fy = 32`).
+pub const TINY_SEQUENCE_SIZE: (u32, u32) = (64, 48);
+
+/// Writes a rendered sequence of scene `tiny` that FROSS can run on, with its evaluation cloud:
+/// three identical frames from the origin looking along +x (`Pose::from_yaw_pitch`) at a wall
+/// 2 m away (uniform depth), the table (id 1) boxed in the left half (`u` 4..28, `v` 8..40) and
+/// the chair (id 3) in the right half (`u` 36..60), the relationship `table near chair` in each
+/// frame; `ReplicaSSG/test_scans.txt` listing `tiny`; `2DSG/test.json` and `2DSG/rel.json`;
+/// and `labels.instances.annotated.v2.ply` with one point per pixel centre on the wall (id 1
+/// left of the centre column, id 3 right of it). The book (id 2) is nowhere.
+///
+/// # Errors
+/// When a file cannot be written or the mapping read.
+pub fn write_tiny_sequence(root: &Path) -> Result<(), SchemaError> {
+    use glam::DVec3;
+    use schema::coco::{CocoAnnotation, CocoFile, CocoImage, FrameRelationship, RelFile};
+    use schema::sequence::{DepthImage, SequenceInfo, write_pose_txt};
+    use schema::{DatasetLayout, FrameFile, Intrinsics, Pose, SceneList, Split};
+
+    let layout = DatasetLayout::new(root);
+    let mapping = schema::ClassMapping::read(&layout.mapping_json())?;
+    let mkdir = |path: &Path| {
+        std::fs::create_dir_all(path).map_err(|source| SchemaError::Write {
+            path: path.to_owned(),
+            source,
+        })
+    };
+    let scene = "tiny";
+    let (w, h) = TINY_SEQUENCE_SIZE;
+    let frames = 3;
+    mkdir(&layout.sequence_dir(scene))?;
+    mkdir(&layout.two_d_sg_dir())?;
+    SequenceInfo::new(Intrinsics::from_hfov(w, h, 90.0), frames).write(&layout.info_txt(scene))?;
+    let depth = DepthImage::from_meters(w, h, &vec![2.0; (w * h) as usize], 1000);
+    let pose = Pose::from_yaw_pitch(DVec3::ZERO, 0.0, 0.0);
+    let class = |name: &str| mapping.vg_class_of(name).map_or(0, |(c, _)| c.0 as u32);
+    let near = mapping.predicate_index("near").map_or(0, |p| p.0);
+    let mut coco = CocoFile::default();
+    let mut rel = RelFile {
+        rel_categories: mapping.vg_predicates().to_vec(),
+        ..RelFile::default()
+    };
+    for frame in 0..frames {
+        depth.write_pgm(&layout.frame_file(scene, frame, FrameFile::DepthPgm))?;
+        write_pose_txt(&layout.frame_file(scene, frame, FrameFile::Pose), &pose)?;
+        let image = frame as u64;
+        coco.images.push(CocoImage {
+            id: image,
+            file_name: format!("{scene}-{frame:06}.jpg"),
+            width: w,
+            height: h,
+        });
+        for (k, (name, x)) in [("table", 4), ("chair", 36)].into_iter().enumerate() {
+            coco.annotations.push(CocoAnnotation {
+                id: image * 2 + k as u64,
+                category_id: class(name) + 1,
+                iscrowd: 0,
+                image_id: image,
+                area: 24 * 32,
+                bbox: [x, 8, 24, 32],
+            });
+        }
+        rel.split_mut(Split::Test).insert(
+            image,
+            vec![FrameRelationship {
+                subject: 0,
+                object: 1,
+                predicate_index: near,
+            }],
+        );
+    }
+    coco.categories = CocoFile::categories_of(mapping.vg_classes());
+    coco.write(&layout.coco_json(Split::Test))?;
+    rel.write(&layout.rel_json())?;
+    SceneList::new(vec![scene.to_owned()]).write(&layout.split_file(Split::Test))?;
+    let k = Intrinsics::from_hfov(w, h, 90.0);
+    let mut cloud = schema::instance_cloud::InstanceCloud::default();
+    for v in 0..h {
+        for u in 0..w {
+            let camera = k.unproject(f64::from(u) + 0.5, f64::from(v) + 0.5, 2.0);
+            let id = if u < w / 2 { 1 } else { 3 };
+            cloud.points.push(schema::instance_cloud::InstancePoint {
+                position: pose.transform_point(camera).as_vec3(),
+                color: [200, 200, 200],
+                object_id: id,
+            });
+        }
+    }
+    cloud.write(&layout.instance_cloud_ply(scene))
+}

@@ -14,6 +14,8 @@ pub enum Action {
     ShowPicker,
     /// Move the camera to look at an object.
     LookAt(u32),
+    /// Select an object (highlighted in 3D).
+    Select(u32),
     /// Put the camera at a pose.
     JumpTo(Pose),
     /// Play these poses.

@@ -1,6 +1,7 @@
 //! The UI functions of the annotator's panels (each ends in `_ui`).
 
 mod action;
+pub mod fross;
 pub mod help;
 pub mod keyframes;
 pub mod mapping;
@@ -13,16 +14,19 @@ mod ui_state;
 
 use annotator_model::AnnotatorState;
 use annotator_model::camera::FlyCamera;
+use annotator_model::fross_layer::FrossLayer;
 
 pub use action::Action;
 pub use ui_state::{Preview, Tab, UiState};
 
-/// The right panel: tabs for relationships, suggestions, mapping, keyframes and rules.
+/// The right panel: tabs for relationships, suggestions, mapping, keyframes, rules and the
+/// FROSS layer.
 pub fn tools_ui(
     ui: &mut egui::Ui,
     state: &mut AnnotatorState,
     ui_state: &mut UiState,
     camera: &FlyCamera,
+    layer: &mut FrossLayer,
 ) -> Action {
     ui.horizontal_wrapped(|ui| {
         for (tab, label) in [
@@ -31,6 +35,7 @@ pub fn tools_ui(
             (Tab::Mapping, "Class mapping"),
             (Tab::Keyframes, "Camera path"),
             (Tab::Rules, "Rules"),
+            (Tab::Fross, "FROSS"),
         ] {
             ui.selectable_value(&mut ui_state.tab, tab, label);
         }
@@ -48,6 +53,7 @@ pub fn tools_ui(
             rules_ui(ui, state);
             Action::None
         }
+        Tab::Fross => fross::fross_ui(ui, state, layer),
     }
 }
 

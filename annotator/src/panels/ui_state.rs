@@ -17,6 +17,8 @@ pub enum Tab {
     Keyframes,
     /// Inverse rules.
     Rules,
+    /// FROSS's graph of the scene and its evaluation.
+    Fross,
 }
 
 /// Playback of the interpolated camera path.

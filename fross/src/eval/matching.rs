@@ -42,6 +42,10 @@ pub struct SceneMatch {
     /// For each node, the object it matched in step 2 and its point count there (before the
     /// one-to-one step 3).
     pub node_candidate: Vec<Option<(usize, u32)>>,
+    /// For each ground-truth object, the node with the most sample points on it (points whose
+    /// nearest ground-truth point within the radius is the object's) and that count, matched or
+    /// not (the first node on ties): where an unmatched object's points went.
+    pub dominant_node: Vec<Option<(usize, u32)>>,
 }
 
 /// Matches a scene's predicted nodes to its ground-truth objects.
@@ -51,6 +55,7 @@ pub fn match_scene(gt: &GtScene, nodes: &[PredictedNode], options: &MatchOptions
     let mut result = SceneMatch {
         object_to_node: vec![None; object_count],
         node_candidate: vec![None; nodes.len()],
+        dominant_node: vec![None; object_count],
     };
     if gt.points.is_empty() || object_count == 0 {
         return result;
@@ -105,6 +110,10 @@ pub fn match_scene(gt: &GtScene, nodes: &[PredictedNode], options: &MatchOptions
             }
         }
         for &object in &touched {
+            let dominant = &mut result.dominant_node[object];
+            if dominant.is_none_or(|(_, c)| counts[object] > c) {
+                *dominant = Some((node_index, counts[object]));
+            }
             counts[object] = 0;
         }
         touched.clear();

@@ -16,8 +16,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use fross::eval::{
-    EvalReport, GtObject, GtScene, GtTriplet, MatchOptions, PredictedEdge, PredictedNode,
-    PredictedScene, UNMATCHED_RANK, evaluate,
+    Diagnosis, EvalReport, GtScene, MatchOptions, PredictedScene, UNMATCHED_RANK, evaluate,
+    explain_scene,
 };
 use schema::predictions::Predictions;
 use serde_json::{Value, json};
@@ -42,6 +42,10 @@ pub struct EvalArgs {
     /// Print the results as JSON (the published `evaluate.py` fields) instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// Also list every missed relationship with the reason (subject or object unmatched, both
+    /// merged into one node, edge missing, predicate outvoted with the votes, wrong class).
+    #[arg(long)]
+    pub explain: bool,
     /// `replica` (a ReplicaSSG root) or `scannet` (a 3RScan root: 3DSSG with the 20 ScanNet
     /// classes; docs/3rscan.md section 7).
     #[arg(long, value_enum, default_value_t = LabelCategories::Replica)]
@@ -59,6 +63,8 @@ pub struct EvalConfig {
     pub predictions: PathBuf,
     /// Print the results as JSON instead of tables.
     pub json: bool,
+    /// List the missed relationships with their reasons.
+    pub explain: bool,
     /// ReplicaSSG or 3DSSG with the 20 ScanNet classes.
     pub label_categories: LabelCategories,
 }
@@ -72,6 +78,7 @@ impl EvalConfig {
             split: Split::Test,
             predictions: predictions.into(),
             json: false,
+            explain: false,
             label_categories: LabelCategories::Replica,
         }
     }
@@ -86,6 +93,7 @@ impl TryFrom<EvalArgs> for EvalConfig {
             split: args.split.into(),
             predictions: args.predictions,
             json: args.json,
+            explain: args.explain,
             label_categories: args.label_categories,
         })
     }
@@ -104,6 +112,25 @@ pub struct Evaluation {
     pub predicates: Vec<String>,
     /// The matching parameters.
     pub options: MatchOptions,
+    /// With `explain`: why each triplet of `report.triplets` is missed (or that it is not).
+    pub diagnoses: Vec<Diagnosis>,
+    /// With `explain`: per scene, the predictions' node ids by node index (to name nodes).
+    pub node_ids: Vec<Vec<u64>>,
+}
+
+/// The diagnosis of every triplet of every scene (in `report.triplets` order) and each scene's
+/// node ids, for `--explain`.
+#[must_use]
+pub fn explain_all(
+    pairs: &[(GtScene, PredictedScene)],
+    node_ids: Vec<Vec<u64>>,
+    options: &MatchOptions,
+) -> (Vec<Diagnosis>, Vec<Vec<u64>>) {
+    let diagnoses = pairs
+        .iter()
+        .flat_map(|(gt, predicted)| explain_scene(gt, predicted, options).1)
+        .collect();
+    (diagnoses, node_ids)
 }
 
 /// The ground truth of one scene.
@@ -114,82 +141,21 @@ fn gt_scene(
     objects: &ObjectsFile,
     relationships: &RelationshipsFile,
 ) -> Result<GtScene> {
-    let mut gt = GtScene {
-        name: scene.to_owned(),
-        ..GtScene::default()
-    };
     let Some(scene_objects) = objects.scan(scene) else {
         bail!(
             "{}: expected a scan {scene:?} (it is in the split)",
             layout.objects_json().display()
         );
     };
-    let mut index_of_id: HashMap<u32, u32> = HashMap::new();
-    for entry in &scene_objects.objects {
-        // Labels missing from the mapping, mapped to "unknown" or to no Visual Genome class are
-        // left out.
-        let Some((class, _)) = mapping.vg_class_of(&entry.label) else {
-            continue;
-        };
-        index_of_id.insert(entry.id.0, gt.objects.len() as u32);
-        gt.objects.push(GtObject {
-            id: entry.id.0,
-            class: class.0 as u32,
-        });
-    }
-    for r in relationships
-        .scan(scene)
-        .into_iter()
-        .flat_map(|s| &s.relationships)
-    {
-        let predicate = mapping
-            .predicate_index(&r.predicate)
-            .unwrap_or(r.predicate_index);
-        gt.triplets.push(GtTriplet {
-            subject_id: r.subject.0,
-            object_id: r.object.0,
-            predicate: predicate.0 as u32,
-        });
-    }
     let (points, ids) = inputs::read_instance_cloud(layout, scene)?;
-    for (point, id) in points.into_iter().zip(ids) {
-        if let Some(&object) = index_of_id.get(&id) {
-            gt.points.push(point);
-            gt.point_objects.push(object);
-        }
-    }
-    Ok(gt)
-}
-
-/// The predictions of one scene, as the evaluation takes them.
-pub(crate) fn predicted_scene(scene: &schema::predictions::ScenePredictions) -> PredictedScene {
-    let index_of_id: HashMap<u64, usize> = scene
-        .nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.id, i))
-        .collect();
-    PredictedScene {
-        nodes: scene
-            .nodes
-            .iter()
-            .map(|n| PredictedNode {
-                class: n.class,
-                points: n.points.clone(),
-            })
-            .collect(),
-        edges: scene
-            .edges
-            .iter()
-            .filter_map(|e| {
-                Some(PredictedEdge {
-                    subject: *index_of_id.get(&e.subject)?,
-                    object: *index_of_id.get(&e.object)?,
-                    counts: e.counts.clone(),
-                })
-            })
-            .collect(),
-    }
+    Ok(GtScene::from_annotations(
+        scene,
+        mapping,
+        scene_objects,
+        relationships.relationships_of(scene),
+        &points,
+        &ids,
+    ))
 }
 
 /// Evaluates the predictions (without printing).
@@ -219,11 +185,12 @@ pub fn compute(args: &EvalConfig) -> Result<Evaluation> {
         .map(|s| (s.scene.as_str(), s))
         .collect();
     let mut pairs = Vec::with_capacity(scenes.len());
+    let mut node_ids = Vec::with_capacity(scenes.len());
     for scene in &scenes {
         let gt = gt_scene(&layout, scene, &mapping, &objects, &relationships)
             .with_context(|| format!("ground truth of scene {scene}"))?;
         let predicted = match by_name.get(scene.as_str()) {
-            Some(s) => predicted_scene(s),
+            Some(s) => PredictedScene::from_predictions(s),
             None => {
                 tracing::warn!(
                     "{}: no scene {scene}: all its objects count as unmatched",
@@ -232,16 +199,28 @@ pub fn compute(args: &EvalConfig) -> Result<Evaluation> {
                 PredictedScene::default()
             }
         };
+        node_ids.push(
+            by_name
+                .get(scene.as_str())
+                .map_or_else(Vec::new, |s| s.nodes.iter().map(|n| n.id).collect()),
+        );
         pairs.push((gt, predicted));
     }
     let options = MatchOptions::default();
     let report = evaluate(&pairs, &options, mapping.vg_classes().len() as u32);
+    let (diagnoses, node_ids) = if args.explain {
+        explain_all(&pairs, node_ids, &options)
+    } else {
+        (Vec::new(), Vec::new())
+    };
     Ok(Evaluation {
         scenes,
         report,
         classes: mapping.vg_classes().to_vec(),
         predicates: mapping.vg_predicates().to_vec(),
         options,
+        diagnoses,
+        node_ids,
     })
 }
 
@@ -397,6 +376,52 @@ pub fn text_report(e: &Evaluation) -> String {
     out
 }
 
+/// `--explain`: every missed relationship of [`Evaluation::diagnoses`], one line each:
+/// `scene: subject (class) predicate object (class): reason`, nodes named by their ids.
+#[must_use]
+pub fn missed_report(e: &Evaluation) -> String {
+    let mut out = String::new();
+    let class_of: HashMap<(usize, u32), u32> = e
+        .report
+        .objects
+        .iter()
+        .map(|o| ((o.scene, o.id), o.class))
+        .collect();
+    let missed: Vec<_> = e
+        .report
+        .triplets
+        .iter()
+        .zip(&e.diagnoses)
+        .filter(|(_, d)| !d.is_recalled())
+        .collect();
+    let _ = writeln!(
+        out,
+        "Missed relationships: {} of {}",
+        missed.len(),
+        e.report.triplets.len()
+    );
+    for (t, d) in missed {
+        let ids = e.node_ids.get(t.scene).map_or(&[][..], Vec::as_slice);
+        let node_name = |n: usize| ids.get(n).map_or_else(|| format!("#{n}"), u64::to_string);
+        let object = |id: u32| {
+            class_of.get(&(t.scene, id)).map_or_else(
+                || id.to_string(),
+                |&c| format!("{id} ({})", name(&e.classes, c)),
+            )
+        };
+        let _ = writeln!(
+            out,
+            "{}: {} {} {}: {}",
+            e.scenes.get(t.scene).map_or("?", String::as_str),
+            object(t.subject_id),
+            name(&e.predicates, t.predicate),
+            object(t.object_id),
+            d.describe(&node_name, &e.classes, &e.predicates)
+        );
+    }
+    out
+}
+
 /// The JSON report, with the published `evaluate.py` field names (per-class values unrounded).
 #[must_use]
 pub fn json_report(e: &Evaluation) -> Value {
@@ -471,6 +496,10 @@ pub fn run(args: &EvalConfig) -> Result<()> {
         )?;
     } else {
         write!(out, "{}", text_report(&evaluation))?;
+        if args.explain {
+            writeln!(out)?;
+            write!(out, "{}", missed_report(&evaluation))?;
+        }
     }
     out.flush()?;
     Ok(())

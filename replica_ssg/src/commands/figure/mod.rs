@@ -124,7 +124,17 @@ pub struct FigureArgs {
     /// Colour source of a rendered view.
     #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
     pub color: ColorArg,
+    /// A frame figure (`--frame`) is drawn this many times larger than the frame (the image
+    /// upscaled, boxes and camera scaled), so that labels stay legible on small sequences.
+    #[arg(long, default_value_t = DEFAULT_FRAME_SCALE)]
+    pub frame_scale: u32,
 }
+
+/// Default of `--frame-scale`.
+pub const DEFAULT_FRAME_SCALE: u32 = 1;
+
+/// Largest `--frame-scale`.
+pub const MAX_FRAME_SCALE: u32 = 8;
 
 /// Where the figure looks from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -158,6 +168,8 @@ pub struct FigureConfig {
     pub sigma: f64,
     /// Colour source of a rendered view.
     pub color: ColorMode,
+    /// Magnification of a frame figure (1..=[`MAX_FRAME_SCALE`]).
+    pub frame_scale: u32,
 }
 
 impl TryFrom<FigureArgs> for FigureConfig {
@@ -176,6 +188,12 @@ impl TryFrom<FigureArgs> for FigureConfig {
         }
         if !(args.hfov > 0.0 && args.hfov < 180.0) {
             anyhow::bail!("--hfov {}: expected degrees in (0, 180)", args.hfov);
+        }
+        if !(1..=MAX_FRAME_SCALE).contains(&args.frame_scale) {
+            anyhow::bail!(
+                "--frame-scale {}: expected 1..={MAX_FRAME_SCALE}",
+                args.frame_scale
+            );
         }
         if !(args.sigma > 0.0 && args.sigma.is_finite()) {
             anyhow::bail!("--sigma {}: expected a positive number", args.sigma);
@@ -199,6 +217,7 @@ impl TryFrom<FigureArgs> for FigureConfig {
             intrinsics: Intrinsics::from_hfov(args.width, args.height, args.hfov),
             sigma: args.sigma,
             color: args.color.into(),
+            frame_scale: args.frame_scale,
         })
     }
 }
@@ -445,7 +464,13 @@ pub fn make_figure(config: &FigureConfig) -> anyhow::Result<FigureSummary> {
                     intrinsics.height
                 );
             }
-            let (boxes, relationships) = frame_graph(&layout, &annotations, &config.scene, frame)?;
+            let (mut boxes, relationships) =
+                frame_graph(&layout, &annotations, &config.scene, frame)?;
+            let (image, intrinsics) = if config.frame_scale > 1 {
+                scale_frame(&image, &intrinsics, &mut boxes, config.frame_scale)
+            } else {
+                (image, intrinsics)
+            };
             let style = Style::for_width(intrinsics.width);
             let shapes =
                 layout::frame_shapes(&boxes, &relationships, &classes, &predicates, &style);
@@ -522,6 +547,42 @@ pub fn make_figure(config: &FigureConfig) -> anyhow::Result<FigureSummary> {
         edges,
         boxes,
     })
+}
+
+/// A frame magnified `scale` times: the image (bilinear), the camera (continuous pixel `u`
+/// becomes `scale * u`: `fx, fy, cx, cy` and the size times `scale`) and the inclusive boxes
+/// (`[x1, x2]` covers `[x1, x2 + 1]`, so it becomes `[scale x1, scale (x2 + 1) - 1]`).
+fn scale_frame(
+    image: &RgbImage,
+    intrinsics: &Intrinsics,
+    boxes: &mut [FrameBox],
+    scale: u32,
+) -> (RgbImage, Intrinsics) {
+    let s = f64::from(scale);
+    let scaled = Intrinsics {
+        width: intrinsics.width * scale,
+        height: intrinsics.height * scale,
+        fx: intrinsics.fx * s,
+        fy: intrinsics.fy * s,
+        cx: intrinsics.cx * s,
+        cy: intrinsics.cy * s,
+    };
+    for b in boxes {
+        let [x1, y1, x2, y2] = b.rect;
+        b.rect = [
+            x1 * scale,
+            y1 * scale,
+            (x2 + 1) * scale - 1,
+            (y2 + 1) * scale - 1,
+        ];
+    }
+    let image = image::imageops::resize(
+        image,
+        scaled.width,
+        scaled.height,
+        image::imageops::FilterType::Triangle,
+    );
+    (image, scaled)
 }
 
 /// The frame's boxes (the 2D scene graph rule: a Visual Genome class, `w * h >= 1`) and the
@@ -631,4 +692,29 @@ pub fn run(config: &FigureConfig) -> anyhow::Result<()> {
             .join(" and ")
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scaled_frame_keeps_boxes_on_the_pixels_the_camera_projects_to() {
+        // 10 x 8 at 90 degrees: fx = 5, cx = 5, cy = 4; scale 3 gives 30 x 24, fx = 15, cx = 15.
+        let k = Intrinsics::from_hfov(10, 8, 90.0);
+        let image = RgbImage::new(10, 8);
+        let mut boxes = vec![FrameBox {
+            id: 1,
+            class: 0,
+            rect: [2, 3, 4, 5],
+        }];
+        let (scaled_image, scaled) = scale_frame(&image, &k, &mut boxes, 3);
+        assert_eq!(scaled_image.dimensions(), (30, 24));
+        assert_eq!((scaled.fx, scaled.cx, scaled.cy), (15.0, 15.0, 12.0));
+        // The box covered [2, 5] x [3, 6]; now [6, 15] x [9, 18], inclusive [6, 14] x [9, 17].
+        assert_eq!(boxes[0].rect, [6, 9, 14, 17]);
+        // A point projecting to pixel position (2, 3) now projects to (6, 9).
+        let p = k.unproject(2.0, 3.0, 1.5);
+        assert!((scaled.project(p) - glam::DVec2::new(6.0, 9.0)).length() < 1e-12);
+    }
 }

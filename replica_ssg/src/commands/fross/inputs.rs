@@ -6,8 +6,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use anyhow::{Result, anyhow, bail};
-use schema::coco::{CocoFile, RelFile};
+use anyhow::Result;
 use schema::instance_cloud::InstanceCloud;
 use schema::sequence::{self, SequenceInfo};
 use schema::{
@@ -19,23 +18,7 @@ pub fn read_split(layout: &DatasetLayout, split: Split) -> Result<Vec<String>> {
     Ok(SceneList::read(&layout.split_file(split))?.scenes)
 }
 
-/// One image of a 2DSG file: its frame index, boxes and relationships.
-#[derive(Clone, Debug, Default)]
-pub struct GtFrame {
-    /// Frame index.
-    pub frame: u32,
-    /// `(category_id, [x, y, w, h])` in annotation order.
-    pub boxes: Vec<(u32, [i64; 4])>,
-    /// `[s, o, predicate]` indexing `boxes`.
-    pub relationships: Vec<[u32; 3]>,
-}
-
-/// Splits `<scene>-<frame:06>.jpg`.
-fn parse_file_name(name: &str) -> Option<(&str, u32)> {
-    let stem = name.rsplit_once('.').map_or(name, |(s, _)| s);
-    let (scene, frame) = stem.rsplit_once('-')?;
-    Some((scene, frame.parse().ok()?))
-}
+pub use schema::frames::GtFrame;
 
 /// Reads `2DSG/<split>.json` and `2DSG/rel.json`: per scene, its frames sorted by index.
 pub fn read_gt_2dsg(layout: &DatasetLayout, split: Split) -> Result<HashMap<String, Vec<GtFrame>>> {
@@ -48,67 +31,7 @@ pub fn read_gt_2dsg_files(
     rel_path: &Path,
     split: Split,
 ) -> Result<HashMap<String, Vec<GtFrame>>> {
-    let coco = CocoFile::read(coco_path)?;
-    let rel = RelFile::read(rel_path)?;
-    let rel_split = rel.split(split);
-
-    let mut by_image: HashMap<u64, (String, GtFrame)> = HashMap::with_capacity(coco.images.len());
-    for (index, image) in coco.images.iter().enumerate() {
-        let (scene, frame) = parse_file_name(&image.file_name).ok_or_else(|| {
-            anyhow!(
-                "{}: images[{index}].file_name: expected \"<scene>-<frame:06>.jpg\", found {:?}",
-                coco_path.display(),
-                image.file_name
-            )
-        })?;
-        let mut relationships = Vec::new();
-        for r in rel_split.get(&image.id).into_iter().flatten() {
-            let index = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
-            relationships.push([index(r.subject), index(r.object), index(r.predicate_index)]);
-        }
-        by_image.insert(
-            image.id,
-            (
-                scene.to_owned(),
-                GtFrame {
-                    frame,
-                    boxes: Vec::new(),
-                    relationships,
-                },
-            ),
-        );
-    }
-    for (index, a) in coco.annotations.iter().enumerate() {
-        let Some((_, frame)) = by_image.get_mut(&a.image_id) else {
-            bail!(
-                "{}: annotations[{index}].image_id: expected the id of an image, found {}",
-                coco_path.display(),
-                a.image_id
-            );
-        };
-        frame.boxes.push((a.category_id, a.bbox.map(i64::from)));
-    }
-    let mut scenes: HashMap<String, Vec<GtFrame>> = HashMap::new();
-    for (_, (scene, frame)) in by_image {
-        let box_count = frame.boxes.len();
-        if let Some(r) = frame
-            .relationships
-            .iter()
-            .find(|r| r[0] as usize >= box_count || r[1] as usize >= box_count)
-        {
-            bail!(
-                "{}: {}: relationship {r:?} of {scene} frame {}: expected indices below {box_count} (its annotations)",
-                rel_path.display(),
-                split.short_name(),
-                frame.frame
-            );
-        }
-        scenes.entry(scene).or_default().push(frame);
-    }
-    for frames in scenes.values_mut() {
-        frames.sort_by_key(|f| f.frame);
-    }
-    Ok(scenes)
+    Ok(schema::frames::read_gt_frames(coco_path, rel_path, split)?)
 }
 
 /// Reads a scene's `_info.txt`.
@@ -132,22 +55,12 @@ pub fn read_depth(
     out: &mut Vec<f64>,
 ) -> Result<()> {
     let path = layout.frame_file(scene, frame as usize, FrameFile::DepthPgm);
-    let image = sequence::DepthImage::read_pgm(&path)?;
-    let expected = (info.depth.width, info.depth.height);
-    if (image.width, image.height) != expected {
-        bail!(
-            "{}: the depth image is {} x {} pixels, expected {} x {} (m_depthWidth x \
-             m_depthHeight of {})",
-            path.display(),
-            image.width,
-            image.height,
-            expected.0,
-            expected.1,
-            layout.info_txt(scene).display()
-        );
-    }
-    image.meters_into(info.depth_shift, out);
-    Ok(())
+    Ok(schema::frames::read_depth_meters(
+        &path,
+        info,
+        &layout.info_txt(scene),
+        out,
+    )?)
 }
 
 /// Reads a frame's pose (`pose.txt`, or `slam.pose.txt` with `slam`).

@@ -41,8 +41,9 @@ use schema::{DatasetLayout, Split};
 use super::rscan::{LabelCategories, fross_inputs};
 use crate::config::{ConfigError, SplitArg};
 
+pub use fross::output::gaussian_predictions;
 pub use report::{RunSummary, summary_json, summary_text};
-pub use scene::{KIM_OUTPUT_POINT_STRIDE, Merger, gaussian_predictions};
+pub use scene::{KIM_OUTPUT_POINT_STRIDE, Merger};
 
 /// `--jacobian`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -575,28 +576,7 @@ fn gt_frames(frames: &[inputs::GtFrame]) -> Vec<InputFrame> {
     frames
         .iter()
         .map(|f| {
-            let mut index = Vec::with_capacity(f.boxes.len());
-            let mut objects = Vec::with_capacity(f.boxes.len());
-            for &(category, [x, y, w, h]) in &f.boxes {
-                match FrameObject::from_coco(category, x, y, w, h) {
-                    Some(o) => {
-                        index.push(Some(objects.len() as u32));
-                        objects.push(o);
-                    }
-                    None => index.push(None),
-                }
-            }
-            let relationships = f
-                .relationships
-                .iter()
-                .filter_map(|&[s, o, p]| {
-                    Some(FrameRelationship {
-                        subject: (*index.get(s as usize)?)?,
-                        object: (*index.get(o as usize)?)?,
-                        predicate: p,
-                    })
-                })
-                .collect();
+            let (objects, relationships) = fross::lift::gt_frame_input(f);
             InputFrame {
                 frame: f.frame,
                 objects,

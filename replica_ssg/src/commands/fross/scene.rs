@@ -1,19 +1,17 @@
 //! One scene of a run: the frame loop in the published `main.py` order (objects, keyframe
 //! decision, relationships, merge), with either merger, and the scene's predictions.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use fross::keyframe::{KeyframeMode, KeyframeSelector, KeyframeStrategy};
 use fross::kim::{self, ColorImage, KimFrame, KimGraph, KimOptions};
 use fross::predicted::{self, FilterOptions};
-use fross::{
-    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, SceneGraph, WeightMode,
-};
+use fross::{DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, SceneGraph};
 use rayon::prelude::*;
 use schema::predicted_2dsg::PredictedFrame;
-use schema::predictions::{PredictedEdge, PredictedNode, ScenePredictions};
+use schema::predictions::ScenePredictions;
 use schema::rscan::RscanLayout;
 use schema::{DatasetLayout, Intrinsics, Pose};
 
@@ -374,86 +372,8 @@ pub fn scene_predictions(
     kim_point_stride: usize,
 ) -> ScenePredictions {
     match merger {
-        Merger::Gaussian(graph) => gaussian_predictions(scene, graph),
-        Merger::Kim(graph) => kim_predictions(scene, graph, kim_point_stride),
-    }
-}
-
-fn edges_by_id(edges: Vec<fross::Edge<'_>>, id_of_slot: &HashMap<u32, u64>) -> Vec<PredictedEdge> {
-    edges
-        .into_iter()
-        .filter_map(|e| {
-            Some(PredictedEdge {
-                subject: *id_of_slot.get(&e.subject)?,
-                object: *id_of_slot.get(&e.object)?,
-                counts: e.counts.to_vec(),
-            })
-        })
-        .collect()
-}
-
-/// The predictions of one FROSS graph.
-#[must_use]
-pub fn gaussian_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions {
-    let weights = graph.options().weights;
-    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
-    let nodes = graph
-        .nodes()
-        .map(|n| {
-            id_of_slot.insert(n.slot, n.id);
-            PredictedNode {
-                id: n.id,
-                class: n.class,
-                mean: n.gaussian.mean.to_array(),
-                covariance: fross::gaussian::to_rows(&n.gaussian.covariance),
-                weight: match weights {
-                    WeightMode::Points => n.points.len() as f64,
-                    WeightMode::Detections => n.detections as f64,
-                },
-                detections: n.detections,
-                points: n.points.iter().map(|p| p.to_array()).collect(),
-                class_scores: None,
-            }
-        })
-        .collect();
-    let edges = edges_by_id(graph.edges(), &id_of_slot);
-    ScenePredictions {
-        scene: scene.to_owned(),
-        frames: graph.frame_count(),
-        nodes,
-        edges,
-    }
-}
-
-fn kim_predictions(scene: &str, graph: &KimGraph, stride: usize) -> ScenePredictions {
-    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
-    let nodes = graph
-        .nodes()
-        .map(|n| {
-            id_of_slot.insert(n.slot, n.id);
-            PredictedNode {
-                id: n.id,
-                class: n.top_class(),
-                mean: n.gaussian.mean.to_array(),
-                covariance: fross::gaussian::to_rows(&n.gaussian.covariance),
-                weight: n.points.len() as f64,
-                detections: n.detections,
-                points: n
-                    .points
-                    .iter()
-                    .step_by(stride.max(1))
-                    .map(|p| p.to_array())
-                    .collect(),
-                class_scores: Some(n.class_scores.to_vec()),
-            }
-        })
-        .collect();
-    let edges = edges_by_id(graph.edges(), &id_of_slot);
-    ScenePredictions {
-        scene: scene.to_owned(),
-        frames: graph.frame_count(),
-        nodes,
-        edges,
+        Merger::Gaussian(graph) => fross::output::gaussian_predictions(scene, graph),
+        Merger::Kim(graph) => fross::output::kim_predictions(scene, graph, kim_point_stride),
     }
 }
 

@@ -153,7 +153,7 @@ pub fn compute(
         .into_iter()
         .map(|scene| {
             let predicted = match by_name.get(scene.name.as_str()) {
-                Some(s) => crate::commands::eval::predicted_scene(s),
+                Some(s) => PredictedScene::from_predictions(s),
                 None => {
                     tracing::warn!(
                         "{}: no scan {}: all its objects count as unmatched",
@@ -168,11 +168,26 @@ pub fn compute(
         .collect();
     let options = MatchOptions::default();
     let report = evaluate(&pairs, &options, gt.classes.len() as u32);
+    let (diagnoses, node_ids) = if args.explain {
+        let node_ids = pairs
+            .iter()
+            .map(|(scene, _)| {
+                by_name
+                    .get(scene.name.as_str())
+                    .map_or_else(Vec::new, |s| s.nodes.iter().map(|n| n.id).collect())
+            })
+            .collect();
+        crate::commands::eval::explain_all(&pairs, node_ids, &options)
+    } else {
+        (Vec::new(), Vec::new())
+    };
     Ok(crate::commands::eval::Evaluation {
         scenes: gt.scans,
         report,
         classes: gt.classes,
         predicates: gt.predicates,
         options,
+        diagnoses,
+        node_ids,
     })
 }

@@ -249,6 +249,7 @@ pub fn compute(config: &SweepConfig) -> Result<Vec<SweepRow>> {
                 split: args.split,
                 predictions: args.out.clone(),
                 json: false,
+                explain: false,
                 label_categories: args.label_categories,
             })?;
             let r = &evaluation.report;
