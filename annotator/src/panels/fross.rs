@@ -27,9 +27,7 @@ pub fn fross_ui(ui: &mut egui::Ui, state: &AnnotatorState, layer: &mut FrossLaye
             done as f32 / total as f32
         };
         ui.add(
-            egui::ProgressBar::new(fraction)
-                .text(format!("FROSS: {done} / {total} frames"))
-                .show_percentage(),
+            egui::ProgressBar::new(fraction).text(format!("FROSS: {done} / {total} frames")),
         );
         if ui.button("Cancel").clicked() {
             run.cancel();

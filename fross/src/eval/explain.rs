@@ -6,7 +6,8 @@
 //! ([`super::recall::evaluate`]). Otherwise the first failing step is the reason, in this order:
 //!
 //! 1. one of the two objects is unmatched and most of the points of both went into the same
-//!    node ([`Diagnosis::Merged`]: FROSS fused them, so at most one can be matched);
+//!    node, or the unmatched one's points went mostly into the other's matched node
+//!    ([`Diagnosis::Merged`]: FROSS fused them);
 //! 2. the subject, the object or both are unmatched ([`Diagnosis::SubjectUnmatched`],
 //!    [`Diagnosis::ObjectUnmatched`], [`Diagnosis::BothUnmatched`]);
 //! 3. no edge with votes from the subject's node to the object's ([`Diagnosis::EdgeMissing`]);
@@ -104,7 +105,7 @@ impl Diagnosis {
         match self {
             Self::Recalled => "recalled".to_owned(),
             Self::Merged { node } => format!(
-                "subject and object merged into one node ({}): at most one of them can match",
+                "subject and object merged into one node ({})",
                 node_name(*node)
             ),
             Self::SubjectUnmatched { dominant } => format!("subject unmatched{}", most(dominant)),
@@ -130,8 +131,13 @@ impl Diagnosis {
                 top_votes,
                 ..
             } => format!(
-                "predicate outvoted: `{}` has {top_votes} votes, the ground truth {votes}",
-                predicate(*top_predicate)
+                "predicate outvoted: `{}` has {top_votes} votes, the ground truth {votes}{}",
+                predicate(*top_predicate),
+                if top_votes == votes {
+                    " (a tie goes to the higher predicate index)"
+                } else {
+                    ""
+                }
             ),
             Self::WrongClass {
                 subject_class,
@@ -195,7 +201,14 @@ pub fn diagnose(gt: &GtScene, predicted: &PredictedScene, matching: &SceneMatch)
             let (s_node, o_node) = (matched(s), matched(o));
             let (Some(s_node), Some(o_node)) = (s_node, o_node) else {
                 let (s_dom, o_dom) = (dominant(s), dominant(o));
+                // Where each one's points went: its matched node, else its dominant node.
+                let (s_key, o_key) = (s_node.or(s_dom), o_node.or(o_dom));
                 if let (Some(a), Some(b)) = (s_dom, o_dom)
+                    && a == b
+                {
+                    return Diagnosis::Merged { node: a };
+                }
+                if let (Some(a), Some(b)) = (s_key, o_key)
                     && a == b
                 {
                     return Diagnosis::Merged { node: a };

@@ -136,4 +136,32 @@ fn check_published_evaluation(hellinger: &str, reference_file: &str) {
         assert_eq!(&ours, key);
         assert_eq!(triplet.predicate_rank as u64, *rank, "triplet {key:?}");
     }
+    // `--explain`: one diagnosis per triplet, recalled exactly where the published evaluation
+    // counts a relationship hit (its `relationship_recall_at_1` over the fixture's triplets).
+    let mut explain_line = eval_line.to_vec();
+    explain_line.push("--explain");
+    let Command::Eval(explain_args) = <Cli as clap::Parser>::parse_from(&explain_line).command
+    else {
+        panic!("eval parsed as another command");
+    };
+    run_cli(&explain_line[1..]).expect("eval --explain prints the missed relationships");
+    let explain_config =
+        replica_ssg::commands::eval::EvalConfig::try_from(explain_args).expect("valid");
+    assert!(explain_config.explain);
+    let explained = replica_ssg::commands::eval::compute(&explain_config).expect("eval");
+    assert_eq!(explained.diagnoses.len(), report.triplets.len());
+    for (t, d) in report.triplets.iter().zip(&explained.diagnoses) {
+        assert_eq!(t.relationship_hit(), d.is_recalled(), "{t:?}: {d:?}");
+    }
+    let total = triplet_ranks.len();
+    let hits = (number("relationship_recall_at_1") * total as f64).round() as usize;
+    let text = replica_ssg::commands::eval::missed_report(&explained);
+    assert!(
+        text.starts_with(&format!(
+            "Missed relationships: {} of {total}\n",
+            total - hits
+        )),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 1 + total - hits);
 }
