@@ -417,11 +417,35 @@ pub fn pose_txt(pose: &Pose) -> String {
     out
 }
 
+/// Whether [`pose_txt`] writes finite numbers for `pose` (every value finite in float32, the
+/// precision `pose.txt` keeps): what its reader, [`parse_pose_txt`], accepts.
+#[must_use]
+pub fn pose_is_writable(pose: &Pose) -> bool {
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the test is exactly whether the float32 value is finite"
+    )]
+    pose.rotation
+        .to_cols_array()
+        .into_iter()
+        .chain(pose.translation.to_array())
+        .all(|v| (v as f32).is_finite())
+}
+
 /// Writes `frame-XXXXXX.pose.txt` atomically (see [`pose_txt`]).
 ///
 /// # Errors
+/// [`SchemaError::Invalid`] for a pose that is not [`pose_is_writable`];
 /// [`SchemaError::Write`].
 pub fn write_pose_txt(path: &Path, pose: &Pose) -> Result<()> {
+    if !pose_is_writable(pose) {
+        return Err(SchemaError::Invalid {
+            place: "the pose".to_owned(),
+            line_column: None,
+            message: "expected finite float32 values (the reader refuses nan and inf)".to_owned(),
+            path: path.to_path_buf(),
+        });
+    }
     io::write_atomic(path, pose_txt(pose).as_bytes())
 }
 

@@ -590,9 +590,13 @@ impl SlamImportRecord {
     /// Writes the file atomically.
     ///
     /// # Errors
-    /// [`SchemaError::Write`].
+    /// [`SchemaError::Invalid`] for lost frames the reader would refuse (not ascending, or not
+    /// below `frames`), [`SchemaError::Write`].
     pub fn write(&self, path: &Path) -> Result<()> {
-        io::write_atomic(path, self.to_json_string().as_bytes())
+        let text = self.to_json_string();
+        // Only what the reader accepts is written.
+        Self::parse(&text, path)?;
+        io::write_atomic(path, text.as_bytes())
     }
 }
 

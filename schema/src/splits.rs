@@ -69,12 +69,13 @@ pub struct SceneList {
 }
 
 impl SceneList {
-    /// A list written with a trailing newline.
+    /// A list written with a trailing newline (none for an empty list, which has no last
+    /// line: what the reader gives back for it).
     #[must_use]
     pub fn new(scenes: Vec<String>) -> Self {
         Self {
+            trailing_newline: !scenes.is_empty(),
             scenes,
-            trailing_newline: true,
         }
     }
 
@@ -101,9 +102,11 @@ impl SceneList {
                 scenes.push(line.to_owned());
             }
         }
+        // An empty list has no last line to end: `"\n"` reads as `""` does, and writes back as
+        // `""` (the writer never ends an empty list with a newline).
         Ok(Self {
+            trailing_newline: trailing_newline && !scenes.is_empty(),
             scenes,
-            trailing_newline,
         })
     }
 
@@ -154,6 +157,21 @@ impl SceneList {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_empty_list_reads_back_equal() {
+        // Fuzz crash (annotation_json, input ";\n"): "\n" read as an empty list with a trailing
+        // newline, written as "", and read back as a different value.
+        let path = Path::new("train_scans.txt");
+        for text in ["", "\n"] {
+            let list = SceneList::parse(text, path).expect("an empty list");
+            assert_eq!(list, SceneList::default());
+            assert_eq!(
+                SceneList::parse(&list.to_text(), path).expect("again"),
+                list
+            );
+        }
+    }
 
     #[test]
     fn trailing_newline_round_trips() {
