@@ -39,7 +39,7 @@ pub(crate) fn linear_to_srgb_u8(linear: f32) -> u8 {
 /// - Each triangle is its own source face. Images are not loaded.
 ///
 /// # Errors
-/// [`MeshError::Gltf`] when the file cannot be parsed or its buffers loaded,
+/// [`MeshError::Gltf`] when the file cannot be parsed or validated or its buffers loaded,
 /// [`MeshError::GltfPrimitive`] for primitives without positions, with out-of-range indices or
 /// unreadable accessors, [`MeshError::GltfNode`] for a malformed `instance_id` or a node cycle,
 /// [`MeshError::Sanity`] if the result is inconsistent (e.g. non-finite positions).
@@ -49,7 +49,16 @@ pub fn load_gltf(path: &Path) -> Result<CpuMesh, MeshError> {
         source,
         path: path_buf(),
     };
-    let ::gltf::Gltf { document, blob } = ::gltf::Gltf::open(path).map_err(gltf_error)?;
+    let file = std::fs::File::open(path).map_err(|e| gltf_error(::gltf::Error::Io(e)))?;
+    let ::gltf::Gltf { document, blob } =
+        ::gltf::Gltf::from_reader_without_validation(std::io::BufReader::new(file))
+            .map_err(gltf_error)?;
+    // gltf-json's validation indexes `accessors` with a primitive's POSITION index before
+    // checking it (a panic on `{"meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}]}`
+    // without accessors): check those indices first, then validate as `Gltf::open` does.
+    let json = document.into_json();
+    check_position_accessors(&json).map_err(gltf_error)?;
+    let document = ::gltf::Document::from_json(json).map_err(gltf_error)?;
     let buffers = ::gltf::import_buffers(&document, path.parent(), blob).map_err(gltf_error)?;
 
     let roots: Vec<::gltf::Node<'_>> = match document
@@ -120,6 +129,35 @@ pub fn load_gltf(path: &Path) -> Result<CpuMesh, MeshError> {
         path: path_buf(),
     })?;
     Ok(mesh)
+}
+
+/// A POSITION accessor index past `accessors` is the validation error it is, not the panic
+/// gltf-json's validation hook gives for it.
+fn check_position_accessors(json: &::gltf::json::Root) -> Result<(), ::gltf::Error> {
+    use ::gltf::json::mesh::Semantic;
+    use ::gltf::json::validation::{Checked, Error};
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive
+                .attributes
+                .get(&Checked::Valid(Semantic::Positions))
+                && index.value() >= json.accessors.len()
+            {
+                let place = ::gltf::json::Path::new()
+                    .field("meshes")
+                    .index(m)
+                    .field("primitives")
+                    .index(p)
+                    .field("attributes")
+                    .key("POSITION");
+                return Err(::gltf::Error::Validation(vec![(
+                    place,
+                    Error::IndexOutOfBounds,
+                )]));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The node's own `extras.instance_id`, if any.

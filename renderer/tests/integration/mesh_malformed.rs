@@ -555,3 +555,135 @@ fn every_prefix_and_random_mutations_are_handled_without_panic() {
         load_all_ways(&path);
     }
 }
+
+/// Found by the `never_panic::gltf` property test: gltf-json's validation indexed `accessors`
+/// with the POSITION index before checking it, and panicked (index out of bounds) on a file
+/// without accessors. Now the validation error it is, naming the file.
+#[test]
+fn gltf_position_accessor_past_the_accessors_is_an_error() {
+    let f = Fixture::new();
+    for (name, json) in [
+        (
+            "no_accessors.gltf",
+            r#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]}"#,
+        ),
+        (
+            "one_accessor.gltf",
+            r#"{"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":0,"type":"VEC3","min":[0,0,0],"max":[0,0,0]}],
+               "meshes":[{"primitives":[{"attributes":{"POSITION":0}},{"attributes":{"POSITION":3}}]}]}"#,
+        ),
+    ] {
+        let path = f.write(name, json.as_bytes());
+        let text = message(renderer::mesh::load_gltf(&path));
+        assert_error(&text, "meshes", &path);
+        assert!(text.contains("POSITION"), "{text}");
+    }
+}
+
+/// Issue 9, item 6: the mesh and PTex loaders never panic on arbitrary bytes. Inputs are a
+/// valid file with random bytes spliced in (so the parsers get past the magic and the header)
+/// or plain random bytes; the loaders return `Ok` or `Err`, and an `Err` names the file.
+mod never_panic {
+    use std::path::Path;
+
+    use proptest::prelude::*;
+    use renderer::mesh::{PlyOptions, ReplicaQuadMesh, load_gltf, load_obj, load_ply_with};
+    use renderer::ptex::{PtexAtlas, PtexParameters, parse_sorted_faces};
+
+    const ASCII_PLY: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n\
+        property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n\
+        property uchar blue\nelement face 1\nproperty list uchar int vertex_indices\n\
+        end_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2\n";
+    const OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n";
+    const GLTF: &str = r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",
+        "min":[0,0,0],"max":[1,1,0]}],"bufferViews":[{"buffer":0,"byteLength":36}],
+        "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]}"#;
+    const PARAMETERS: &str = r#"{"splitSize": 0.0, "tileSize": 8, "atlasSize": 64}"#;
+
+    /// `base` with `bytes` written over it at `at` (and past its end when longer).
+    fn spliced(base: &[u8], at: usize, bytes: &[u8]) -> Vec<u8> {
+        let mut out = base.to_vec();
+        let at = at % (base.len() + 1);
+        for (i, &b) in bytes.iter().enumerate() {
+            match out.get_mut(at + i) {
+                Some(slot) => *slot = b,
+                None => out.push(b),
+            }
+        }
+        out
+    }
+
+    fn input(base: &'static str) -> impl Strategy<Value = Vec<u8>> {
+        prop_oneof![
+            (any::<usize>(), prop::collection::vec(any::<u8>(), 1..12))
+                .prop_map(move |(at, bytes)| spliced(base.as_bytes(), at, &bytes)),
+            (any::<usize>(), "[0-9 .\\-e]{1,6}").prop_map(move |(at, text)| spliced(
+                base.as_bytes(),
+                at,
+                text.as_bytes()
+            )),
+            any::<usize>().prop_map(move |n| base.as_bytes()[..n % base.len()].to_vec()),
+            prop::collection::vec(any::<u8>(), 0..256),
+        ]
+    }
+
+    fn file(name: &str, bytes: &[u8]) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).expect("write");
+        (dir, path)
+    }
+
+    fn names_the_file<T, E: std::fmt::Display>(result: Result<T, E>, path: &Path) -> bool {
+        result
+            .err()
+            .is_none_or(|e| e.to_string().contains(&path.display().to_string()))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn ply(bytes in input(ASCII_PLY), fast_path in any::<bool>()) {
+            let (_dir, path) = file("mesh.ply", &bytes);
+            let options = PlyOptions { require_binary_little_endian: false, fast_path };
+            let _ = load_ply_with(&path, options);
+            let _ = ReplicaQuadMesh::read_ply_with(&path, options);
+        }
+
+        #[test]
+        fn obj(bytes in input(OBJ)) {
+            let (_dir, path) = file("mesh.obj", &bytes);
+            prop_assert!(names_the_file(load_obj(&path), &path));
+        }
+
+        #[test]
+        fn gltf(bytes in input(GLTF), binary in any::<bool>()) {
+            let name = if binary { "mesh.glb" } else { "mesh.gltf" };
+            let (_dir, path) = file(name, &bytes);
+            prop_assert!(names_the_file(load_gltf(&path), &path));
+        }
+
+        #[test]
+        fn ptex_parameters(bytes in input(PARAMETERS)) {
+            if let Ok(text) = std::str::from_utf8(&bytes) {
+                let path = Path::new("parameters.json");
+                prop_assert!(names_the_file(PtexParameters::parse(text, path), path));
+            }
+        }
+
+        #[test]
+        fn ptex_sorted_faces(bytes in prop::collection::vec(any::<u8>(), 0..256)) {
+            let path = Path::new("sorted_faces.bin");
+            prop_assert!(names_the_file(parse_sorted_faces(&bytes, path), path));
+        }
+
+        #[test]
+        fn ptex_atlas(bytes in input("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 2\n\x02\x02\x00\x02")) {
+            let (_dir, path) = file("0-color-ptex.hdr", &bytes);
+            prop_assert!(names_the_file(PtexAtlas::read(&path), &path));
+        }
+    }
+}
