@@ -250,6 +250,7 @@ fn hand_made_dataset_follows_the_published_rules() {
     assert_eq!(summary.missing_scenes, ["missing_scene"]);
     assert_eq!(summary.unlisted_folders, ["c_scene"]);
     assert_eq!(summary.boxes_of_unlisted_ids, 1);
+    assert_eq!(summary.relationships_of_unknown_predicates, 1, "\"bogus\"");
     let read = |name: &str| -> serde_json::Value {
         serde_json::from_slice(
             &std::fs::read(dataset.path().join("2DSG").join(name)).expect("read"),

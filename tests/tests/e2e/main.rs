@@ -27,6 +27,7 @@ mod render_poses_only;
 mod render_sequence;
 mod rscan_labels_export;
 mod rscan_render;
+mod silent_drops;
 mod slam_chain;
 mod slam_metrics;
 mod slam_published;

@@ -184,6 +184,21 @@ pub fn compute(args: &EvalConfig) -> Result<Evaluation> {
         .iter()
         .map(|s| (s.scene.as_str(), s))
         .collect();
+    let outside: Vec<&str> = predictions
+        .scenes
+        .iter()
+        .map(|s| s.scene.as_str())
+        .filter(|name| !scenes.iter().any(|scene| scene == name))
+        .collect();
+    if !outside.is_empty() {
+        tracing::warn!(
+            "{}: {} scenes are not in the {} split and are not evaluated ({})",
+            args.predictions.display(),
+            outside.len(),
+            args.split.short_name(),
+            outside.join(", ")
+        );
+    }
     let mut pairs = Vec::with_capacity(scenes.len());
     let mut node_ids = Vec::with_capacity(scenes.len());
     for scene in &scenes {

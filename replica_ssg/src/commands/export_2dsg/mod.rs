@@ -138,6 +138,41 @@ pub enum Export2dsgError {
     /// The minimum box area is not a finite number.
     #[error("the minimum box area must be a finite number, found {0}")]
     BadMinimumArea(f64),
+    /// A scene is named by two split lists: its frames would go into the first one only.
+    #[error(
+        "scene {scene:?} is listed in {} and in {} (a scene belongs to one split)",
+        first.display(),
+        second.display()
+    )]
+    SceneInSeveralSplits {
+        /// The scene.
+        scene: String,
+        /// The first split list naming it.
+        first: PathBuf,
+        /// The second.
+        second: PathBuf,
+    },
+    /// A relationship names an instance id that is not an object of its scene in
+    /// `objects.json`: it could never be exported.
+    #[error(
+        "{}: $.scans[{scan_index}].relationships[{index}]: instance id {id} is not an object of scan {scene:?} in {}",
+        relationships.display(),
+        objects.display()
+    )]
+    RelationshipToUnknownId {
+        /// `relationships.json`.
+        relationships: PathBuf,
+        /// `objects.json`.
+        objects: PathBuf,
+        /// The scene.
+        scene: String,
+        /// Index of the scan in `relationships.json`.
+        scan_index: usize,
+        /// Index of the relationship in its scan.
+        index: usize,
+        /// The unknown id.
+        id: u32,
+    },
 }
 
 fn split_index(split: Split) -> usize {
@@ -173,8 +208,27 @@ pub struct Export2dsgSummary {
     pub unlisted_folders: Vec<String>,
     /// Boxes whose instance id has no entry in the scene's `objects.json` list (left out).
     pub boxes_of_unlisted_ids: usize,
+    /// Relationships whose predicate is not in the mapping's `VisualGenome_rel` (left out, as
+    /// the published export does, with a warning).
+    pub relationships_of_unknown_predicates: usize,
+    /// Per exported scene with frames of `_info.txt` (`0..m_frames.size`) that have no
+    /// `bb.txt`: the scene, how many, and the first of them (left out: not rendered, or a
+    /// `--poses-only` render).
+    pub frames_without_boxes: Vec<FramesWithoutBoxes>,
     /// The files written: the three COCO files and `rel.json`.
     pub written: Vec<PathBuf>,
+}
+
+/// The frames of a scene's `_info.txt` without a `bb.txt` (see
+/// [`Export2dsgSummary::frames_without_boxes`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FramesWithoutBoxes {
+    /// The scene.
+    pub scene: String,
+    /// How many frames of `0..m_frames.size` have no `bb.txt`.
+    pub count: u64,
+    /// The first of them.
+    pub first: u64,
 }
 
 impl Export2dsgSummary {
@@ -201,7 +255,8 @@ pub fn export_2dsg(
     let mapping = ClassMapping::read(&layout.mapping_json())?;
     let objects_path = layout.objects_json();
     let objects = ObjectsFile::read(&objects_path)?;
-    let relationships = RelationshipsFile::read(&layout.relationships_json())?;
+    let relationships_path = layout.relationships_json();
+    let relationships = RelationshipsFile::read(&relationships_path)?;
     let mut split_lists: [SceneList; 3] = Default::default();
     for split in Split::ALL {
         // A missing list is an empty split (ReplicaSSG's train split is empty).
@@ -210,6 +265,8 @@ pub fn export_2dsg(
             split_lists[split_index(split)] = SceneList::read(&path)?;
         }
     }
+    check_one_split_per_scene(&layout, &split_lists)?;
+    check_relationship_ids(&objects, &relationships, &objects_path, &relationships_path)?;
 
     let categories = CocoFile::categories_of(mapping.vg_classes());
     // Per scene: instance id to COCO category id (`None`: no Visual Genome class).
@@ -230,25 +287,37 @@ pub fn export_2dsg(
             (scan.scan.as_str(), table)
         })
         .collect();
-    // Per scene: (subject, object, predicate index by name); unknown predicates left out.
+    // Per scene: (subject, object, predicate index by name); unknown predicates are left out,
+    // as the published export does, and counted.
+    let mut unknown_predicates = 0;
     let relationships_of_scene: HashMap<&str, Vec<(u32, u32, usize)>> = relationships
         .scans
         .iter()
         .map(|scan| {
-            let list = scan
-                .relationships
-                .iter()
-                .filter_map(|relationship| {
-                    let predicate = mapping.predicate_index(&relationship.predicate)?;
-                    Some((relationship.subject.0, relationship.object.0, predicate.0))
-                })
-                .collect();
+            let mut list = Vec::with_capacity(scan.relationships.len());
+            for r in &scan.relationships {
+                match mapping.predicate_index(&r.predicate) {
+                    Some(predicate) => list.push((r.subject.0, r.object.0, predicate.0)),
+                    None => unknown_predicates += 1,
+                }
+            }
             (scan.scan.as_str(), list)
         })
         .collect();
+    if unknown_predicates > 0 {
+        tracing::warn!(
+            "{}: {unknown_predicates} relationships have a predicate outside VisualGenome_rel of \
+             {}; they are left out",
+            relationships_path.display(),
+            layout.mapping_json().display()
+        );
+    }
 
     let folders = layout.scenes_on_disk()?;
-    let mut summary = Export2dsgSummary::default();
+    let mut summary = Export2dsgSummary {
+        relationships_of_unknown_predicates: unknown_predicates,
+        ..Export2dsgSummary::default()
+    };
     for split in Split::ALL {
         for scene in &split_lists[split_index(split)].scenes {
             if !folders.contains(scene) && !summary.missing_scenes.contains(scene) {
@@ -291,6 +360,16 @@ pub fn export_2dsg(
         let info = SequenceInfo::read(&layout.info_txt(folder))?;
         let (width, height) = (info.color.width, info.color.height);
         let frames = list_box_files(&layout.sequence_dir(folder))?;
+        if let Some(missing) = frames_without_boxes(folder, info.num_frames, &frames) {
+            tracing::warn!(
+                "{}: {} of its {} frames have no bb.txt (the first: frame {}); they are left out",
+                layout.sequence_dir(folder).display(),
+                missing.count,
+                info.num_frames,
+                missing.first
+            );
+            summary.frames_without_boxes.push(missing);
+        }
         let index = split_index(split);
         summary.splits[index].scenes.push(folder.clone());
         for (_, digits, path) in &frames {
@@ -368,6 +447,100 @@ pub fn export_2dsg(
     rel.write(&path)?;
     summary.written.push(path);
     Ok(summary)
+}
+
+/// A scene named by two split lists is an error: the published export puts it in the first
+/// one, silently leaving it out of the other.
+fn check_one_split_per_scene(
+    layout: &DatasetLayout,
+    lists: &[SceneList; 3],
+) -> Result<(), Export2dsgError> {
+    for (i, first) in Split::ALL.into_iter().enumerate() {
+        for second in Split::ALL.into_iter().skip(i + 1) {
+            let other = &lists[split_index(second)];
+            if let Some(scene) = lists[split_index(first)]
+                .scenes
+                .iter()
+                .find(|scene| other.contains(scene))
+            {
+                return Err(Export2dsgError::SceneInSeveralSplits {
+                    scene: scene.clone(),
+                    first: layout.split_file(first),
+                    second: layout.split_file(second),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A relationship whose subject or object is no object of its scan in `objects.json` is an
+/// error: no box can carry it, so it would be dropped without a word. (Scans without an
+/// `objects.json` entry are refused later, when they are exported.)
+fn check_relationship_ids(
+    objects: &ObjectsFile,
+    relationships: &RelationshipsFile,
+    objects_path: &Path,
+    relationships_path: &Path,
+) -> Result<(), Export2dsgError> {
+    for (scan_index, scan) in relationships.scans.iter().enumerate() {
+        let Some(scan_objects) = objects.scan(&scan.scan) else {
+            continue;
+        };
+        let ids: std::collections::HashSet<u32> =
+            scan_objects.objects.iter().map(|o| o.id.0).collect();
+        for (index, r) in scan.relationships.iter().enumerate() {
+            if let Some(id) = [r.subject.0, r.object.0]
+                .into_iter()
+                .find(|id| !ids.contains(id))
+            {
+                return Err(Export2dsgError::RelationshipToUnknownId {
+                    relationships: relationships_path.to_path_buf(),
+                    objects: objects_path.to_path_buf(),
+                    scene: scan.scan.clone(),
+                    scan_index,
+                    index,
+                    id,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The frames `0..num_frames` of `_info.txt` that have no `bb.txt` among `frames` (sorted by
+/// number, as [`list_box_files`] gives them): how many and the first, or `None`. Linear in the
+/// files found, whatever `num_frames` says.
+fn frames_without_boxes(
+    scene: &str,
+    num_frames: usize,
+    frames: &[(u64, String, PathBuf)],
+) -> Option<FramesWithoutBoxes> {
+    let num_frames = num_frames as u64;
+    let mut present = 0u64;
+    let mut first = None;
+    let mut expected = 0u64;
+    for &(number, _, _) in frames {
+        if number >= num_frames {
+            break;
+        }
+        if number < expected {
+            continue; // the same number written with more digits
+        }
+        if first.is_none() && number > expected {
+            first = Some(expected);
+        }
+        present += 1;
+        expected = number + 1;
+    }
+    if first.is_none() && expected < num_frames {
+        first = Some(expected);
+    }
+    first.map(|first| FramesWithoutBoxes {
+        scene: scene.to_owned(),
+        count: num_frames - present,
+        first,
+    })
 }
 
 /// The frames of a sequence folder: `(frame number, digits as in the name, path)` of every
@@ -455,6 +628,13 @@ pub fn write_summary(out: &mut dyn Write, summary: &Export2dsgSummary) -> std::i
             summary.unlisted_folders.join(", ")
         )?;
     }
+    if summary.relationships_of_unknown_predicates > 0 {
+        writeln!(
+            out,
+            "  {} relationships with a predicate outside VisualGenome_rel (skipped)",
+            summary.relationships_of_unknown_predicates
+        )?;
+    }
     if summary.boxes_of_unlisted_ids > 0 {
         writeln!(
             out,
@@ -463,4 +643,35 @@ pub fn write_summary(out: &mut dyn Write, summary: &Export2dsgSummary) -> std::i
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn files(numbers: &[u64]) -> Vec<(u64, String, PathBuf)> {
+        numbers
+            .iter()
+            .map(|&n| (n, format!("{n:06}"), PathBuf::new()))
+            .collect()
+    }
+
+    #[test]
+    fn frames_without_boxes_counts_the_gaps_of_info_txt() {
+        let missing = |numbers: &[u64], frames| {
+            frames_without_boxes("s", frames, &files(numbers)).map(|m| (m.count, m.first))
+        };
+        assert_eq!(missing(&[0, 1, 2], 3), None);
+        assert_eq!(missing(&[0, 2], 3), Some((1, 1)));
+        assert_eq!(missing(&[1, 2], 3), Some((1, 0)));
+        assert_eq!(missing(&[0, 1], 3), Some((1, 2)));
+        assert_eq!(missing(&[], 2), Some((2, 0)));
+        // Files past `m_frames.size` do not fill gaps; the same number twice counts once.
+        assert_eq!(missing(&[0, 0, 5], 2), Some((1, 1)));
+        // 10^11 frames in `_info.txt`: counted without a loop over them.
+        assert_eq!(
+            missing(&[0, 1, 2], 100_000_000_000),
+            Some((99_999_999_997, 3))
+        );
+    }
 }

@@ -3,7 +3,7 @@
 //! 16-bit PGM depth, `pose.txt`, the class mapping, `objects.json`, `relationships.json` and the
 //! instance cloud.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use anyhow::Result;
@@ -110,4 +110,37 @@ pub fn read_instance_cloud(
         .map(|p| u32::from(p.object_id))
         .collect();
     Ok((points, ids))
+}
+
+/// Counts the input frames of scenes that are not in the split (`scenes`), which the run leaves
+/// out, and warns with the count and the first few scenes. `input` names the input kind
+/// (`predictions`, `gt-2dsg`) for the message.
+pub fn warn_frames_outside_split<T>(
+    by_scene: &HashMap<String, BTreeMap<u32, T>>,
+    scenes: &[String],
+    input: &str,
+    split: &str,
+) -> usize {
+    let mut outside: Vec<(&str, usize)> = by_scene
+        .iter()
+        .filter(|(scene, _)| !scenes.contains(scene))
+        .map(|(scene, frames)| (scene.as_str(), frames.len()))
+        .collect();
+    if outside.is_empty() {
+        return 0;
+    }
+    outside.sort_unstable();
+    let count = outside.iter().map(|(_, n)| n).sum();
+    let names: Vec<&str> = outside.iter().take(5).map(|(scene, _)| *scene).collect();
+    let more = if outside.len() > names.len() {
+        ", ..."
+    } else {
+        ""
+    };
+    tracing::warn!(
+        "{input}: {count} frames of {} scenes outside the {split} split are left out ({}{more})",
+        outside.len(),
+        names.join(", ")
+    );
+    count
 }

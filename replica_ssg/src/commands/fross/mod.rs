@@ -723,6 +723,7 @@ pub fn compute_with(
         }
         "gt-2dsg"
     };
+    let outside_split = inputs::warn_frames_outside_split(&by_scene, &scenes, input, split);
     let total: usize = scenes
         .iter()
         .map(|s| by_scene.get(s).map_or(0, BTreeMap::len))
@@ -756,6 +757,7 @@ pub fn compute_with(
             MergerKind::Kim(_) => "kim",
         },
         strategy: run.keyframes.0.name(),
+        outside_split,
         ..RunSummary::default()
     };
     let mut out_scenes = Vec::with_capacity(scenes.len());

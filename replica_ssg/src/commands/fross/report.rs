@@ -34,6 +34,9 @@ pub struct RunSummary {
     pub slam_skipped: Option<usize>,
     /// With `--slam-poses`: lost frames fused with a held pose (`slam import --lost hold`).
     pub slam_held: usize,
+    /// Input frames (predicted lines or 2DSG images) of scenes outside the split: left out,
+    /// with a warning.
+    pub outside_split: usize,
 }
 
 impl RunSummary {

@@ -275,6 +275,19 @@ pub enum RenderCommandError {
         /// What is wrong.
         source: renderer::trajectory::TrajectoryError,
     },
+    /// The camera path gives a pose that `pose.txt` cannot hold (not finite in float32).
+    #[error(
+        "the camera path of scene {scene:?} in {path:?} gives a non-finite pose at frame {frame} \
+         (keyframe values too large for pose.txt's float32)"
+    )]
+    NonFinitePose {
+        /// The scene.
+        scene: String,
+        /// The trajectories file.
+        path: PathBuf,
+        /// The first such frame.
+        frame: usize,
+    },
     /// A bad argument.
     #[error(transparent)]
     Config(#[from] ConfigError),
@@ -505,6 +518,22 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         .clone()
         .map(|frame| trajectory.published_pose_of_frame(frame))
         .collect();
+    // What `pose.txt` would hold must be what its reader accepts: a camera path of huge
+    // keyframe values overflows (float32 in `pose.txt`) to inf or nan.
+    if let Some((frame, _)) = range
+        .clone()
+        .zip(&poses)
+        .find(|(_, pose)| !schema::sequence::pose_is_writable(pose))
+    {
+        return Err(RenderCommandError::NonFinitePose {
+            scene: args.scene.clone(),
+            path: args
+                .trajectories
+                .clone()
+                .unwrap_or_else(|| layout.trajectories_json()),
+            frame,
+        });
+    }
     let pose_texts: Vec<String> = poses.iter().map(pose_txt).collect();
     let started = Instant::now();
     if args.poses_only {

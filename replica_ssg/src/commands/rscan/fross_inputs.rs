@@ -95,7 +95,8 @@ pub fn read_pose(layout: &RscanLayout, scan: &str, frame: u32) -> Result<Pose> {
 /// One frame's depth (metres, row-major, into `out`) and its turned intrinsics.
 ///
 /// # Errors
-/// A missing or undecodable `rendered.depth.png` (named).
+/// A missing or undecodable `rendered.depth.png`, or one whose size is not the colour size of
+/// `_info.txt` turned a quarter (named).
 pub fn read_depth(
     layout: &RscanLayout,
     scan: &str,
@@ -113,6 +114,20 @@ pub fn read_depth(
             )
         })?
         .into_luma16();
+    // rio's renders are the colour size turned a quarter (portrait): docs/3rscan.md section 4.
+    let expected = (info.color.height, info.color.width);
+    if image.dimensions() != expected {
+        anyhow::bail!(
+            "{}: the depth image is {} x {} pixels, expected {} x {} (m_colorHeight x \
+             m_colorWidth of {}: rendered images are turned a quarter)",
+            depth_path.display(),
+            image.width(),
+            image.height(),
+            expected.0,
+            expected.1,
+            dir.join(SequenceInfo::FILE_NAME).display()
+        );
+    }
     let shift = f64::from(info.depth_shift.max(1));
     out.clear();
     out.extend(image.as_raw().iter().map(|&v| f64::from(v) / shift));
@@ -205,5 +220,35 @@ mod tests {
         };
         let t = turned_intrinsics(&k, 540, 960);
         assert_eq!((t.fx, t.fy, t.cx, t.cy), (870.0, 877.5, 270.25, 479.75));
+    }
+
+    #[test]
+    fn a_depth_image_of_another_size_than_info_txt_is_an_error() {
+        // Before: a 4 x 3 depth image under a 6 x 4 `_info.txt` was used as it was.
+        let dir = tempfile::tempdir().expect("temp dir");
+        let layout = RscanLayout::new(dir.path());
+        let sequence = layout.sequence_dir("scan");
+        std::fs::create_dir_all(&sequence).expect("mkdir");
+        let info = SequenceInfo::new(Intrinsics::from_hfov(6, 4, 90.0), 1);
+        let write = |w: u32, h: u32| {
+            image::ImageBuffer::<image::Luma<u16>, _>::from_pixel(w, h, image::Luma([1000]))
+                .save(sequence.join("frame-000000.rendered.depth.png"))
+                .expect("png");
+        };
+        let mut out = Vec::new();
+        // Portrait: 4 x 6 (the colour size turned a quarter).
+        write(4, 6);
+        let k = read_depth(&layout, "scan", 0, &info, &mut out).expect("right size");
+        assert_eq!((k.width, k.height, out.len()), (4, 6, 24));
+        for (w, h) in [(6, 4), (4, 5), (3, 6)] {
+            write(w, h);
+            let message = format!(
+                "{:#}",
+                read_depth(&layout, "scan", 0, &info, &mut out).expect_err("wrong size")
+            );
+            assert!(message.contains(&format!("{w} x {h} pixels")), "{message}");
+            assert!(message.contains("expected 4 x 6"), "{message}");
+            assert!(message.contains("_info.txt"), "{message}");
+        }
     }
 }
