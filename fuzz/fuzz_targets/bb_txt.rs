@@ -8,7 +8,8 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     };
     if let Ok(boxes) = schema::sequence::parse_boxes(text, Path::new("f.bb.txt")) {
         let again = schema::sequence::boxes_text(&boxes);
-        let back = schema::sequence::parse_boxes(&again, Path::new("f.bb.txt")).expect("reads its own output");
+        let back = schema::sequence::parse_boxes(&again, Path::new("f.bb.txt"))
+            .expect("reads its own output");
         assert_eq!(back, boxes);
     }
 });

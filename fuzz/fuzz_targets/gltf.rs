@@ -8,7 +8,11 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let Some((&which, rest)) = data.split_first() else {
         return;
     };
-    let name = if which % 2 == 0 { "mesh.gltf" } else { "mesh.glb" };
+    let name = if which % 2 == 0 {
+        "mesh.gltf"
+    } else {
+        "mesh.glb"
+    };
     let Some(path) = common::write_input(name, rest) else {
         return;
     };

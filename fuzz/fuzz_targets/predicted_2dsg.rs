@@ -18,10 +18,20 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let (classes, predicates) = (usize::from(*classes % 8), usize::from(*predicates % 8));
     if let Ok(frames) = schema::predicted_2dsg::read(&path, classes, predicates) {
         for frame in frames {
-            let line = frame.to_line().expect("an accepted frame is finite");
-            let back: schema::predicted_2dsg::Predicted2dsgFrame =
-                serde_json::from_str(&line).expect("reads its own output");
-            assert_eq!(back, frame);
+            match frame {
+                schema::predicted_2dsg::PredictedFrame::V1(frame) => {
+                    let line = frame.to_line().expect("an accepted frame is finite");
+                    let back: schema::predicted_2dsg::Predicted2dsgFrame =
+                        serde_json::from_str(&line).expect("reads its own output");
+                    assert_eq!(back, frame);
+                }
+                schema::predicted_2dsg::PredictedFrame::V2(frame) => {
+                    let line = frame.to_line().expect("an accepted frame is finite");
+                    let back: schema::predicted_2dsg::EgtrFrame =
+                        serde_json::from_str(&line).expect("reads its own output");
+                    assert_eq!(back, frame);
+                }
+            }
         }
     }
 });

@@ -4,4 +4,5 @@
 mod fixture_files;
 mod malformed;
 mod published;
+mod roundtrip;
 mod sequence_files;
