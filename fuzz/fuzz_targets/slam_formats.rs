@@ -17,8 +17,18 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     match which % 4 {
         0 => {
             if let Ok(a) = Association::parse(text, path) {
-                let back = Association::parse(&a.to_text(), path).expect("reads its own output");
-                assert_eq!(back, a);
+                // Timestamps are written `%.6f` (the published format rounds): one write
+                // rounds, a second one changes nothing.
+                let once = Association::parse(&a.to_text(), path).expect("reads its own output");
+                let twice = Association::parse(&once.to_text(), path).expect("and again");
+                assert_eq!(twice, once);
+                let names = |a: &Association| -> Vec<(String, String)> {
+                    a.lines
+                        .iter()
+                        .map(|l| (l.rgb.clone(), l.depth.clone()))
+                        .collect()
+                };
+                assert_eq!(names(&once), names(&a));
             }
         }
         1 => {
