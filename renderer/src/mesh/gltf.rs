@@ -185,6 +185,55 @@ fn node_instance_id(path: &Path, node: &::gltf::Node<'_>) -> Result<Option<u32>,
         })
 }
 
+/// The element types the readers of `add_primitive` take (glTF 2.0 section 3.7.2.1): the gltf
+/// crate's readers assert them (a panic with debug assertions, a misread without) instead of
+/// returning an error, so they are checked first. Found by the `gltf` fuzz target (a VEC4
+/// POSITION accessor).
+fn check_accessor_types(primitive: &::gltf::Primitive<'_>) -> Result<(), String> {
+    use ::gltf::Semantic;
+    use ::gltf::accessor::{DataType, Dimensions};
+    let describe =
+        |a: &::gltf::Accessor<'_>| format!("{:?} of {:?}", a.dimensions(), a.data_type());
+    for (semantic, accessor) in primitive.attributes() {
+        let (ok, expected) = match semantic {
+            Semantic::Positions | Semantic::Normals => (
+                accessor.dimensions() == Dimensions::Vec3 && accessor.data_type() == DataType::F32,
+                "Vec3 of F32",
+            ),
+            Semantic::Colors(0) => (
+                matches!(accessor.dimensions(), Dimensions::Vec3 | Dimensions::Vec4)
+                    && matches!(
+                        accessor.data_type(),
+                        DataType::F32 | DataType::U8 | DataType::U16
+                    ),
+                "Vec3 or Vec4 of F32, U8 or U16",
+            ),
+            _ => (true, ""),
+        };
+        if !ok {
+            return Err(format!(
+                "the {semantic:?} accessor {} is {}, expected {expected}",
+                accessor.index(),
+                describe(&accessor)
+            ));
+        }
+    }
+    if let Some(indices) = primitive.indices()
+        && !(indices.dimensions() == Dimensions::Scalar
+            && matches!(
+                indices.data_type(),
+                DataType::U8 | DataType::U16 | DataType::U32
+            ))
+    {
+        return Err(format!(
+            "the indices accessor {} is {}, expected Scalar of U8, U16 or U32",
+            indices.index(),
+            describe(&indices)
+        ));
+    }
+    Ok(())
+}
+
 #[expect(clippy::too_many_arguments, reason = "internal helper of one loop")]
 fn add_primitive(
     path: &Path,
@@ -211,6 +260,7 @@ fn add_primitive(
     ) {
         return Ok(());
     }
+    check_accessor_types(primitive).map_err(|p| problem(&p))?;
     let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let Some(positions) = reader.read_positions() else {
         return Err(problem(

@@ -580,6 +580,46 @@ fn gltf_position_accessor_past_the_accessors_is_an_error() {
     }
 }
 
+/// Found by the `gltf` fuzz target: an accessor of another element type than its attribute
+/// takes (a VEC4 POSITION, FLOAT indices) tripped the gltf crate's reader assertions (a panic
+/// in debug builds, a misread in release). Now an error naming the accessor.
+#[test]
+fn gltf_accessor_of_the_wrong_element_type_is_an_error() {
+    let f = Fixture::new();
+    let file = |position_type: &str, index_type: u32| {
+        format!(
+            r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}}],
+            "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 6}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "{position_type}", "min": [0, 0, 0], "max": [1, 1, 0]}},
+                          {{"bufferView": 1, "componentType": {index_type}, "count": 3, "type": "SCALAR"}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#
+        )
+    };
+    // The fuzz crash (its index 63 made 1): a VEC4 POSITION accessor.
+    let path = f.write("vec4.gltf", file("VEC4", 5123).as_bytes());
+    assert_error(
+        &message(renderer::mesh::load_gltf(&path)),
+        "the Positions accessor 0 is Vec4 of F32, expected Vec3 of F32",
+        &path,
+    );
+    let path = f.write("float_indices.gltf", file("VEC3", 5126).as_bytes());
+    assert_error(
+        &message(renderer::mesh::load_gltf(&path)),
+        "the indices accessor 1 is Scalar of F32",
+        &path,
+    );
+    // The same file with the right types loads.
+    let path = f.write("ok.gltf", file("VEC3", 5123).as_bytes());
+    assert_eq!(
+        renderer::mesh::load_gltf(&path)
+            .expect("valid")
+            .positions
+            .len(),
+        3
+    );
+}
+
 /// Issue 9, item 6: the mesh and PTex loaders never panic on arbitrary bytes. Inputs are a
 /// valid file with random bytes spliced in (so the parsers get past the magic and the header)
 /// or plain random bytes; the loaders return `Ok` or `Err`, and an `Err` names the file.
