@@ -5,7 +5,10 @@
 //! merged nodes are reused for later nodes, lowest free slot first, and nodes are reported in slot
 //! order, as the published code does. Memory grows with nodes plus edges: edges are a sparse map
 //! from ordered slot pairs to predicate count vectors, with per-node adjacency lists so that a
-//! merge only touches the edges of the merged node. Merge candidates are indexed by class.
+//! merge only touches the edges of the merged node. Merge candidates are indexed by class, and
+//! within a class by a grid over the means that skips nodes provably too far to merge
+//! (`fross/src/candidates.rs`, docs/fross-performance.md section 1), so an update costs about the
+//! same at 10 and at 10,000 nodes.
 //!
 //! One [`SceneGraph::update`] call per frame; the graph is readable after any frame.
 
@@ -15,6 +18,7 @@ use std::collections::{BinaryHeap, HashMap, VecDeque};
 
 use glam::DVec3;
 
+use crate::candidates::CandidateIndex;
 use crate::gaussian::Gaussian;
 use crate::hellinger::{determinant, hellinger_with_determinants};
 use crate::lift::{self, Frame, JacobianMode, LiftedFrame, SampleCountMode};
@@ -215,6 +219,8 @@ pub struct SceneGraph {
     slots: Vec<Slot>,
     free_slots: BinaryHeap<Reverse<u32>>,
     by_class: HashMap<u32, Vec<u32>>,
+    /// Same-class nodes by mean, for the candidate search.
+    candidates: Box<CandidateIndex>,
     edges: HashMap<(u32, u32), Box<[u32]>>,
     next_id: u64,
     live: usize,
@@ -236,6 +242,7 @@ impl SceneGraph {
             slots: Vec::new(),
             free_slots: BinaryHeap::new(),
             by_class: HashMap::new(),
+            candidates: Box::new(CandidateIndex::new(options.hellinger_threshold)),
             edges: HashMap::new(),
             next_id: 0,
             live: 0,
@@ -365,6 +372,7 @@ impl SceneGraph {
         members.push(slot);
         self.gaussians[s] = gaussian;
         self.determinants[s] = determinant(&gaussian.covariance);
+        self.candidates.insert(slot, class, &self.gaussians);
         self.next_id += 1;
         self.live += 1;
         slot
@@ -412,23 +420,27 @@ impl SceneGraph {
     /// The live node of `i`'s class (other than `i`) at the smallest Hellinger distance, the
     /// lowest slot on ties. A NaN distance wins over every number (numpy's `argmin` returns the
     /// first NaN), the lowest slot among NaNs.
-    fn best_candidate(&self, i: u32, stats: &mut UpdateStats) -> Option<(u32, f64)> {
-        let node = &self.slots[i as usize];
-        let members = self.by_class.get(&node.class)?;
-        let gaussian_i = &self.gaussians[i as usize];
-        let det_i = self.determinants[i as usize];
+    ///
+    /// Nodes that the candidate index proves to be at a distance not below the threshold are
+    /// not compared: they can never be the returned node when it is below the threshold, so the
+    /// merge decision is that of comparing all of them (docs/fross-performance.md section 1).
+    /// The lone-candidate rule still counts every same-class node.
+    fn best_candidate(&mut self, i: u32, stats: &mut UpdateStats) -> Option<(u32, f64)> {
+        let class = self.slots[i as usize].class;
+        let members = self.by_class.get(&class)?;
+        let gaussians = &self.gaussians;
+        let determinants = &self.determinants;
+        let gaussian_i = &gaussians[i as usize];
+        let det_i = determinants[i as usize];
         let mut best: Option<(u32, f64)> = None;
-        let mut candidates = 0usize;
-        for &k in members {
-            if k == i {
-                continue;
-            }
-            candidates += 1;
+        // `i` is one of its class's members.
+        let candidates = members.len() - 1;
+        let mut visit = |k: u32| {
             let distance = hellinger_with_determinants(
                 gaussian_i,
                 det_i,
-                &self.gaussians[k as usize],
-                self.determinants[k as usize],
+                &gaussians[k as usize],
+                determinants[k as usize],
             );
             stats.distance_evaluations += 1;
             let better = match best {
@@ -447,10 +459,13 @@ impl SceneGraph {
             if better {
                 best = Some((k, distance));
             }
-        }
+        };
+        self.candidates
+            .for_each_candidate(i, class, members, gaussians, &mut visit);
         if self.options.lone_slot_zero == LoneSlotZero::Published
             && candidates == 1
-            && best.is_some_and(|(k, _)| k == 0)
+            && i != 0
+            && members.contains(&0)
         {
             // The published code tests its array of candidate slots for truth (`.any()`), which
             // is false for `[0]`: a lone candidate in slot 0 counts as no candidate.
@@ -480,6 +495,10 @@ impl SceneGraph {
         let merged = self.gaussians[iu].merged(weight_i, &self.gaussians[ku], weight_k);
         self.gaussians[ku] = merged;
         self.determinants[ku] = determinant(&merged.covariance);
+        let class = self.slots[ku].class;
+        self.candidates.remove(i, class);
+        self.candidates.remove(k, class);
+        self.candidates.insert(k, class, &self.gaussians);
 
         // Points: i's before k's, moving the shorter list.
         let mut points_i = std::mem::take(&mut self.slots[iu].points);

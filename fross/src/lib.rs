@@ -9,7 +9,8 @@
 //! - [`hellinger`]: the Hellinger distance between two Gaussians (eqs. 8-9);
 //! - [`gaussian`]: the Gaussian type and the weighted merge (eqs. 10-11);
 //! - [`graph`]: the online global graph: [`graph::SceneGraph::update`] per frame, readable after
-//!   any frame; memory grows with nodes plus edges, candidates are indexed by class;
+//!   any frame; memory grows with nodes plus edges, candidates are indexed by class and by a
+//!   provable spatial bound on the Hellinger distance (`docs/fross-performance.md`);
 //! - [`keyframe`]: which frames are merged (docs/fross-variants.md section 1);
 //! - [`predicted`]: predicted 2D scene graphs filtered as the published `sg_prediction.py`
 //!   (docs/fross-variants.md section 2);
@@ -19,6 +20,7 @@
 //!   why a relationship was missed.
 #![warn(missing_docs)]
 
+mod candidates;
 pub mod eval;
 pub mod gaussian;
 pub mod graph;

@@ -1,0 +1,576 @@
+//! A spatial index over the means of same-class nodes that yields, for a node, every merge
+//! candidate whose Hellinger distance may be below the threshold and provably no other
+//! (docs/fross-performance.md section 1).
+//!
+//! # The bound
+//!
+//! For Gaussians `a`, `b` with symmetric positive definite covariances `A`, `B`, mean difference
+//! `d` and `S = (A + B) / 2`, the Bhattacharyya distance is
+//! `D = 1/8 d^T S^-1 d + 1/2 ln(det S / sqrt(det A det B))` and the Hellinger distance
+//! `H = sqrt(1 - exp(-D))`. For a threshold `0 < t < 1` let `L = -ln(1 - t^2)`; then
+//! `H < t` if and only if `D < L`. Proof that `H < t` implies `|d|^2 < 4 L (tr A + tr B)`:
+//!
+//! 1. The log term is `>= 0`: `ln det` is concave on positive definite matrices, so
+//!    `ln det((A + B) / 2) >= (ln det A + ln det B) / 2`.
+//! 2. `d^T S^-1 d >= |d|^2 / lambda_max(S)`, and `lambda_max(S) <= (lambda_max(A) +
+//!    lambda_max(B)) / 2 <= (tr A + tr B) / 2`, as the eigenvalues of a positive definite
+//!    matrix are positive and sum to its trace.
+//! 3. Hence `D >= |d|^2 / (4 (tr A + tr B))`, and `D < L` gives `|d|^2 < 4 L (tr A + tr B)`.
+//!
+//! A candidate `k` of node `i` is therefore skipped only when
+//! `|mu_i - mu_k|^2 >= 4 L (1 + MARGIN) (tr_i + tr_k)`: its distance is not below the threshold,
+//! so it can neither be the merge partner (the nearest candidate, which must be below the
+//! threshold to merge) nor change which candidate is nearest among those below it. The merge
+//! decision of [`crate::SceneGraph`] is thus exactly that of comparing every same-class node.
+//!
+//! # Floating point
+//!
+//! The graph compares computed distances, so the bound must hold for them too. The margin
+//! (1 %) absorbs rounding and the slight asymmetry of lifted covariances (`R S R^T` in floating
+//! point): the index only prunes nodes that are *regular*: finite mean within 10^6 m,
+//! covariance entries finite, diagonal within 10^6 m^2, asymmetry `|S_rc - S_cr| <= 1e-9 tr S`,
+//! leading minors positive and `det S >= 1e-6 (tr S)^3` (so `lambda_min >= 4e-6 lambda_max`: a
+//! condition number below 2.5e5 keeps the relative rounding error of every term near 1e-10, and
+//! the asymmetric part changes `D` by a relative 1e-7 at most). Irregular nodes (degenerate
+//! covariances, which give NaN distances that win the published `argmin`) are compared with
+//! every node of their class, and an irregular node compares with every node. With `t >= 1`
+//! (no finite `L`) or `L` below `1e-4` nothing is pruned.
+//!
+//! # The index
+//!
+//! Per class, a uniform grid of cubes (a hash map from cell to slots) over regular means. A
+//! query for node `i` visits the cells meeting the cube of half-width
+//! `R = sqrt(4 L (1 + MARGIN) (tr_i + T))`, `T` at least the largest trace in the class, then
+//! tests each node against its own pair radius. The cell edge is `2 R` for `tr_i = T` when the
+//! class grid is (re)built, so a query visits at most 2 x 2 x 2 cells, and at most 3 x 3 x 3
+//! until the largest trace quadruples; the grid is rebuilt then, and after as many insertions as the class has regular
+//! nodes (amortised constant time), which also lets `T` shrink again. When the cells to visit
+//! outnumber the class's occupied cells the query scans the class's cells instead. A class of at
+//! most 24 nodes has no grid: its query scans the class with the pair test, and its insertions
+//! and removals cost one trace; the grid is built from the class's nodes by the first query
+//! after the class outgrows that.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use crate::gaussian::Gaussian;
+
+/// Relative safety margin on the squared pruning radius (see the module documentation).
+const MARGIN: f64 = 0.01;
+/// Smallest `L = -ln(1 - t^2)` for which the index prunes.
+const MIN_LOG_BOUND: f64 = 1e-4;
+/// Largest absolute mean coordinate (metres) and covariance diagonal entry (square metres) of a
+/// regular node.
+const MAX_MAGNITUDE: f64 = 1e6;
+/// Largest asymmetry of a regular covariance, relative to its trace.
+const MAX_ASYMMETRY: f64 = 1e-9;
+/// Smallest `det / trace^3` of a regular covariance.
+const MIN_CONDITIONING: f64 = 1e-6;
+/// Smallest cell edge (metres), so that cell coordinates stay far inside `i64`.
+const MIN_CELL: f64 = 1e-6;
+
+/// Classes with at most this many nodes are scanned (with the pair bound) instead of querying
+/// their grid: cheaper than visiting cells.
+const SCAN_CLASS_SIZE: usize = 24;
+
+type Cell = [i64; 3];
+
+/// A fast multiplicative hash for the index's integer keys (cells and classes): the keys are not
+/// attacker-chosen in a way that matters (a bad input only slows the index down).
+#[derive(Clone, Copy, Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, value: u64) {
+        self.0 = (self.0.rotate_left(5) ^ value).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    fn write_u32(&mut self, value: u32) {
+        self.write_u64(u64::from(value));
+    }
+
+    fn write_usize(&mut self, value: usize) {
+        self.write_u64(value as u64);
+    }
+}
+
+type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
+
+#[derive(Clone, Copy, Debug, Default)]
+enum Place {
+    /// Not in a grid (a free slot, or a node of a class without a grid).
+    #[default]
+    Absent,
+    /// In the grid of its class.
+    Regular { cell: Cell, position: u32 },
+    /// In the irregular list of its class's grid.
+    Irregular { position: u32 },
+}
+
+#[derive(Clone, Debug, Default)]
+struct ClassGrid {
+    /// Cell edge in metres.
+    edge: f64,
+    /// At least the largest trace of a regular node of the class.
+    max_trace: f64,
+    /// The largest trace when the grid was built.
+    built_trace: f64,
+    /// Regular insertions since the grid was built.
+    inserts: usize,
+    regular: usize,
+    cells: KeyMap<Cell, Vec<u32>>,
+    irregular: Vec<u32>,
+}
+
+/// The candidate index of a [`crate::SceneGraph`]: the trace of every node and, for classes
+/// that have grown past [`SCAN_CLASS_SIZE`] nodes, a grid by mean. Small classes (most of them
+/// in a room) cost one trace per insertion and nothing else.
+#[derive(Clone, Debug)]
+pub(crate) struct CandidateIndex {
+    /// `4 L (1 + MARGIN)`, or `None` when nothing is pruned.
+    radius_factor: Option<f64>,
+    /// Per slot: the trace of a regular node, NaN for an irregular one (stale for free slots).
+    traces: Vec<f64>,
+    /// Per slot: its place in its class's grid.
+    places: Vec<Place>,
+    grids: KeyMap<u32, ClassGrid>,
+    scratch: Vec<u32>,
+}
+
+/// The trace of a regular covariance, `None` for an irregular node.
+fn regular_trace(g: &Gaussian) -> Option<f64> {
+    let m = &g.mean;
+    if !(m.is_finite() && m.abs().max_element() <= MAX_MAGNITUDE) {
+        return None;
+    }
+    let c = g.covariance.to_cols_array_2d(); // c[col][row]
+    if c.iter().flatten().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let trace = c[0][0] + c[1][1] + c[2][2];
+    if !(c[0][0] > 0.0 && c[1][1] > 0.0 && c[2][2] > 0.0)
+        || c[0][0].max(c[1][1]).max(c[2][2]) > MAX_MAGNITUDE
+    {
+        return None;
+    }
+    let asymmetry = (c[0][1] - c[1][0])
+        .abs()
+        .max((c[0][2] - c[2][0]).abs())
+        .max((c[1][2] - c[2][1]).abs());
+    if asymmetry > MAX_ASYMMETRY * trace {
+        return None;
+    }
+    let minor = c[0][0] * c[1][1] - c[0][1] * c[1][0];
+    let det = crate::hellinger::determinant(&g.covariance);
+    if !(minor > 0.0 && det > 0.0 && det >= MIN_CONDITIONING * trace * trace * trace) {
+        return None;
+    }
+    Some(trace)
+}
+
+fn cell_of(p: glam::DVec3, edge: f64) -> Cell {
+    [
+        (p.x / edge).floor() as i64,
+        (p.y / edge).floor() as i64,
+        (p.z / edge).floor() as i64,
+    ]
+}
+
+impl CandidateIndex {
+    /// An empty index for merges below `threshold`.
+    pub(crate) fn new(threshold: f64) -> Self {
+        let log_bound = -(1.0 - threshold * threshold).ln();
+        let radius_factor = (threshold > 0.0
+            && threshold < 1.0
+            && log_bound.is_finite()
+            && log_bound >= MIN_LOG_BOUND)
+            .then_some(4.0 * log_bound * (1.0 + MARGIN));
+        Self {
+            radius_factor,
+            traces: Vec::new(),
+            places: Vec::new(),
+            grids: KeyMap::default(),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Whether the index prunes at all (else every same-class node is a candidate).
+    #[cfg(test)]
+    pub(crate) fn prunes(&self) -> bool {
+        self.radius_factor.is_some()
+    }
+
+    /// How many classes have a grid.
+    #[cfg(test)]
+    pub(crate) fn grids(&self) -> usize {
+        self.grids.len()
+    }
+
+    /// Adds the node in `slot` (class `class`, Gaussian `gaussians[slot]`).
+    pub(crate) fn insert(&mut self, slot: u32, class: u32, gaussians: &[Gaussian]) {
+        let Some(factor) = self.radius_factor else {
+            return;
+        };
+        let s = slot as usize;
+        if self.places.len() <= s {
+            self.places.resize(s + 1, Place::Absent);
+            self.traces.resize(s + 1, f64::NAN);
+        }
+        self.traces[s] = regular_trace(&gaussians[s]).unwrap_or(f64::NAN);
+        self.places[s] = Place::Absent;
+        if let Some(grid) = self.grids.get_mut(&class) {
+            grid_insert(
+                grid,
+                &mut self.places,
+                &self.traces,
+                &mut self.scratch,
+                slot,
+                factor,
+                gaussians,
+            );
+        }
+    }
+
+    /// Removes the node in `slot` of class `class`.
+    pub(crate) fn remove(&mut self, slot: u32, class: u32) {
+        let Some(place) = self.places.get_mut(slot as usize) else {
+            return;
+        };
+        let old = std::mem::take(place);
+        if matches!(old, Place::Absent) {
+            return;
+        }
+        let Some(grid) = self.grids.get_mut(&class) else {
+            return;
+        };
+        match old {
+            Place::Absent => {}
+            Place::Irregular { position } => {
+                grid.irregular.swap_remove(position as usize);
+                if let Some(&moved) = grid.irregular.get(position as usize) {
+                    self.places[moved as usize] = Place::Irregular { position };
+                }
+            }
+            Place::Regular { cell, position } => {
+                grid.regular -= 1;
+                if let Some(list) = grid.cells.get_mut(&cell) {
+                    list.swap_remove(position as usize);
+                    if let Some(&moved) = list.get(position as usize)
+                        && let Place::Regular { position: p, .. } = &mut self.places[moved as usize]
+                    {
+                        *p = position;
+                    }
+                    if list.is_empty() {
+                        grid.cells.remove(&cell);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Calls `visit` with every node of `i`'s class (not `i`) whose Hellinger distance to `i`
+    /// may be below the threshold, each once, in no particular order. `members` is the class's
+    /// slot list (`i` among them); a class of more than [`SCAN_CLASS_SIZE`] nodes gets its grid
+    /// here, built from `members`.
+    pub(crate) fn for_each_candidate(
+        &mut self,
+        i: u32,
+        class: u32,
+        members: &[u32],
+        gaussians: &[Gaussian],
+        mut visit: impl FnMut(u32),
+    ) {
+        let trace = self.traces.get(i as usize).copied().unwrap_or(f64::NAN);
+        let Some(factor) = self.radius_factor.filter(|_| !trace.is_nan()) else {
+            members.iter().filter(|&&k| k != i).for_each(|&k| visit(k));
+            return;
+        };
+        let mean = gaussians[i as usize].mean;
+        let traces = &self.traces;
+        // The pair bound; irregular nodes (NaN trace) are always candidates.
+        let may_merge = |k: u32| {
+            let trace_k = traces[k as usize];
+            trace_k.is_nan()
+                || (gaussians[k as usize].mean - mean).length_squared() < factor * (trace + trace_k)
+        };
+        if members.len() <= SCAN_CLASS_SIZE {
+            for &k in members {
+                if k != i && may_merge(k) {
+                    visit(k);
+                }
+            }
+            return;
+        }
+        if !self.grids.contains_key(&class) {
+            let mut grid = ClassGrid::default();
+            let mut regular = std::mem::take(&mut self.scratch);
+            regular.clear();
+            for &k in members {
+                if self.traces[k as usize].is_nan() {
+                    self.places[k as usize] = Place::Irregular {
+                        position: grid.irregular.len() as u32,
+                    };
+                    grid.irregular.push(k);
+                } else {
+                    regular.push(k);
+                }
+            }
+            grid.regular = regular.len();
+            rebuild(
+                &mut grid,
+                &mut self.places,
+                &self.traces,
+                &regular,
+                factor,
+                gaussians,
+            );
+            self.scratch = regular;
+            self.grids.insert(class, grid);
+        }
+        let Some(grid) = self.grids.get(&class) else {
+            return;
+        };
+        let traces = &self.traces;
+        let may_merge = |k: u32| {
+            (gaussians[k as usize].mean - mean).length_squared()
+                < factor * (trace + traces[k as usize])
+        };
+        for &k in &grid.irregular {
+            visit(k);
+        }
+        let mut test = |k: u32| {
+            if k != i && may_merge(k) {
+                visit(k);
+            }
+        };
+        let half_width = (factor * (trace + grid.max_trace)).sqrt();
+        let lo = cell_of(mean - half_width, grid.edge);
+        let hi = cell_of(mean + half_width, grid.edge);
+        let span = |a: usize| (hi[a] - lo[a] + 1).max(0) as u128;
+        if span(0) * span(1) * span(2) > grid.cells.len() as u128 {
+            grid.cells.values().flatten().for_each(|&k| test(k));
+            return;
+        }
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    if let Some(list) = grid.cells.get(&[x, y, z]) {
+                        list.iter().for_each(|&k| test(k));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Adds `slot` (its trace already in `traces`) to its class's grid, rebuilding the grid when its
+/// largest trace has quadrupled or after as many insertions as it has regular nodes.
+fn grid_insert(
+    grid: &mut ClassGrid,
+    places: &mut [Place],
+    traces: &[f64],
+    scratch: &mut Vec<u32>,
+    slot: u32,
+    factor: f64,
+    gaussians: &[Gaussian],
+) {
+    let s = slot as usize;
+    let trace = traces[s];
+    if trace.is_nan() {
+        places[s] = Place::Irregular {
+            position: grid.irregular.len() as u32,
+        };
+        grid.irregular.push(slot);
+        return;
+    }
+    grid.inserts += 1;
+    grid.regular += 1;
+    grid.max_trace = grid.max_trace.max(trace);
+    if grid.cells.is_empty()
+        || grid.max_trace > 4.0 * grid.built_trace
+        || grid.inserts > grid.regular.max(16)
+    {
+        // Rebuild, the new node with the others.
+        scratch.clear();
+        scratch.extend(grid.cells.values().flatten().copied());
+        scratch.push(slot);
+        rebuild(grid, places, traces, scratch, factor, gaussians);
+        return;
+    }
+    let cell = cell_of(gaussians[s].mean, grid.edge);
+    let list = grid.cells.entry(cell).or_default();
+    list.push(slot);
+    places[s] = Place::Regular {
+        cell,
+        position: (list.len() - 1) as u32,
+    };
+}
+
+/// Rebuilds a class grid over the regular nodes `regular`: the largest trace is recomputed and
+/// the cell edge set to the query half-width of a node with that trace.
+fn rebuild(
+    grid: &mut ClassGrid,
+    places: &mut [Place],
+    traces: &[f64],
+    regular: &[u32],
+    factor: f64,
+    gaussians: &[Gaussian],
+) {
+    grid.cells.clear();
+    let max_trace = regular
+        .iter()
+        .map(|&k| traces[k as usize])
+        .fold(0.0f64, f64::max);
+    grid.max_trace = max_trace;
+    grid.built_trace = max_trace;
+    grid.edge = 2.0 * (factor * 2.0 * max_trace).sqrt().max(MIN_CELL);
+    grid.inserts = 0;
+    for &k in regular {
+        let cell = cell_of(gaussians[k as usize].mean, grid.edge);
+        let list = grid.cells.entry(cell).or_default();
+        list.push(k);
+        places[k as usize] = Place::Regular {
+            cell,
+            position: (list.len() - 1) as u32,
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{DMat3, DQuat, DVec3};
+
+    use super::*;
+    use crate::hellinger::hellinger;
+
+    /// xorshift64*, deterministic.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Rotated, anisotropic covariances as lifting makes them (`R S R^T`, slightly asymmetric
+    /// in floating point), a few degenerate ones, means in clusters so that many pairs are near
+    /// the threshold.
+    fn gaussian(rng: &mut Rng) -> Gaussian {
+        let centre = DVec3::new((rng.next() * 4.0).floor(), (rng.next() * 4.0).floor(), 0.0);
+        let mean = centre + DVec3::new(rng.next(), rng.next(), rng.next()) * 0.8;
+        let scale = 10f64.powf(-3.0 + 3.0 * rng.next());
+        let diagonal = DVec3::new(rng.next(), rng.next(), rng.next()) * scale + 1e-4 * scale;
+        let rotation = DMat3::from_quat(
+            DQuat::from_euler(
+                glam::EulerRot::XYZ,
+                rng.next() * 6.0,
+                rng.next() * 6.0,
+                rng.next() * 6.0,
+            )
+            .normalize(),
+        );
+        let mut covariance = rotation * DMat3::from_diagonal(diagonal) * rotation.transpose();
+        match (rng.next() * 40.0) as u32 {
+            0 => covariance = DMat3::ZERO,
+            1 => covariance.x_axis = DVec3::ZERO,
+            2 => covariance *= -1.0,
+            _ => {}
+        }
+        Gaussian::new(mean, covariance)
+    }
+
+    /// Every same-class node whose computed distance is below the threshold, or NaN, is
+    /// visited, through insertions, merges (remove + insert with a new Gaussian), removals and
+    /// rebuilds; for thresholds from 0.05 to 0.99 (and 1.0, where nothing is pruned).
+    #[test]
+    fn visits_every_node_that_may_merge() {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        for threshold in [0.05, 0.3, 0.6, 0.85, 0.95, 0.99, 1.0] {
+            let mut index = CandidateIndex::new(threshold);
+            assert_eq!(index.prunes(), threshold < 1.0);
+            let mut gaussians: Vec<Gaussian> = Vec::new();
+            let mut classes: Vec<u32> = Vec::new();
+            let mut alive: Vec<bool> = Vec::new();
+            let mut pruned = 0usize;
+            for step in 0..300 {
+                // Insert a node, or replace one (a merge), or remove one.
+                let action = rng.next();
+                let live: Vec<u32> = (0..gaussians.len() as u32)
+                    .filter(|&s| alive[s as usize])
+                    .collect();
+                if action < 0.6 || live.is_empty() {
+                    let slot = gaussians.len() as u32;
+                    gaussians.push(gaussian(&mut rng));
+                    classes.push((rng.next() * 3.0) as u32);
+                    alive.push(true);
+                    index.insert(slot, classes[slot as usize], &gaussians);
+                } else {
+                    let slot = live[(rng.next() * live.len() as f64) as usize];
+                    index.remove(slot, classes[slot as usize]);
+                    if action < 0.85 {
+                        gaussians[slot as usize] = gaussian(&mut rng);
+                        index.insert(slot, classes[slot as usize], &gaussians);
+                    } else {
+                        alive[slot as usize] = false;
+                    }
+                }
+                if step % 13 != 0 {
+                    continue;
+                }
+                for i in 0..gaussians.len() as u32 {
+                    if !alive[i as usize] {
+                        continue;
+                    }
+                    let class = classes[i as usize];
+                    let members: Vec<u32> = (0..gaussians.len() as u32)
+                        .filter(|&k| alive[k as usize] && classes[k as usize] == class)
+                        .collect();
+                    let mut visited = Vec::new();
+                    index.for_each_candidate(i, class, &members, &gaussians, |k| visited.push(k));
+                    let mut sorted = visited.clone();
+                    sorted.sort_unstable();
+                    sorted.dedup();
+                    assert_eq!(sorted.len(), visited.len(), "each candidate once");
+                    for &k in &members {
+                        if k == i {
+                            continue;
+                        }
+                        let d = hellinger(&gaussians[i as usize], &gaussians[k as usize]);
+                        let must = d.is_nan() || d < threshold;
+                        assert!(
+                            !must || visited.contains(&k),
+                            "threshold {threshold}: {k} at {d} not visited from {i}"
+                        );
+                        assert!(members.contains(&k));
+                        pruned += usize::from(!visited.contains(&k));
+                    }
+                    assert!(visited.iter().all(|k| members.contains(k) && *k != i));
+                }
+            }
+            if threshold < 1.0 {
+                assert!(
+                    pruned > 0,
+                    "threshold {threshold}: the index pruned nothing"
+                );
+                assert!(
+                    index.grids() > 0,
+                    "threshold {threshold}: no class grid was built"
+                );
+            }
+        }
+    }
+}
