@@ -75,6 +75,16 @@ pub enum SchemaError {
         /// The file.
         path: PathBuf,
     },
+    /// An image file does not decode (or is larger than the size limit).
+    #[error("{path:?}: expected {expected}")]
+    Image {
+        /// What the file should be, e.g. "a JPEG image".
+        expected: String,
+        /// The file.
+        path: PathBuf,
+        /// The decoder's error.
+        source: image::ImageError,
+    },
     /// The content parses but breaks a rule of the format (e.g. an unknown predicate).
     #[error("at {place}{}: {message} in {path:?}", format_location(*.line_column))]
     Invalid {

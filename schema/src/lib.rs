@@ -2,7 +2,8 @@
 //!
 //! One module per file kind: the annotations in `ReplicaSSG/` ([`mapping`], [`objects`],
 //! [`relationships`], [`trajectories`], [`splits`]), Replica's [`info_semantic`], the rendered
-//! [`sequence`] files (`_info.txt`, `pose.txt`, `bb.txt`, 16-bit PGM depth), the 2D scene graphs
+//! [`sequence`] files (`_info.txt`, `pose.txt`, `bb.txt`, 16-bit PGM depth) and the colour JPEG
+//! ([`color_image`]), the 2D scene graphs
 //! ([`coco`]), the evaluation point cloud ([`instance_cloud`]), FROSS outputs ([`predictions`],
 //! [`predicted_2dsg`]) and where they all live ([`layout`]). [`io`] holds the shared pieces: JSON
 //! errors located by file, JSON path, line and column; a printer byte-compatible with Python's
@@ -42,6 +43,7 @@
 
 pub mod camera;
 pub mod coco;
+pub mod color_image;
 pub mod dataset_stats;
 pub mod error;
 pub mod frames;

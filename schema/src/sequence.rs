@@ -723,10 +723,11 @@ impl DepthImage {
     #[must_use]
     pub fn to_pgm(&self) -> Vec<u8> {
         let header = format!("P5\n{} {}\n65535\n", self.width, self.height);
-        let mut out = Vec::with_capacity(header.len() + self.depth_mm.len() * 2);
-        out.extend_from_slice(header.as_bytes());
-        for value in &self.depth_mm {
-            out.extend_from_slice(&value.to_be_bytes());
+        let mut out = vec![0u8; header.len() + self.depth_mm.len() * 2];
+        let (head, samples) = out.split_at_mut(header.len());
+        head.copy_from_slice(header.as_bytes());
+        for (bytes, value) in samples.chunks_exact_mut(2).zip(&self.depth_mm) {
+            bytes.copy_from_slice(&value.to_be_bytes());
         }
         out
     }

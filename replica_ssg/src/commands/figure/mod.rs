@@ -451,9 +451,9 @@ pub fn make_figure(config: &FigureConfig) -> anyhow::Result<FigureSummary> {
                 FrameFile::Pose,
             ))?;
             let color_path = layout.frame_file(&config.scene, frame, FrameFile::Color);
-            let image = image::open(&color_path)
-                .with_context(|| format!("reading {}", color_path.display()))?
-                .to_rgb8();
+            let color = schema::color_image::ColorImage::read_jpg(&color_path)?;
+            let image = image::RgbImage::from_raw(color.width, color.height, color.rgb)
+                .with_context(|| format!("{}: decoded size", color_path.display()))?;
             if image.dimensions() != (intrinsics.width, intrinsics.height) {
                 anyhow::bail!(
                     "{} is {} x {}, its _info.txt says {} x {}",

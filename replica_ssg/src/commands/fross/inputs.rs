@@ -42,7 +42,8 @@ pub fn read_info(layout: &DatasetLayout, scene: &str) -> Result<SequenceInfo> {
 /// Reads a frame's colour image (`frame-XXXXXX.color.jpg`): width, height, RGB bytes.
 pub fn read_color(layout: &DatasetLayout, scene: &str, frame: u32) -> Result<(u32, u32, Vec<u8>)> {
     let path = layout.frame_file(scene, frame as usize, FrameFile::Color);
-    crate::commands::render::encode::decode_jpeg(&path)
+    let image = schema::color_image::ColorImage::read_jpg(&path)?;
+    Ok((image.width, image.height, image.rgb))
 }
 
 /// Reads a frame's 16-bit depth into metres (`value / m_depthShift` of the scene's `info`),

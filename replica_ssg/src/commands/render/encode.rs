@@ -8,10 +8,10 @@
 //! after `pose.txt`, the last file) and its `pose.txt` holds the pose this run would write: a
 //! frame interrupted midway lacks a file or its record and is rendered again.
 
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 use image::ImageEncoder as _;
-use image::codecs::jpeg::JpegEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use renderer::RenderedFrame;
 use schema::render_manifest::{FrameLog, FrameRecord};
@@ -21,6 +21,14 @@ use super::RenderCommandError;
 
 /// JPEG quality of Pillow's default, which the published sequences used.
 pub const JPEG_QUALITY: u8 = 75;
+/// Chroma subsampling of the JPEGs: 4:2:0, Pillow's default at quality 75 (the published
+/// sequences were written by Pillow, which encodes with libjpeg-turbo too).
+pub const JPEG_SUBSAMPLING: turbojpeg::Subsamp = turbojpeg::Subsamp::Sub2x2;
+/// PNG row filter of the 16-bit PNGs: `Sub` (each sample minus its left neighbour) makes the
+/// flat id regions zeros at a fraction of the cost of the adaptive choice per row.
+pub const PNG_FILTER: FilterType = FilterType::Sub;
+/// PNG compression of the 16-bit PNGs: `Fast` (deflate's fastest level that still compresses).
+pub const PNG_COMPRESSION: CompressionType = CompressionType::Fast;
 
 /// The six files of a rendered frame, in the order they are written (`pose.txt` last).
 pub const FRAME_SUFFIXES: [&str; 6] = [
@@ -107,14 +115,19 @@ pub fn depth_visualisation(depth_meters: &[f32]) -> Vec<u8> {
             (lo.min(d), hi.max(d))
         });
     let range = max - min;
-    let mut out = Vec::with_capacity(depth_meters.len() * 3);
-    for &d in depth_meters {
+    let mut out = vec![0u8; depth_meters.len() * 3];
+    for (rgb, &d) in out.chunks_exact_mut(3).zip(depth_meters) {
         let value = (d - min) / range * 255.0;
         // NaN (flat image: 0 / 0) becomes 0; values are in 0..=255 otherwise.
-        let byte = value as u8;
-        out.extend_from_slice(&[byte, byte, byte]);
+        rgb.fill(value as u8);
     }
     out
+}
+
+thread_local! {
+    /// One libjpeg-turbo compressor per encoder thread, with [`JPEG_SUBSAMPLING`] (creating one
+    /// per image costs more than a small image); the quality is set per image.
+    static COMPRESSOR: RefCell<Option<turbojpeg::Compressor>> = const { RefCell::new(None) };
 }
 
 /// An RGB JPEG at [`JPEG_QUALITY`].
@@ -130,10 +143,14 @@ pub fn encode_jpeg(
     encode_jpeg_with_quality(rgb, width, height, JPEG_QUALITY, path)
 }
 
-/// An RGB JPEG of quality `quality` (1..=100).
+/// An RGB JPEG of quality `quality` (1..=100) with [`JPEG_SUBSAMPLING`], through libjpeg-turbo
+/// (the system's `libturbojpeg` 2.x: baseline, standard Huffman tables and, as TurboJPEG 2
+/// compresses by default, the fast integer DCT). Deterministic: the same pixels give the same
+/// bytes with the same library (docs/fross-performance.md section 3).
 ///
 /// # Errors
-/// [`RenderCommandError::Encode`] naming `path`.
+/// [`RenderCommandError::Encode`] naming `path` (also for `rgb` not of `width x height x 3`, or
+/// a quality outside 1..=100).
 pub fn encode_jpeg_with_quality(
     rgb: &[u8],
     width: u32,
@@ -141,33 +158,42 @@ pub fn encode_jpeg_with_quality(
     quality: u8,
     path: &Path,
 ) -> Result<Vec<u8>, RenderCommandError> {
-    let mut bytes = Vec::with_capacity(rgb.len() / 8);
-    JpegEncoder::new_with_quality(&mut bytes, quality)
-        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
-        .map_err(|e| RenderCommandError::Encode {
-            path: path.to_path_buf(),
-            detail: e.to_string(),
-        })?;
-    Ok(bytes)
-}
-
-/// Decodes a colour JPEG (`frame-XXXXXX.color.jpg`, the reader of what [`encode_jpeg`] writes):
-/// width, height and row-major RGB bytes. Greyscale JPEGs are expanded to RGB.
-///
-/// # Errors
-/// A message naming `path` when it cannot be read or decoded.
-pub fn decode_jpeg(path: &Path) -> anyhow::Result<(u32, u32, Vec<u8>)> {
-    use anyhow::Context;
-    let reader = image::ImageReader::open(path)
-        .with_context(|| format!("reading {}", path.display()))?
-        .with_guessed_format()
-        .with_context(|| format!("reading {}", path.display()))?;
-    let image = reader
-        .decode()
-        .with_context(|| format!("{}: expected a JPEG image", path.display()))?
-        .into_rgb8();
-    let (w, h) = image.dimensions();
-    Ok((w, h, image.into_raw()))
+    let error = |detail: String| RenderCommandError::Encode {
+        path: path.to_path_buf(),
+        detail,
+    };
+    let (w, h) = (width as usize, height as usize);
+    if rgb.len() != w * h * 3 || w == 0 || h == 0 {
+        return Err(error(format!(
+            "{} bytes for a {width} x {height} RGB image",
+            rgb.len()
+        )));
+    }
+    if !(1..=100).contains(&quality) {
+        return Err(error(format!("JPEG quality {quality}, expected 1..=100")));
+    }
+    let image = turbojpeg::Image {
+        pixels: rgb,
+        width: w,
+        pitch: w * 3,
+        height: h,
+        format: turbojpeg::PixelFormat::RGB,
+    };
+    COMPRESSOR.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let compressor = match &mut *slot {
+            Some(c) => c,
+            None => {
+                let mut c = turbojpeg::Compressor::new().map_err(|e| error(e.to_string()))?;
+                c.set_subsamp(JPEG_SUBSAMPLING);
+                slot.insert(c)
+            }
+        };
+        compressor.set_quality(i32::from(quality));
+        compressor
+            .compress_to_vec(image)
+            .map_err(|e| error(e.to_string()))
+    })
 }
 
 /// A 16-bit greyscale PNG of instance ids.
@@ -181,17 +207,18 @@ pub fn encode_instance_png(
     height: u32,
     path: &Path,
 ) -> Result<Vec<u8>, RenderCommandError> {
-    let mut samples = Vec::with_capacity(ids.len());
-    for &id in ids {
-        let Ok(id16) = u16::try_from(id) else {
-            return Err(RenderCommandError::InstanceIdTooLarge {
-                path: path.to_path_buf(),
-                id,
-            });
-        };
-        samples.push(id16);
+    if let Some(&id) = ids.iter().find(|&&id| id > u32::from(u16::MAX)) {
+        return Err(RenderCommandError::InstanceIdTooLarge {
+            path: path.to_path_buf(),
+            id,
+        });
     }
-    encode_gray16_png(&samples, width, height, path)
+    let mut samples = vec![0u8; ids.len() * 2];
+    for (sample, &id) in samples.chunks_exact_mut(2).zip(ids) {
+        // image's 16-bit encoders take native-endian samples; every id fits (checked above).
+        sample.copy_from_slice(&(id as u16).to_ne_bytes());
+    }
+    encode_gray16_png_ne(&samples, width, height, path)
 }
 
 /// A 16-bit greyscale PNG.
@@ -205,10 +232,23 @@ pub fn encode_gray16_png(
     path: &Path,
 ) -> Result<Vec<u8>, RenderCommandError> {
     // image's 16-bit encoders take native-endian samples.
-    let samples: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
-    let mut bytes = Vec::new();
-    PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(&samples, width, height, image::ExtendedColorType::L16)
+    let mut samples = vec![0u8; values.len() * 2];
+    for (sample, value) in samples.chunks_exact_mut(2).zip(values) {
+        sample.copy_from_slice(&value.to_ne_bytes());
+    }
+    encode_gray16_png_ne(&samples, width, height, path)
+}
+
+/// A 16-bit greyscale PNG of native-endian samples, with [`PNG_COMPRESSION`] and [`PNG_FILTER`].
+fn encode_gray16_png_ne(
+    samples: &[u8],
+    width: u32,
+    height: u32,
+    path: &Path,
+) -> Result<Vec<u8>, RenderCommandError> {
+    let mut bytes = Vec::with_capacity(samples.len() / 16);
+    PngEncoder::new_with_quality(&mut bytes, PNG_COMPRESSION, PNG_FILTER)
+        .write_image(samples, width, height, image::ExtendedColorType::L16)
         .map_err(|e| RenderCommandError::Encode {
             path: path.to_path_buf(),
             detail: e.to_string(),
@@ -298,6 +338,83 @@ mod tests {
         // (d - 0) / 4 * 255: 0, 63.75 -> 63, 127.5 -> 127, 255.
         assert_eq!(v, vec![0, 0, 0, 63, 63, 63, 127, 127, 127, 255, 255, 255]);
         assert_eq!(depth_visualisation(&[2.0, 2.0]), vec![0; 6]);
+    }
+
+    /// A 64 x 48 frame with smooth colour, texture noise, depth planes and id rectangles.
+    fn frame() -> RenderedFrame {
+        let (w, h) = (64u32, 48u32);
+        let mut frame = RenderedFrame {
+            width: w,
+            height: h,
+            rgb: Vec::new(),
+            depth_meters: Vec::new(),
+            instance_ids: Vec::new(),
+        };
+        for y in 0..h {
+            for x in 0..w {
+                let id = if y < 6 { 0 } else { 1 + x / 16 + 4 * (y / 16) };
+                let noise = (x.wrapping_mul(2_654_435_761) ^ y.wrapping_mul(40_503)) % 17;
+                frame
+                    .rgb
+                    .extend([(x * 3 + noise) as u8, (y * 5) as u8, (id * 20) as u8]);
+                frame.depth_meters.push(if id == 0 {
+                    0.0
+                } else {
+                    0.5 + 0.01 * (x + y) as f32
+                });
+                frame.instance_ids.push(id);
+            }
+        }
+        frame
+    }
+
+    #[test]
+    fn frames_encode_to_the_same_bytes_twice() {
+        // The same frame written twice (two encoder calls, fresh folders): byte-identical files.
+        let frame = frame();
+        let dirs = [
+            tempfile::tempdir().expect("dir"),
+            tempfile::tempdir().expect("dir"),
+        ];
+        for dir in &dirs {
+            write_frame(dir.path(), 3, &frame, "pose\n", 1000).expect("write");
+        }
+        for suffix in FRAME_SUFFIXES {
+            let name = frame_file_name(3, suffix);
+            let a = std::fs::read(dirs[0].path().join(&name)).expect("first");
+            let b = std::fs::read(dirs[1].path().join(&name)).expect("second");
+            assert!(
+                !a.is_empty() && a == b,
+                "{name} differs between two encodings"
+            );
+        }
+    }
+
+    #[test]
+    fn encoded_files_decode_to_the_frame() {
+        let frame = frame();
+        let path = Path::new("x");
+        // instance.png is lossless.
+        let png = encode_instance_png(&frame.instance_ids, 64, 48, path).expect("png");
+        let decoded = image::load_from_memory(&png)
+            .expect("png decodes")
+            .to_luma16();
+        let ids: Vec<u32> = decoded.pixels().map(|p| u32::from(p.0[0])).collect();
+        assert_eq!(ids, frame.instance_ids);
+        // color.jpg at quality 75, 4:2:0: within a JPEG's error of the pixels on average.
+        let jpg = encode_jpeg(&frame.rgb, 64, 48, path).expect("jpg");
+        let color = schema::color_image::ColorImage::parse_jpg(&jpg, path).expect("decodes");
+        assert_eq!((color.width, color.height), (64, 48));
+        let error: f64 = color
+            .rgb
+            .iter()
+            .zip(&frame.rgb)
+            .map(|(&a, &b)| f64::from(a.abs_diff(b)))
+            .sum::<f64>()
+            / frame.rgb.len() as f64;
+        assert!(error < 8.0, "mean absolute error {error}");
+        assert!(encode_jpeg(&frame.rgb, 64, 47, path).is_err());
+        assert!(encode_jpeg_with_quality(&frame.rgb, 64, 48, 0, path).is_err());
     }
 
     #[test]

@@ -169,7 +169,8 @@ pub fn read_color(
     let path = layout
         .sequence_dir(scan)
         .join(frame_file_name(frame as usize, "color.jpg"));
-    let (width, height, rgb) = crate::commands::render::encode::decode_jpeg(&path)?;
+    let schema::color_image::ColorImage { width, height, rgb } =
+        schema::color_image::ColorImage::read_jpg(&path)?;
     anyhow::ensure!(
         (height, width) == size,
         "{}: the colour image is {width} x {height}; turned a quarter it must be the rendered \
