@@ -55,6 +55,8 @@ pub enum Command {
     /// A scene rendered from a view with its 3D scene graph drawn over it, or a frame with its
     /// 2D scene graph (PNG and SVG).
     Figure(commands::figure::FigureArgs),
+    /// Frames per second of the renderer on a scene's camera path, per output set and end to end.
+    Bench(commands::bench::BenchArgs),
     /// The whole chain on a generated scene: synth, render, export, FROSS, evaluate, print the table.
     Demo(commands::demo::DemoArgs),
 }
@@ -68,8 +70,8 @@ impl Command {
     /// the file or scene involved.
     pub fn run(self) -> anyhow::Result<ExitCode> {
         use commands::{
-            demo, eval, export_2dsg, export_graph, figure, fross, instance_cloud, objects, render,
-            slam, stats, sweep, synth, validate,
+            bench, demo, eval, export_2dsg, export_graph, figure, fross, instance_cloud, objects,
+            render, slam, stats, sweep, synth, validate,
         };
         let done = |()| ExitCode::SUCCESS;
         match self {
@@ -88,6 +90,7 @@ impl Command {
             Self::Stats(args) => stats::run(&args.into()).map(done),
             Self::ExportGraph(args) => export_graph::run(&args.into()).map(done),
             Self::Figure(args) => figure::run(&args.try_into()?).map(done),
+            Self::Bench(args) => bench::run(&args.try_into()?).map(done),
             Self::Demo(args) => demo::run(&args.try_into()?).map(done),
         }
     }

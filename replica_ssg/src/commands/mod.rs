@@ -1,5 +1,6 @@
 //! One module per subcommand: its clap arguments and its `run` function.
 
+pub mod bench;
 pub mod demo;
 pub mod eval;
 pub mod export_2dsg;

@@ -607,6 +607,37 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
     })
 }
 
+/// Renders `frames` (frame number and `pose.txt` text; `poses[frame - first_frame]` is a frame's
+/// pose) of the configuration's scene into `dir` with the render command's loop and writer pool,
+/// without lock or manifest (for `replica-ssg bench`, which writes into a temporary folder).
+///
+/// # Errors
+/// [`RenderCommandError`] naming the file or frame involved.
+pub(crate) fn run_frames(
+    args: &RenderConfig,
+    dir: &std::path::Path,
+    frames: &[(usize, &str)],
+    first_frame: usize,
+    poses: &[schema::Pose],
+) -> Result<pipeline::Timing, RenderCommandError> {
+    let layout = DatasetLayout::detect(&args.dataset);
+    let intrinsics = args.intrinsics();
+    let info = SequenceInfo::new(intrinsics, first_frame + poses.len());
+    pipeline::run(&pipeline::Job {
+        layout: &layout,
+        scene: &args.scene,
+        dir,
+        intrinsics,
+        depth_shift: info.depth_shift,
+        color: args.color,
+        jobs: args.jobs,
+        discard: false,
+        frames,
+        first_frame,
+        poses,
+    })
+}
+
 /// Runs the command and prints what it did.
 ///
 /// # Errors

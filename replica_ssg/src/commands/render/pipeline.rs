@@ -38,7 +38,7 @@ pub(super) struct Job<'a> {
 }
 
 /// How long things took.
-pub(super) struct Timing {
+pub(crate) struct Timing {
     pub seconds: f64,
     pub gpu_wait_seconds: f64,
     pub writer_wait_seconds: f64,

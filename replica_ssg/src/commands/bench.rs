@@ -1,0 +1,236 @@
+//! `replica-ssg bench`: frames per second of the renderer on a scene's own camera path, for
+//! each output set (depth + instance ids; + RGB from vertex colours; + RGB from PTex) and end to
+//! end with encoding and writing every file (into a temporary folder), naming the adapter.
+//!
+//! The adapter is the one `render` uses (a discrete GPU first, then integrated, then a CPU driver
+//! such as lavapipe; `WGPU_ADAPTER_NAME` picks one by name), so the same command runs unchanged
+//! on a GPU node (renderer/benches/README.md).
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use renderer::RenderedFrame;
+use renderer::gpu::{CameraView, FrameRenderer, GpuContext, Outputs, SceneGpu};
+use schema::layout::DatasetLayout;
+use schema::sequence::pose_txt;
+
+use super::render::pipeline::{UploadedScene, load_semantic_mesh, upload_scene};
+use super::render::{self, ColorMode, FrameRange, RenderConfig};
+use crate::config::ConfigError;
+
+/// Default frames of the camera path to measure.
+pub const DEFAULT_FRAMES: FrameRange = FrameRange {
+    start: 0,
+    end: Some(30),
+};
+
+/// Arguments of `replica-ssg bench`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Dataset root (holding `ReplicaSSG/trajectories.json` and `data/<scene>/`).
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// Scene name.
+    #[arg(long)]
+    pub scene: String,
+    /// Frames of the scene's camera path to render (as `render --frames`) [default: 0..30].
+    #[arg(long)]
+    pub frames: Option<FrameRange>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = render::DEFAULT_WIDTH)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = render::DEFAULT_HEIGHT)]
+    pub height: u32,
+    /// Encoding and writing threads of the end-to-end run [default: number of cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+/// The validated settings of `replica-ssg bench`.
+#[derive(Clone, Debug)]
+pub struct BenchConfig {
+    /// The `render` settings whose camera path and output the bench uses (`frames` holds the
+    /// frames to render).
+    pub render: RenderConfig,
+}
+
+impl TryFrom<BenchArgs> for BenchConfig {
+    type Error = ConfigError;
+
+    fn try_from(args: BenchArgs) -> Result<Self, ConfigError> {
+        if args.jobs == Some(0) {
+            return Err(ConfigError::new("--jobs 0", "at least one thread"));
+        }
+        let mut render = RenderConfig::new(&args.dataset, &args.scene);
+        render.width = args.width;
+        render.height = args.height;
+        render.jobs = args.jobs;
+        render.frames = args.frames.unwrap_or(DEFAULT_FRAMES);
+        render.check()?;
+        Ok(Self { render })
+    }
+}
+
+/// One measured output set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchRow {
+    /// What was produced.
+    pub label: String,
+    /// Frames rendered.
+    pub frames: usize,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+impl BenchRow {
+    /// Frames per second.
+    #[must_use]
+    pub fn frames_per_second(&self) -> f64 {
+        self.frames as f64 / self.seconds.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// What the bench measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchReport {
+    /// The adapter's name, backend and type.
+    pub adapter: String,
+    /// Scene, frames and size.
+    pub setup: String,
+    /// One row per output set.
+    pub rows: Vec<BenchRow>,
+}
+
+/// Renders `views` pipelined (the readback ring full) and returns the seconds taken.
+fn time_frames(
+    ctx: &GpuContext,
+    renderer: &mut FrameRenderer,
+    scene: &SceneGpu,
+    views: &[CameraView],
+    outputs: Outputs,
+) -> anyhow::Result<f64> {
+    let mut frame = RenderedFrame::default();
+    // One frame first, so that pipeline compilation and first-touch costs are not measured.
+    if let Some(view) = views.first() {
+        let ticket = renderer.submit(ctx, scene, view, outputs)?;
+        renderer.finish_into(ctx, ticket, &mut frame)?;
+    }
+    let started = Instant::now();
+    let mut in_flight = std::collections::VecDeque::with_capacity(renderer.num_slots());
+    for view in views {
+        if in_flight.len() == renderer.num_slots()
+            && let Some(ticket) = in_flight.pop_front()
+        {
+            renderer.finish_into(ctx, ticket, &mut frame)?;
+        }
+        in_flight.push_back(renderer.submit(ctx, scene, view, outputs)?);
+    }
+    for ticket in in_flight {
+        renderer.finish_into(ctx, ticket, &mut frame)?;
+    }
+    Ok(started.elapsed().as_secs_f64())
+}
+
+/// Runs the bench.
+///
+/// # Errors
+/// Missing scene files, no adapter, or a failed render or write.
+pub fn bench(config: &BenchConfig) -> anyhow::Result<BenchReport> {
+    let args = &config.render;
+    let trajectory = render::plan_trajectory(args)?;
+    let range = args
+        .frames
+        .resolve(trajectory.num_frames())
+        .map_err(anyhow::Error::msg)?;
+    let intrinsics = args.intrinsics();
+    let poses: Vec<schema::Pose> = range
+        .clone()
+        .map(|frame| trajectory.published_pose_of_frame(frame))
+        .collect();
+    let views: Vec<CameraView> = poses
+        .iter()
+        .map(|&pose| CameraView::with_habitat_clip(intrinsics, pose))
+        .collect();
+    let layout = DatasetLayout::detect(&args.dataset);
+    let semantic = load_semantic_mesh(&layout, &args.scene)?;
+    let mut rows = Vec::new();
+    let mut adapter = String::new();
+    // Vertex colours, then PTex when the scene has textures: one upload each.
+    for color in [ColorMode::Vertex, ColorMode::Ptex] {
+        let ptex_available =
+            renderer::ptex::PtexScene::is_available(&layout.scene_dir(&args.scene));
+        if color == ColorMode::Ptex && !ptex_available {
+            continue;
+        }
+        let UploadedScene { ctx, scene, .. } =
+            upload_scene(&layout, &args.scene, color, &semantic)?;
+        let info = ctx.adapter_info();
+        adapter = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
+        let mut renderer = FrameRenderer::new(&ctx, intrinsics.width, intrinsics.height)?;
+        let sets: &[(&str, Outputs)] = if color == ColorMode::Vertex {
+            &[
+                ("depth + instance", Outputs::DEPTH_INSTANCE),
+                ("+ RGB from vertex colours", Outputs::ALL),
+            ]
+        } else {
+            &[("+ RGB from PTex", Outputs::ALL)]
+        };
+        for &(label, outputs) in sets {
+            let seconds = time_frames(&ctx, &mut renderer, &scene, &views, outputs)?;
+            rows.push(BenchRow {
+                label: label.to_owned(),
+                frames: views.len(),
+                seconds,
+            });
+        }
+    }
+    drop(semantic);
+
+    // End to end: the render command's own loop and writer pool, into a temporary folder.
+    let out = tempfile::tempdir()?;
+    let pose_texts: Vec<String> = poses.iter().map(pose_txt).collect();
+    let frames: Vec<(usize, &str)> = range
+        .clone()
+        .zip(pose_texts.iter().map(String::as_str))
+        .collect();
+    let timing = render::run_frames(args, out.path(), &frames, range.start, &poses)?;
+    rows.push(BenchRow {
+        label: format!(
+            "end to end, written ({:.1} ms encoding per frame)",
+            timing.encode_seconds * 1000.0 / frames.len().max(1) as f64
+        ),
+        frames: frames.len(),
+        seconds: timing.seconds,
+    });
+    Ok(BenchReport {
+        adapter,
+        setup: format!(
+            "{}: frames {}..{} at {} x {}",
+            args.scene, range.start, range.end, intrinsics.width, intrinsics.height
+        ),
+        rows,
+    })
+}
+
+/// Runs the bench and prints its table.
+///
+/// # Errors
+/// As [`bench`].
+pub fn run(config: &BenchConfig) -> anyhow::Result<()> {
+    let report = bench(config)?;
+    let mut out = crate::config::stdout();
+    writeln!(out, "adapter: {}", report.adapter)?;
+    writeln!(out, "{}", report.setup)?;
+    for row in &report.rows {
+        writeln!(
+            out,
+            "{:52} {:7.2} frames/s ({:.1} ms per frame)",
+            row.label,
+            row.frames_per_second(),
+            1000.0 * row.seconds / row.frames.max(1) as f64
+        )?;
+    }
+    Ok(())
+}
