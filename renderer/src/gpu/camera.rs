@@ -1,98 +1,8 @@
-//! The pinhole camera of one view and its clip-space projection.
+//! The camera uniform of a [`CameraView`] (the view itself is [`crate::view`]).
 
-use glam::{DMat4, DVec4};
-use schema::{Intrinsics, Pose};
-
-use super::RenderError;
-
-/// One view to render: pinhole intrinsics, camera-to-world pose and clip distances.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CameraView {
-    /// Intrinsics (continuous pixel coordinates); width and height are the image size.
-    pub intrinsics: Intrinsics,
-    /// Camera-to-world transform, Replica world (z up), OpenCV camera axes.
-    pub world_from_camera: Pose,
-    /// Near clip distance along the optical axis, metres (habitat: 0.01).
-    pub near_meters: f32,
-    /// Far clip distance along the optical axis, metres (habitat: 1000).
-    pub far_meters: f32,
-}
+use crate::view::CameraView;
 
 impl CameraView {
-    /// habitat-sim's default clip distances, 0.01 m and 1000 m.
-    #[must_use]
-    pub fn with_habitat_clip(intrinsics: Intrinsics, world_from_camera: Pose) -> Self {
-        Self {
-            intrinsics,
-            world_from_camera,
-            near_meters: 0.01,
-            far_meters: 1000.0,
-        }
-    }
-
-    /// The matrix from OpenCV camera coordinates to wgpu clip space, with reverse z
-    /// (near -> 1, far -> 0) and `w = z`:
-    /// `x_clip = (2 fx / W) x + (2 cx / W - 1) z`, `y_clip = -(2 fy / H) y + (1 - 2 cy / H) z`,
-    /// so that NDC maps back to `u = fx x / z + cx`, `v = fy y / z + cy` in framebuffer pixels.
-    #[must_use]
-    pub fn clip_from_camera(&self) -> DMat4 {
-        let k = &self.intrinsics;
-        let w = f64::from(k.width);
-        let h = f64::from(k.height);
-        let near = f64::from(self.near_meters);
-        let far = f64::from(self.far_meters);
-        let a = -near / (far - near);
-        let b = near * far / (far - near);
-        // Columns: the coefficients of x, y, z and 1.
-        DMat4::from_cols(
-            DVec4::new(2.0 * k.fx / w, 0.0, 0.0, 0.0),
-            DVec4::new(0.0, -2.0 * k.fy / h, 0.0, 0.0),
-            DVec4::new(2.0 * k.cx / w - 1.0, 1.0 - 2.0 * k.cy / h, a, 1.0),
-            DVec4::new(0.0, 0.0, b, 0.0),
-        )
-    }
-
-    /// Checks that the view can be rendered.
-    ///
-    /// # Errors
-    /// [`RenderError::InvalidView`] for non-positive focal lengths or near plane, `far <= near`,
-    /// non-finite values or a pose whose rotation is not a rotation.
-    pub fn validate(&self) -> Result<(), RenderError> {
-        let k = &self.intrinsics;
-        let problem = if !(k.fx > 0.0 && k.fy > 0.0 && k.fx.is_finite() && k.fy.is_finite()) {
-            Some(format!(
-                "focal lengths must be > 0, got fx {} fy {}",
-                k.fx, k.fy
-            ))
-        } else if !(k.cx.is_finite() && k.cy.is_finite()) {
-            Some(format!(
-                "principal point must be finite, got {} {}",
-                k.cx, k.cy
-            ))
-        } else if !(self.near_meters > 0.0
-            && self.far_meters > self.near_meters
-            && self.far_meters.is_finite())
-        {
-            Some(format!(
-                "need 0 < near < far, got near {} far {}",
-                self.near_meters, self.far_meters
-            ))
-        } else if !self.world_from_camera.world_from_camera().is_finite() {
-            Some("pose has non-finite values".to_owned())
-        } else if (self.world_from_camera.rotation.determinant() - 1.0).abs() > 1e-3 {
-            Some(format!(
-                "pose rotation has determinant {}, expected 1",
-                self.world_from_camera.rotation.determinant()
-            ))
-        } else {
-            None
-        };
-        match problem {
-            Some(problem) => Err(RenderError::InvalidView { problem }),
-            None => Ok(()),
-        }
-    }
-
     /// The uniform block the shaders read.
     #[must_use]
     pub fn uniform(&self) -> CameraUniform {
@@ -119,6 +29,7 @@ pub struct CameraUniform {
 #[cfg(test)]
 mod tests {
     use glam::{DMat3, DVec3};
+    use schema::{Intrinsics, Pose};
 
     use super::*;
 

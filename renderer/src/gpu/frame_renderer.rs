@@ -187,7 +187,7 @@ impl FrameRenderer {
         }
         ctx.queue
             .write_buffer(&self.camera_buffer, 0, bytemuck::bytes_of(&view.uniform()));
-        let planes = frustum_planes(view);
+        let planes = view.frustum_planes();
         let depth_attachment = || {
             Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.targets.depth_buffer.view,
@@ -522,27 +522,6 @@ impl FrameRenderer {
     }
 }
 
-/// The six frustum planes of a view in world coordinates, `(n, d)` with inside `n . p + d >= 0`:
-/// near, far, and the planes through the image borders `u = 0`, `u = W`, `v = 0`, `v = H`.
-fn frustum_planes(view: &CameraView) -> [(DVec3, f64); 6] {
-    let k = &view.intrinsics;
-    let (w, h) = (f64::from(k.width), f64::from(k.height));
-    let camera_planes = [
-        (DVec3::Z, -f64::from(view.near_meters)),
-        (DVec3::NEG_Z, f64::from(view.far_meters)),
-        (DVec3::new(k.fx, 0.0, k.cx), 0.0),
-        (DVec3::new(-k.fx, 0.0, w - k.cx), 0.0),
-        (DVec3::new(0.0, k.fy, k.cy), 0.0),
-        (DVec3::new(0.0, -k.fy, h - k.cy), 0.0),
-    ];
-    let pose = &view.world_from_camera;
-    camera_planes.map(|(a, b)| {
-        // a . p_cam + b with p_cam = R^T (p_world - t).
-        let n = pose.rotation * a;
-        (n, b - n.dot(pose.translation))
-    })
-}
-
 /// Draws the ranges of `buffers` whose bounding box is not entirely outside one frustum plane.
 fn draw_visible(
     pass: &mut wgpu::RenderPass<'_>,
@@ -552,13 +531,8 @@ fn draw_visible(
 ) {
     let mut bound = None;
     for range in &buffers.ranges {
-        let centre = ((range.min + range.max) * 0.5).as_dvec3();
-        // Half extents, padded for f32 rounding of the vertices.
-        let half = ((range.max - range.min) * 0.5).as_dvec3() + DVec3::splat(1e-3);
-        let outside = planes
-            .iter()
-            .any(|(n, d)| n.dot(centre) + n.abs().dot(half) + d < 0.0);
-        if outside {
+        // Padded for f32 rounding of the vertices.
+        if crate::view::box_outside(planes, range.min, range.max, 1e-3) {
             continue;
         }
         if bound != Some(range.buffer) {

@@ -5,21 +5,11 @@ use wgpu::util::DeviceExt as _;
 use super::pipelines::{
     ATLAS_FORMAT, COLOR_VERTEX_BYTES, PTEX_PARAMS_BYTES, PTEX_VERTEX_BYTES, SEMANTIC_VERTEX_BYTES,
 };
-use super::{GpuContext, RenderError};
+use super::{ColorSource, GpuContext, RenderError};
 use crate::CpuMesh;
+use crate::error::check_mesh;
 use crate::ptex::{PtexScene, PtexSubMesh, ToneMapping};
-
-/// Where the colour image comes from.
-#[derive(Clone, Copy, Debug)]
-pub enum ColorSource<'a> {
-    /// Per-vertex colours of a mesh (`mesh.ply` of a scene without PTex textures, or a generated
-    /// mesh), interpolated across triangles.
-    VertexColors(&'a CpuMesh),
-    /// PTex atlases on the `mesh.ply` quads, tone-mapped as habitat-sim does.
-    Ptex(&'a PtexScene),
-    /// No colour: only depth and instance ids can be rendered.
-    None,
-}
+use crate::spatial::spatial_order;
 
 /// Tuning of [`SceneGpu::upload_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,49 +114,6 @@ impl std::fmt::Debug for SceneGpu {
     }
 }
 
-fn check_mesh(
-    mesh: &CpuMesh,
-    name: &'static str,
-    need_ids: bool,
-    need_colors: bool,
-) -> Result<(), RenderError> {
-    let mesh_error = |triangle: usize, problem: String| RenderError::Mesh {
-        mesh: name,
-        triangle,
-        problem,
-    };
-    if need_ids && mesh.triangle_instance_ids.len() != mesh.triangles.len() {
-        return Err(mesh_error(
-            mesh.triangle_instance_ids.len().min(mesh.triangles.len()),
-            format!(
-                "{} instance ids for {} triangles",
-                mesh.triangle_instance_ids.len(),
-                mesh.triangles.len()
-            ),
-        ));
-    }
-    if need_colors && mesh.colors.len() != mesh.positions.len() {
-        return Err(mesh_error(
-            0,
-            format!(
-                "{} colours for {} vertices",
-                mesh.colors.len(),
-                mesh.positions.len()
-            ),
-        ));
-    }
-    let num_vertices = mesh.positions.len();
-    for (triangle, corners) in mesh.triangles.iter().enumerate() {
-        if let Some(index) = corners.iter().find(|&&i| i as usize >= num_vertices) {
-            return Err(mesh_error(
-                triangle,
-                format!("vertex index {index} out of bounds for {num_vertices} vertices"),
-            ));
-        }
-    }
-    Ok(())
-}
-
 impl SceneGpu {
     /// Uploads with [`UploadOptions::default`].
     ///
@@ -244,51 +191,6 @@ impl SceneGpu {
     pub fn num_semantic_ranges(&self) -> usize {
         self.semantic.ranges.len()
     }
-}
-
-/// Spreads the low 21 bits of `v` to every third bit.
-fn spread_bits(v: u64) -> u64 {
-    let mut x = v & 0x1F_FFFF;
-    x = (x | (x << 32)) & 0x1F_0000_0000_FFFF;
-    x = (x | (x << 16)) & 0x1F_0000_FF00_00FF;
-    x = (x | (x << 8)) & 0x100F_00F0_0F00_F00F;
-    x = (x | (x << 4)) & 0x10C3_0C30_C30C_30C3;
-    x = (x | (x << 2)) & 0x1249_2492_4924_9249;
-    x
-}
-
-/// Indices `0..centroids.len()` sorted by the Morton code of the centroids (ties by index), so
-/// consecutive primitives are close in space.
-pub(crate) fn spatial_order(centroids: &[glam::Vec3]) -> Vec<u32> {
-    let (lo, hi) = centroids.iter().fold(
-        (
-            glam::Vec3::splat(f32::INFINITY),
-            glam::Vec3::splat(f32::NEG_INFINITY),
-        ),
-        |(lo, hi), &c| (lo.min(c), hi.max(c)),
-    );
-    let scale = (hi - lo).max(glam::Vec3::splat(1e-12));
-    let max_cell = f64::from((1u32 << 21) - 1);
-    let mut keyed: Vec<(u64, u32)> = centroids
-        .iter()
-        .enumerate()
-        .map(|(i, &c)| {
-            let t = ((c - lo) / scale).as_dvec3();
-            let cell = |x: f64| {
-                if x.is_finite() {
-                    (x.clamp(0.0, 1.0) * max_cell) as u64
-                } else {
-                    0
-                }
-            };
-            let code = spread_bits(cell(t.x))
-                | (spread_bits(cell(t.y)) << 1)
-                | (spread_bits(cell(t.z)) << 2);
-            (code, i as u32)
-        })
-        .collect();
-    keyed.sort_unstable();
-    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 /// Primitives of `vertices_per_primitive` 16-byte vertices per vertex buffer: as many as fit in

@@ -19,6 +19,7 @@ use renderer::gpu::{
     SceneGpu, UploadOptions,
 };
 use renderer::ptex::{PtexAtlas, PtexScene, ToneMapping};
+use renderer::raster::{CpuRenderer, CpuScene};
 use schema::{Intrinsics, Pose};
 
 fn ctx() -> &'static GpuContext {
@@ -95,10 +96,104 @@ fn hfov_90(width: u32, height: u32) -> Intrinsics {
     }
 }
 
-fn render(scene: &SceneGpu, view: &CameraView, outputs: Outputs) -> renderer::RenderedFrame {
+/// A scene on both renderers: every `render` below renders it on the GPU and with the CPU
+/// rasteriser and checks that the two agree.
+struct Both {
+    gpu: SceneGpu,
+    cpu: CpuScene,
+}
+
+fn upload(mesh: &CpuMesh, color: ColorSource<'_>) -> Result<Both, RenderError> {
+    upload_with(mesh, color, &UploadOptions::default())
+}
+
+fn upload_with(
+    mesh: &CpuMesh,
+    color: ColorSource<'_>,
+    options: &UploadOptions,
+) -> Result<Both, RenderError> {
+    Ok(Both {
+        gpu: SceneGpu::upload_with(ctx(), mesh, color, options)?,
+        cpu: CpuScene::with_tone_mapping(mesh, color, options.tone_mapping)?,
+    })
+}
+
+/// Renders on the GPU and on the CPU, asserts that they agree ([`assert_agree`]) and returns
+/// the GPU frame.
+fn render(scene: &Both, view: &CameraView, outputs: Outputs) -> renderer::RenderedFrame {
+    let (gpu, cpu) = render_both(scene, view, outputs);
+    assert_agree(&gpu, &cpu, 0);
+    gpu
+}
+
+fn render_both(
+    scene: &Both,
+    view: &CameraView,
+    outputs: Outputs,
+) -> (renderer::RenderedFrame, renderer::RenderedFrame) {
     let mut frames =
         FrameRenderer::new(ctx(), view.intrinsics.width, view.intrinsics.height).unwrap();
-    frames.render(ctx(), scene, view, outputs).unwrap()
+    let gpu = frames.render(ctx(), &scene.gpu, view, outputs).unwrap();
+    let mut cpu_frames = CpuRenderer::new(view.intrinsics.width, view.intrinsics.height).unwrap();
+    let cpu = cpu_frames.render(&scene.cpu, view, outputs).unwrap();
+    (gpu, cpu)
+}
+
+/// How far the CPU frame is from the GPU frame.
+#[derive(Debug, Default)]
+struct Agreement {
+    num_pixels: usize,
+    /// Pixels whose instance ids or hit/miss differ.
+    id_mismatches: usize,
+    /// Largest relative depth difference where both hit with the same id.
+    max_depth_rel: f32,
+    /// RGB channels differing by more than 1, and the mean absolute difference per channel.
+    rgb_off_by_more_than_one: usize,
+    rgb_mean_abs: [f64; 3],
+}
+
+fn agreement(gpu: &renderer::RenderedFrame, cpu: &renderer::RenderedFrame) -> Agreement {
+    assert_eq!((gpu.width, gpu.height), (cpu.width, cpu.height));
+    assert_eq!(gpu.rgb.len(), cpu.rgb.len());
+    let mut a = Agreement {
+        num_pixels: gpu.depth_meters.len(),
+        ..Agreement::default()
+    };
+    for n in 0..a.num_pixels {
+        let (dg, dc) = (gpu.depth_meters[n], cpu.depth_meters[n]);
+        if gpu.instance_ids[n] != cpu.instance_ids[n] || (dg > 0.0) != (dc > 0.0) {
+            a.id_mismatches += 1;
+        } else if dg > 0.0 {
+            a.max_depth_rel = a.max_depth_rel.max((dg - dc).abs() / dg);
+        }
+    }
+    let mut sums = [0u64; 3];
+    for (i, (g, c)) in gpu.rgb.iter().zip(&cpu.rgb).enumerate() {
+        let d = g.abs_diff(*c);
+        sums[i % 3] += u64::from(d);
+        if d > 1 {
+            a.rgb_off_by_more_than_one += 1;
+        }
+    }
+    a.rgb_mean_abs = sums.map(|s| s as f64 / a.num_pixels as f64);
+    a
+}
+
+/// The CPU rasteriser's contract against the GPU path: ids (and hit or miss) identical on all
+/// but `allowed_id_mismatches` pixels, depth within 1e-5 relative (the golden test's tolerance),
+/// RGB within 1/255 on all but 0.1% of the channels.
+fn assert_agree(
+    gpu: &renderer::RenderedFrame,
+    cpu: &renderer::RenderedFrame,
+    allowed_id_mismatches: usize,
+) {
+    let a = agreement(gpu, cpu);
+    assert!(
+        a.id_mismatches <= allowed_id_mismatches
+            && a.max_depth_rel <= 1e-5
+            && a.rgb_off_by_more_than_one * 1000 <= 3 * a.num_pixels,
+        "CPU and GPU differ: {a:?}"
+    );
 }
 
 #[test]
@@ -128,7 +223,7 @@ fn plane_at_known_distance_and_box_in_front_have_exact_depth_and_bounds() {
         for face in faces {
             b.quad(&pose, face, [[9; 3]; 4], 42);
         }
-        let scene = SceneGpu::upload(ctx(), &b.mesh, ColorSource::None).unwrap();
+        let scene = upload(&b.mesh, ColorSource::None).unwrap();
         let view = CameraView::with_habitat_clip(k, pose);
         let frame = render(&scene, &view, Outputs::DEPTH_INSTANCE);
         assert_eq!((frame.width, frame.height), (128, 96));
@@ -166,7 +261,7 @@ fn pixel_convention_at_960x540() {
     // u in [480.1, 482.9] contains centres 480.5, 481.5, 482.5; v in [100.4, 101.6] contains
     // 100.5 and 101.5: columns 480..=482, rows 100..=101.
     b.rect_px(&pose, &k, (480.1, 482.9), (100.4, 101.6), 3.0, 3);
-    let scene = SceneGpu::upload(ctx(), &b.mesh, ColorSource::None).unwrap();
+    let scene = upload(&b.mesh, ColorSource::None).unwrap();
     let frame = render(
         &scene,
         &CameraView::with_habitat_clip(k, pose),
@@ -229,7 +324,7 @@ fn depth_is_z_along_the_optical_axis_not_ray_length() {
         [[0; 3]; 4],
         5,
     );
-    let scene = SceneGpu::upload(ctx(), &b.mesh, ColorSource::None).unwrap();
+    let scene = upload(&b.mesh, ColorSource::None).unwrap();
     let frame = render(
         &scene,
         &CameraView::with_habitat_clip(k, pose),
@@ -270,7 +365,7 @@ fn clipping_and_empty_pixels_are_zero() {
     b.quad(&Pose::IDENTITY, behind, [[0; 3]; 4], 4);
     // Left half at 5 m: drawn.
     b.rect_px(&Pose::IDENTITY, &k, (-10.0, 32.0), (-10.0, 60.0), 5.0, 6);
-    let scene = SceneGpu::upload(ctx(), &b.mesh, ColorSource::VertexColors(&b.mesh)).unwrap();
+    let scene = upload(&b.mesh, ColorSource::VertexColors(&b.mesh)).unwrap();
     let view = CameraView {
         intrinsics: k,
         world_from_camera: Pose::IDENTITY,
@@ -338,16 +433,18 @@ fn grid_mesh(k: &Intrinsics, cells_x: u32, cells_y: u32) -> CpuMesh {
 fn split_buffers_render_the_same_as_one_buffer() {
     let k = Intrinsics::from_hfov(80, 60, 70.0);
     let mesh = grid_mesh(&k, 23, 17);
-    let whole = SceneGpu::upload(ctx(), &mesh, ColorSource::VertexColors(&mesh)).unwrap();
-    assert_eq!(whole.num_semantic_chunks(), 1);
+    let whole = upload(&mesh, ColorSource::VertexColors(&mesh)).unwrap();
+    assert_eq!(whole.gpu.num_semantic_chunks(), 1);
     // 7 triangles (3 vertices of 16 bytes) per buffer.
     let options = UploadOptions {
         max_buffer_bytes: 7 * 48,
         ..UploadOptions::default()
     };
-    let split =
-        SceneGpu::upload_with(ctx(), &mesh, ColorSource::VertexColors(&mesh), &options).unwrap();
-    assert_eq!(split.num_semantic_chunks(), (23 * 17 * 2usize).div_ceil(7));
+    let split = upload_with(&mesh, ColorSource::VertexColors(&mesh), &options).unwrap();
+    assert_eq!(
+        split.gpu.num_semantic_chunks(),
+        (23 * 17 * 2usize).div_ceil(7)
+    );
     let view = CameraView::with_habitat_clip(k, replica_pose());
     let a = render(&whole, &view, Outputs::ALL);
     let b = render(&split, &view, Outputs::ALL);
@@ -395,11 +492,11 @@ fn frustum_culling_keeps_every_visible_triangle() {
             mesh.num_source_faces += 1;
         }
     }
-    let scene = SceneGpu::upload(ctx(), &mesh, ColorSource::None).unwrap();
+    let scene = upload(&mesh, ColorSource::None).unwrap();
     assert!(
-        scene.num_semantic_ranges() >= 19,
+        scene.gpu.num_semantic_ranges() >= 19,
         "{}",
-        scene.num_semantic_ranges()
+        scene.gpu.num_semantic_ranges()
     );
     // Camera 1.5 m above (2.3, -4.1), looking along +Y pitched down 35 degrees and yawed 20.
     let pitch = 35f64.to_radians();
@@ -478,7 +575,7 @@ fn vertex_colours_interpolate_across_a_fronto_parallel_quad() {
         [[0, 200, 0], [255, 200, 0], [255, 200, 255], [0, 200, 255]],
         1,
     );
-    let scene = SceneGpu::upload(ctx(), &b.mesh, ColorSource::VertexColors(&b.mesh)).unwrap();
+    let scene = upload(&b.mesh, ColorSource::VertexColors(&b.mesh)).unwrap();
     let frame = render(
         &scene,
         &CameraView::with_habitat_clip(k, Pose::IDENTITY),
@@ -747,47 +844,48 @@ fn ptex_colour_matches_the_cpu_reference() {
             },
             ..UploadOptions::default()
         };
-        let scene =
-            SceneGpu::upload_with(ctx(), &fx.semantic, ColorSource::Ptex(&fx.ptex), &options)
-                .unwrap();
-        let frame = render(&scene, &view, Outputs::ALL);
-        let mut max_diff = 0i32;
-        let mut num_off_by_more_than_one = 0;
-        for j in 0..96 {
-            for i in 0..128 {
-                let n = 3 * (j * 128 + i) as usize;
-                let want = fx.expected(i, j, &tone);
-                for (c, &want_c) in want.iter().enumerate() {
-                    let diff = (i32::from(frame.rgb[n + c]) - i32::from(want_c)).abs();
-                    max_diff = max_diff.max(diff);
-                    if diff > 1 {
-                        num_off_by_more_than_one += 1;
+        let scene = upload_with(&fx.semantic, ColorSource::Ptex(&fx.ptex), &options).unwrap();
+        let (gpu_frame, cpu_frame) = render_both(&scene, &view, Outputs::ALL);
+        assert_agree(&gpu_frame, &cpu_frame, 0);
+        for frame in [&gpu_frame, &cpu_frame] {
+            let mut max_diff = 0i32;
+            let mut num_off_by_more_than_one = 0;
+            for j in 0..96 {
+                for i in 0..128 {
+                    let n = 3 * (j * 128 + i) as usize;
+                    let want = fx.expected(i, j, &tone);
+                    for (c, &want_c) in want.iter().enumerate() {
+                        let diff = (i32::from(frame.rgb[n + c]) - i32::from(want_c)).abs();
+                        max_diff = max_diff.max(diff);
+                        if diff > 1 {
+                            num_off_by_more_than_one += 1;
+                        }
                     }
                 }
             }
-        }
-        assert!(
-            max_diff <= 1 && num_off_by_more_than_one == 0,
-            "max texture side {max_texture_dimension}: max diff {max_diff}, {num_off_by_more_than_one} channels off by > 1"
-        );
-        // Instance ids come from the semantic mesh, whose quads share corner vertices across
-        // different ids: id of cell (a, b) = b * cols + a + 1 (cell borders are at .25 px).
-        for j in 0..96u32 {
-            for i in 0..128u32 {
-                let gu = (f64::from(i) + 0.5 - fx.u0) / fx.cell_px;
-                let gv = (f64::from(j) + 0.5 - fx.v0) / fx.cell_px;
-                let inside =
-                    (0.0..fx.cols as f64).contains(&gu) && (0.0..fx.rows as f64).contains(&gv);
-                let want = if inside {
-                    gv.floor() as u32 * fx.cols as u32 + gu.floor() as u32 + 1
-                } else {
-                    0
-                };
-                assert_eq!(
-                    frame.instance_ids[(j * 128 + i) as usize],
-                    want,
-                    "pixel ({i}, {j})"
-                );
+            assert!(
+                max_diff <= 1 && num_off_by_more_than_one == 0,
+                "max texture side {max_texture_dimension}: max diff {max_diff}, {num_off_by_more_than_one} channels off by > 1"
+            );
+            // Instance ids come from the semantic mesh, whose quads share corner vertices across
+            // different ids: id of cell (a, b) = b * cols + a + 1 (cell borders are at .25 px).
+            for j in 0..96u32 {
+                for i in 0..128u32 {
+                    let gu = (f64::from(i) + 0.5 - fx.u0) / fx.cell_px;
+                    let gv = (f64::from(j) + 0.5 - fx.v0) / fx.cell_px;
+                    let inside =
+                        (0.0..fx.cols as f64).contains(&gu) && (0.0..fx.rows as f64).contains(&gv);
+                    let want = if inside {
+                        gv.floor() as u32 * fx.cols as u32 + gu.floor() as u32 + 1
+                    } else {
+                        0
+                    };
+                    assert_eq!(
+                        frame.instance_ids[(j * 128 + i) as usize],
+                        want,
+                        "pixel ({i}, {j})"
+                    );
+                }
             }
         }
     }
@@ -910,9 +1008,9 @@ fn save_failure_images(
 #[test]
 fn golden_small_scene_rgb_depth_instance() {
     let (mesh, view) = load_golden_scene();
-    let scene = SceneGpu::upload(ctx(), &mesh, ColorSource::VertexColors(&mesh)).unwrap();
-    let frame = render(&scene, &view, Outputs::ALL);
-    let (w, h) = (frame.width, frame.height);
+    let scene = upload(&mesh, ColorSource::VertexColors(&mesh)).unwrap();
+    let (gpu_frame, cpu_frame) = render_both(&scene, &view, Outputs::ALL);
+    let (w, h) = (gpu_frame.width, gpu_frame.height);
     let golden_rgb = image::open(golden_dir().join("small_scene.rgb.png"))
         .unwrap()
         .to_rgb8();
@@ -934,45 +1032,84 @@ fn golden_small_scene_rgb_depth_instance() {
         .collect();
     assert_eq!((golden_rgb.width(), golden_rgb.height()), (w, h));
     assert_eq!(golden_depth.len(), (w * h) as usize);
-    let mut id_mismatches = Vec::new();
-    let mut depth_mismatches = Vec::new();
-    let mut rgb_max_diff = 0u8;
-    let mut rgb_num_off = 0;
-    for (n, &want_depth) in golden_depth.iter().enumerate() {
-        if ambiguous.as_raw()[n] != 0 {
-            // Centre within 0.01 px of a silhouette: either answer is right.
-            continue;
-        }
-        let want_id = u32::from(golden_ids.as_raw()[n]);
-        if frame.instance_ids[n] != want_id {
-            id_mismatches.push((n as u32 % w, n as u32 / w, frame.instance_ids[n], want_id));
-            continue;
-        }
-        let (got, want) = (frame.depth_meters[n], want_depth);
-        if (got - want).abs() > 1e-5 * want.max(1.0) {
-            depth_mismatches.push((n as u32 % w, n as u32 / w, got, want));
-        }
-        for c in 0..3 {
-            let d = frame.rgb[3 * n + c].abs_diff(golden_rgb.as_raw()[3 * n + c]);
-            rgb_max_diff = rgb_max_diff.max(d);
-            if d > 1 {
-                rgb_num_off += 1;
+    // Both renderers against the same golden images.
+    for (renderer_name, frame) in [("GPU", &gpu_frame), ("CPU", &cpu_frame)] {
+        let mut id_mismatches = Vec::new();
+        let mut depth_mismatches = Vec::new();
+        let mut rgb_max_diff = 0u8;
+        let mut rgb_num_off = 0;
+        for (n, &want_depth) in golden_depth.iter().enumerate() {
+            if ambiguous.as_raw()[n] != 0 {
+                // Centre within 0.01 px of a silhouette: either answer is right.
+                continue;
+            }
+            let want_id = u32::from(golden_ids.as_raw()[n]);
+            if frame.instance_ids[n] != want_id {
+                id_mismatches.push((n as u32 % w, n as u32 / w, frame.instance_ids[n], want_id));
+                continue;
+            }
+            let (got, want) = (frame.depth_meters[n], want_depth);
+            if (got - want).abs() > 1e-5 * want.max(1.0) {
+                depth_mismatches.push((n as u32 % w, n as u32 / w, got, want));
+            }
+            for c in 0..3 {
+                let d = frame.rgb[3 * n + c].abs_diff(golden_rgb.as_raw()[3 * n + c]);
+                rgb_max_diff = rgb_max_diff.max(d);
+                if d > 1 {
+                    rgb_num_off += 1;
+                }
             }
         }
+        let failed = !id_mismatches.is_empty()
+            || !depth_mismatches.is_empty()
+            || rgb_max_diff > 1
+            || rgb_num_off > 0;
+        if failed {
+            let dir = save_failure_images("small_scene", w, h, &frame.rgb, golden_rgb.as_raw());
+            panic!(
+                "golden mismatch on {renderer_name} ({}): ids {:?}, depth {:?}, rgb max diff {rgb_max_diff} ({rgb_num_off} channels > 1); images in {dir:?}",
+                ctx().adapter_name(),
+                &id_mismatches[..id_mismatches.len().min(10)],
+                &depth_mismatches[..depth_mismatches.len().min(10)],
+            );
+        }
     }
-    let failed = !id_mismatches.is_empty()
-        || !depth_mismatches.is_empty()
-        || rgb_max_diff > 1
-        || rgb_num_off > 0;
-    if failed {
-        let dir = save_failure_images("small_scene", w, h, &frame.rgb, golden_rgb.as_raw());
-        panic!(
-            "golden mismatch on {}: ids {:?}, depth {:?}, rgb max diff {rgb_max_diff} ({rgb_num_off} channels > 1); images in {dir:?}",
-            ctx().adapter_name(),
-            &id_mismatches[..id_mismatches.len().min(10)],
-            &depth_mismatches[..depth_mismatches.len().min(10)],
-        );
+}
+
+/// The CPU rasteriser against the GPU on the golden scene seen from 24 poses around the golden
+/// camera (translations up to 0.6 m, yaw and pitch up to 25 degrees), at 160 x 120: ids identical
+/// on at least 99.9% of the pixels, depth within 1e-5 relative, RGB within 1/255.
+#[test]
+fn cpu_rasteriser_matches_the_gpu_from_many_poses() {
+    let (mesh, golden_view) = load_golden_scene();
+    let scene = upload(&mesh, ColorSource::VertexColors(&mesh)).unwrap();
+    let k = Intrinsics::from_hfov(160, 120, 90.0);
+    let mut total = Agreement::default();
+    for f in 0..24 {
+        let t = f64::from(f);
+        let angle = |scale: f64| (scale * t).sin() * 25f64.to_radians();
+        let turn = DMat3::from_rotation_z(angle(0.7)) * DMat3::from_rotation_x(angle(1.3));
+        let mut pose = golden_view.world_from_camera;
+        pose.rotation = turn * pose.rotation;
+        pose.translation += DVec3::new((0.9 * t).sin(), (0.5 * t).cos(), (0.3 * t).sin()) * 0.6;
+        let view = CameraView::with_habitat_clip(k, pose);
+        let (gpu, cpu) = render_both(&scene, &view, Outputs::ALL);
+        let a = agreement(&gpu, &cpu);
+        total.num_pixels += a.num_pixels;
+        total.id_mismatches += a.id_mismatches;
+        total.max_depth_rel = total.max_depth_rel.max(a.max_depth_rel);
+        total.rgb_off_by_more_than_one += a.rgb_off_by_more_than_one;
+        for c in 0..3 {
+            total.rgb_mean_abs[c] += a.rgb_mean_abs[c] / 24.0;
+        }
     }
+    println!("CPU vs GPU over 24 poses: {total:?}");
+    assert!(
+        total.id_mismatches * 1000 <= total.num_pixels
+            && total.max_depth_rel <= 1e-5
+            && total.rgb_off_by_more_than_one * 1000 <= total.num_pixels,
+        "{total:?}"
+    );
 }
 
 /// The render command moves these into a render thread; the annotator shares the context.

@@ -1,0 +1,125 @@
+//! Meshes cut into spatial clusters once at load: the unit of frustum culling and of the
+//! parallel binning jobs of the CPU rasteriser.
+
+use std::ops::Range;
+
+use glam::Vec3;
+
+use crate::spatial::spatial_order;
+
+/// Triangles per cluster (a culling unit).
+pub(crate) const TRIANGLES_PER_CLUSTER: usize = 512;
+
+/// Clusters per binning job at most; jobs are the unit of parallel work when binning.
+const CLUSTERS_PER_JOB: usize = 8;
+
+/// A run of spatially close triangles with their own vertices and bounding box.
+#[derive(Clone, Debug)]
+pub(crate) struct Cluster {
+    /// Triangles `triangles[range]` of the cluster mesh.
+    pub triangles: Range<usize>,
+    /// Vertices `positions[range]` used by the cluster's triangles (no other cluster uses them).
+    pub vertices: Range<usize>,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+/// A triangle mesh in cluster order: every cluster owns a contiguous range of triangles and of
+/// vertices (vertices shared across clusters are duplicated).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ClusterMesh {
+    pub positions: Vec<Vec3>,
+    /// Per vertex, only for vertex-colour meshes.
+    pub colors: Vec<[u8; 3]>,
+    /// Indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+    /// Per triangle: the instance id (semantic mesh) or the source triangle (colour meshes).
+    pub payload: Vec<u32>,
+    pub clusters: Vec<Cluster>,
+    /// Consecutive clusters binned by one parallel job, with their vertex range.
+    pub jobs: Vec<(Range<usize>, Range<usize>)>,
+}
+
+impl ClusterMesh {
+    /// Builds the clusters from triangles given in drawing order by `corners(i)` (source vertex
+    /// indices) and `payload(i)` for `i` in `order`.
+    pub(crate) fn build(
+        positions: &[Vec3],
+        colors: Option<&[[u8; 3]]>,
+        order: &[u32],
+        corners: impl Fn(u32) -> [u32; 3],
+        payload: impl Fn(u32) -> u32,
+    ) -> Self {
+        const UNSEEN: u32 = u32::MAX;
+        // local[v] = (cluster, new index) of source vertex v.
+        let mut local: Vec<(u32, u32)> = vec![(UNSEEN, 0); positions.len()];
+        let mut mesh = Self {
+            triangles: Vec::with_capacity(order.len()),
+            payload: Vec::with_capacity(order.len()),
+            ..Self::default()
+        };
+        for (c, chunk) in order.chunks(TRIANGLES_PER_CLUSTER).enumerate() {
+            let c = c as u32;
+            let first_triangle = mesh.triangles.len();
+            let first_vertex = mesh.positions.len();
+            let mut min = Vec3::splat(f32::INFINITY);
+            let mut max = Vec3::splat(f32::NEG_INFINITY);
+            for &t in chunk {
+                let triangle = corners(t).map(|v| {
+                    let slot = &mut local[v as usize];
+                    if slot.0 != c {
+                        let p = positions[v as usize];
+                        min = min.min(p);
+                        max = max.max(p);
+                        *slot = (c, mesh.positions.len() as u32);
+                        mesh.positions.push(p);
+                        if let Some(colors) = colors {
+                            mesh.colors.push(colors[v as usize]);
+                        }
+                    }
+                    slot.1
+                });
+                mesh.triangles.push(triangle);
+                mesh.payload.push(payload(t));
+            }
+            mesh.clusters.push(Cluster {
+                triangles: first_triangle..mesh.triangles.len(),
+                vertices: first_vertex..mesh.positions.len(),
+                min,
+                max,
+            });
+        }
+        let num_clusters = mesh.clusters.len();
+        let mut start = 0;
+        while start < num_clusters {
+            let end = (start + CLUSTERS_PER_JOB).min(num_clusters);
+            let vertices = mesh.clusters[start].vertices.start..mesh.clusters[end - 1].vertices.end;
+            mesh.jobs.push((start..end, vertices));
+            start = end;
+        }
+        mesh
+    }
+
+    /// Triangles of a [`crate::CpuMesh`]-like triangle list in spatial (Morton) order of their
+    /// centroids: the order the GPU renderer draws them in.
+    pub(crate) fn from_triangles(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        colors: Option<&[[u8; 3]]>,
+        payload: impl Fn(u32) -> u32,
+    ) -> Self {
+        let centroids: Vec<Vec3> = triangles
+            .iter()
+            .map(|t| t.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / 3.0)
+            .collect();
+        let order = spatial_order(&centroids);
+        drop(centroids);
+        Self::build(
+            positions,
+            colors,
+            &order,
+            |t| triangles[t as usize],
+            payload,
+        )
+    }
+}

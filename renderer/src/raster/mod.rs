@@ -1,0 +1,445 @@
+//! A CPU renderer of the same images as `renderer::gpu` (no wgpu; multithreaded with rayon):
+//! RGB (vertex colours or PTex), z-depth and instance ids, for machines whose only Vulkan device
+//! is a CPU driver (lavapipe), or none.
+//!
+//! # Usage
+//! ```
+//! use renderer::raster::{CpuRenderer, CpuScene};
+//! use renderer::{CameraView, ColorSource, Outputs};
+//! # fn demo(semantic: &renderer::CpuMesh, view: &CameraView) -> Result<(), renderer::RenderError> {
+//! let scene = CpuScene::new(semantic, ColorSource::VertexColors(semantic))?;
+//! let mut renderer = CpuRenderer::new(view.intrinsics.width, view.intrinsics.height)?;
+//! let frame = renderer.render(&scene, view, Outputs::ALL)?;
+//! assert_eq!(frame.depth_meters.len(), (frame.width * frame.height) as usize);
+//! # Ok(()) }
+//! ```
+//!
+//! # How it works, and how it matches the GPU path
+//! - At load, every mesh is cut into clusters of 512 triangles in the GPU path's Morton order
+//!   ([`crate::spatial::spatial_order`]), each with its own vertices and bounding box; PTex
+//!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`.
+//! - Per frame, clusters outside the view frustum are skipped; the vertices of the others are
+//!   transformed with the same f32 `clip_from_world` as the vertex shader, snapped to 1/256
+//!   pixel (as lavapipe does) and their triangles set up (fixed-point edge functions, the plane of
+//!   1 / z) and binned into bands of 16 rows, in parallel jobs of consecutive clusters.
+//!   Triangles reaching behind the near plane or far outside the image are clipped first.
+//! - Per band, in parallel: coverage at pixel centres `(i + 1/2, j + 1/2)` with Vulkan's top-left
+//!   rule (both faces, no culling), a strict "greater" test on 1 / z (the order of the GPU's
+//!   reverse-z buffer; the first triangle drawn wins ties, in the GPU's drawing order), pixels
+//!   beyond the far plane dropped. The semantic mesh gives depth (`1 / (1 / z)`, the camera z;
+//!   0 where nothing is hit) and the instance id of the nearest triangle; the colour mesh has
+//!   its own pass and depth test, then each pixel is shaded once from its nearest triangle
+//!   (perspective-correct barycentrics): vertex colours, or the PTex fetch and tone mapping of
+//!   `ptex.wgsl`. The background is black, depth 0, id 0.
+
+mod clusters;
+mod rasterize;
+mod setup;
+mod shade;
+#[cfg(test)]
+mod tests;
+
+use rayon::prelude::*;
+
+use crate::error::check_mesh;
+use crate::ptex::ToneMapping;
+use crate::spatial::spatial_order;
+use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFrame};
+use clusters::ClusterMesh;
+use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex};
+use shade::{PtexTexels, barycentrics};
+
+/// The name the CPU renderer reports where the GPU path names its adapter.
+pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
+
+/// Largest image side of the CPU renderer, pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// Padding of cluster boxes for the f32 rounding of vertices, metres (as the GPU path).
+const CULL_PADDING: f64 = 1e-3;
+
+/// The colour source prepared for the CPU.
+#[derive(Debug)]
+enum CpuColor {
+    None,
+    Vertex(ClusterMesh),
+    Ptex(ClusterMesh, Box<PtexTexels>),
+}
+
+/// A scene prepared for the CPU renderer: the semantic mesh (depth, instance ids) and a colour
+/// source, cut into clusters.
+#[derive(Debug)]
+pub struct CpuScene {
+    semantic: ClusterMesh,
+    color: CpuColor,
+    num_semantic_triangles: usize,
+}
+
+impl CpuScene {
+    /// Prepares a scene with habitat's tone mapping for PTex.
+    ///
+    /// # Errors
+    /// [`RenderError::Mesh`] for inconsistent meshes.
+    pub fn new(semantic: &CpuMesh, color: ColorSource<'_>) -> Result<Self, RenderError> {
+        Self::with_tone_mapping(semantic, color, ToneMapping::HABITAT)
+    }
+
+    /// Prepares a scene; `tone` maps PTex texels (as `UploadOptions::tone_mapping` on the GPU).
+    ///
+    /// # Errors
+    /// [`RenderError::Mesh`] for inconsistent meshes.
+    pub fn with_tone_mapping(
+        semantic: &CpuMesh,
+        color: ColorSource<'_>,
+        tone: ToneMapping,
+    ) -> Result<Self, RenderError> {
+        check_mesh(semantic, "semantic", true, false)?;
+        if let ColorSource::VertexColors(mesh) = color {
+            check_mesh(mesh, "colour", false, true)?;
+        }
+        let semantic_clusters =
+            ClusterMesh::from_triangles(&semantic.positions, &semantic.triangles, None, |t| {
+                semantic.triangle_instance_ids[t as usize]
+            });
+        let color = match color {
+            ColorSource::None => CpuColor::None,
+            ColorSource::VertexColors(mesh) => CpuColor::Vertex(ClusterMesh::from_triangles(
+                &mesh.positions,
+                &mesh.triangles,
+                Some(&mesh.colors),
+                |t| t,
+            )),
+            ColorSource::Ptex(ptex) => {
+                // Quads by sub-mesh, each in Morton order of the centroids: the GPU's order.
+                let mut order = Vec::with_capacity(2 * ptex.quads.len());
+                for sub in &ptex.sub_meshes {
+                    let centroids: Vec<glam::Vec3> = sub
+                        .faces
+                        .iter()
+                        .map(|&f| {
+                            ptex.quads[f as usize]
+                                .iter()
+                                .map(|&v| ptex.positions[v as usize])
+                                .sum::<glam::Vec3>()
+                                / 4.0
+                        })
+                        .collect();
+                    for j in spatial_order(&centroids) {
+                        let quad = sub.faces[j as usize];
+                        order.extend([2 * quad, 2 * quad + 1]);
+                    }
+                }
+                let mesh = ClusterMesh::build(
+                    &ptex.positions,
+                    None,
+                    &order,
+                    |t| {
+                        let [a, b, c, d] = ptex.quads[(t / 2) as usize];
+                        if t % 2 == 0 { [a, b, c] } else { [a, c, d] }
+                    },
+                    |t| t,
+                );
+                CpuColor::Ptex(mesh, Box::new(PtexTexels::new(ptex, tone)))
+            }
+        };
+        Ok(Self {
+            semantic: semantic_clusters,
+            color,
+            num_semantic_triangles: semantic.triangles.len(),
+        })
+    }
+
+    /// Whether the scene can render RGB.
+    #[must_use]
+    pub fn has_color(&self) -> bool {
+        !matches!(self.color, CpuColor::None)
+    }
+
+    /// Number of semantic triangles.
+    #[must_use]
+    pub fn num_semantic_triangles(&self) -> usize {
+        self.num_semantic_triangles
+    }
+
+    /// Number of culling clusters of the semantic mesh.
+    #[must_use]
+    pub fn num_semantic_clusters(&self) -> usize {
+        self.semantic.clusters.len()
+    }
+
+    fn color_mesh(&self) -> Option<&ClusterMesh> {
+        match &self.color {
+            CpuColor::None => None,
+            CpuColor::Vertex(mesh) | CpuColor::Ptex(mesh, _) => Some(mesh),
+        }
+    }
+}
+
+/// Per-frame state of one mesh: its screen vertices, visible clusters and bins (reused).
+#[derive(Debug, Default)]
+struct PassState {
+    screen: Vec<ScreenVertex>,
+    visible: Vec<bool>,
+    bins: Vec<JobBins>,
+}
+
+impl PassState {
+    /// Culls and bins `mesh` for one view.
+    fn bin(
+        &mut self,
+        mesh: &ClusterMesh,
+        view: &CameraView,
+        projection: &Projection,
+        num_bands: usize,
+        store_triangle_index: bool,
+    ) {
+        let planes = view.frustum_planes();
+        self.visible.clear();
+        self.visible.extend(
+            mesh.clusters
+                .iter()
+                .map(|c| !crate::view::box_outside(&planes, c.min, c.max, CULL_PADDING)),
+        );
+        self.screen
+            .resize(mesh.positions.len(), ScreenVertex::default());
+        self.bins.resize_with(mesh.jobs.len(), JobBins::default);
+        let mut slices = Vec::with_capacity(mesh.jobs.len());
+        let mut rest = self.screen.as_mut_slice();
+        for (_, vertices) in &mesh.jobs {
+            let (slice, tail) = rest.split_at_mut(vertices.len());
+            slices.push(slice);
+            rest = tail;
+        }
+        let (width, height) = (view.intrinsics.width, view.intrinsics.height);
+        let visible = &self.visible;
+        slices
+            .into_par_iter()
+            .zip(self.bins.par_iter_mut())
+            .enumerate()
+            .for_each(|(job, (screen, bins))| {
+                bins.clear(num_bands);
+                setup::bin_job(
+                    mesh,
+                    job,
+                    visible,
+                    screen,
+                    bins,
+                    projection,
+                    width,
+                    height,
+                    store_triangle_index,
+                );
+            });
+    }
+}
+
+/// Renders views of a [`CpuScene`] at one resolution, reusing its buffers across frames.
+#[derive(Debug)]
+pub struct CpuRenderer {
+    width: u32,
+    height: u32,
+    semantic: PassState,
+    color: PassState,
+    color_inv_w: Vec<f32>,
+    color_triangle: Vec<u32>,
+}
+
+impl CpuRenderer {
+    /// A renderer of `width x height` images.
+    ///
+    /// # Errors
+    /// [`RenderError::ImageSize`] when a side is 0 or above [`MAX_IMAGE_SIDE`].
+    pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
+        if width == 0 || height == 0 || width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE {
+            return Err(RenderError::ImageSize {
+                width,
+                height,
+                max: MAX_IMAGE_SIDE,
+                adapter: CPU_RENDERER_NAME.to_owned(),
+            });
+        }
+        Ok(Self {
+            width,
+            height,
+            semantic: PassState::default(),
+            color: PassState::default(),
+            color_inv_w: Vec::new(),
+            color_triangle: Vec::new(),
+        })
+    }
+
+    /// Image width in pixels.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Image height in pixels.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Renders one view.
+    ///
+    /// # Errors
+    /// As [`CpuRenderer::render_into`].
+    pub fn render(
+        &mut self,
+        scene: &CpuScene,
+        view: &CameraView,
+        outputs: Outputs,
+    ) -> Result<RenderedFrame, RenderError> {
+        let mut frame = RenderedFrame::default();
+        self.render_into(scene, view, outputs, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// Renders one view into `frame`, reusing its allocations.
+    ///
+    /// # Errors
+    /// [`RenderError::SizeMismatch`], [`RenderError::InvalidView`], or
+    /// [`RenderError::NoColorSource`] when RGB is requested from a scene without colour.
+    pub fn render_into(
+        &mut self,
+        scene: &CpuScene,
+        view: &CameraView,
+        outputs: Outputs,
+        frame: &mut RenderedFrame,
+    ) -> Result<(), RenderError> {
+        let k = &view.intrinsics;
+        if (k.width, k.height) != (self.width, self.height) {
+            return Err(RenderError::SizeMismatch {
+                width: k.width,
+                height: k.height,
+                renderer_width: self.width,
+                renderer_height: self.height,
+            });
+        }
+        view.validate()?;
+        let color_mesh = if outputs.rgb {
+            Some(scene.color_mesh().ok_or(RenderError::NoColorSource)?)
+        } else {
+            None
+        };
+        let width = self.width as usize;
+        let num_pixels = width * self.height as usize;
+        let num_bands = (self.height as usize).div_ceil(BAND_ROWS);
+        let camera_from_world = view.world_from_camera.world_from_camera().inverse();
+        let projection = Projection {
+            clip_from_world: (view.clip_from_camera() * camera_from_world).as_mat4(),
+            width: self.width as f32,
+            height: self.height as f32,
+            near: view.near_meters,
+            inv_far: 1.0 / view.far_meters,
+        };
+        self.semantic
+            .bin(&scene.semantic, view, &projection, num_bands, false);
+        if let Some(mesh) = color_mesh {
+            self.color.bin(mesh, view, &projection, num_bands, true);
+        }
+
+        frame.width = self.width;
+        frame.height = self.height;
+        reset(&mut frame.depth_meters, num_pixels, 0.0);
+        reset(&mut frame.instance_ids, num_pixels, 0);
+        let with_rgb = color_mesh.is_some();
+        let color_pixels = if with_rgb { num_pixels } else { 0 };
+        reset(&mut frame.rgb, 3 * color_pixels, 0);
+        reset(&mut self.color_inv_w, color_pixels, 0.0);
+        reset(&mut self.color_triangle, color_pixels, 0);
+
+        let band_len = BAND_ROWS * width;
+        let semantic_bins = &self.semantic.bins;
+        let color_bins = &self.color.bins;
+        let color_screen = &self.color.screen;
+        let inv_far = projection.inv_far;
+        let semantic_bands = frame
+            .depth_meters
+            .par_chunks_mut(band_len)
+            .zip(frame.instance_ids.par_chunks_mut(band_len))
+            .enumerate();
+        if !with_rgb {
+            semantic_bands.for_each(|(band, (depth, ids))| {
+                semantic_band(semantic_bins, band, width, inv_far, depth, ids);
+            });
+            return Ok(());
+        }
+        let color_bands = frame
+            .rgb
+            .par_chunks_mut(3 * band_len)
+            .zip(self.color_inv_w.par_chunks_mut(band_len))
+            .zip(self.color_triangle.par_chunks_mut(band_len));
+        semantic_bands.zip(color_bands).for_each(
+            |((band, (depth, ids)), ((rgb, inv_w), triangles))| {
+                semantic_band(semantic_bins, band, width, inv_far, depth, ids);
+                let first_row = band * BAND_ROWS;
+                rasterize::rasterize_band(
+                    color_bins, band, first_row, width, inv_far, inv_w, triangles,
+                );
+                let Some(mesh) = color_mesh else {
+                    return;
+                };
+                let color = &scene.color;
+                for (i, (&iw, &t)) in inv_w.iter().zip(triangles.iter()).enumerate() {
+                    if iw <= 0.0 {
+                        continue;
+                    }
+                    let (px, py) = (i % width, first_row + i / width);
+                    let corners = mesh.triangles[t as usize];
+                    let v = corners.map(|c| color_screen[c as usize]);
+                    let b = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
+                    let out = &mut rgb[3 * i..3 * i + 3];
+                    match color {
+                        CpuColor::None => {}
+                        CpuColor::Vertex(mesh) => {
+                            let c = corners.map(|c| mesh.colors[c as usize]);
+                            for (channel, o) in out.iter_mut().enumerate() {
+                                let value = b[0] * f32::from(c[0][channel])
+                                    + b[1] * f32::from(c[1][channel])
+                                    + b[2] * f32::from(c[2][channel]);
+                                *o = value.round().clamp(0.0, 255.0) as u8;
+                            }
+                        }
+                        CpuColor::Ptex(mesh, texels) => {
+                            let source = mesh.payload[t as usize];
+                            // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
+                            let uv: [[f32; 2]; 3] = if source % 2 == 0 {
+                                [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+                            } else {
+                                [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+                            };
+                            let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
+                            let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
+                            out.copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
+                        }
+                    }
+                }
+            },
+        );
+        Ok(())
+    }
+}
+
+/// The semantic pass of one band: nearest triangle's instance id and z-depth.
+fn semantic_band(
+    bins: &[JobBins],
+    band: usize,
+    width: usize,
+    inv_far: f32,
+    depth: &mut [f32],
+    ids: &mut [u32],
+) {
+    rasterize::rasterize_band(bins, band, band * BAND_ROWS, width, inv_far, depth, ids);
+    for d in depth.iter_mut() {
+        if *d > 0.0 {
+            *d = 1.0 / *d;
+        }
+    }
+}
+
+/// Sets `buffer` to `len` copies of `value`, reusing its allocation.
+fn reset<T: Copy>(buffer: &mut Vec<T>, len: usize, value: T) {
+    buffer.clear();
+    buffer.resize(len, value);
+}

@@ -1,0 +1,332 @@
+//! Per frame: vertices to screen space, triangle setup (fixed-point edges, top-left rule, the
+//! plane of 1 / z), clipping at the near plane and the guard band, and binning into bands.
+
+use glam::{Mat4, Vec3, Vec4};
+
+use super::clusters::ClusterMesh;
+
+/// Sub-pixel precision: 8 bits (1/256 pixel), as Mesa's llvmpipe/lavapipe snaps vertices.
+pub(crate) const SUBPIXEL_BITS: u32 = 8;
+const SUBPIXEL: f32 = (1 << SUBPIXEL_BITS) as f32;
+const HALF_PIXEL: i64 = 1 << (SUBPIXEL_BITS - 1);
+
+/// Rows of pixels per band (the unit of parallel rasterisation).
+pub(crate) const BAND_ROWS: usize = 16;
+
+/// Guard band, pixels beyond each image border: triangles reaching further are clipped first.
+const GUARD_PIXELS: f32 = 4096.0;
+
+/// A vertex on screen: homogeneous pixel coordinates (`px w`, `py w`, `w` with `w` the camera
+/// z) and, when usable directly (`w >= near`, inside the guard band), the snapped fixed-point
+/// position; otherwise `fx == i32::MIN`.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ScreenVertex {
+    pub hx: f32,
+    pub hy: f32,
+    pub w: f32,
+    pub fx: i32,
+    pub fy: i32,
+}
+
+impl ScreenVertex {
+    /// Framebuffer position in pixels (unsnapped).
+    #[inline]
+    fn screen(&self) -> (f32, f32) {
+        (self.hx / self.w, self.hy / self.w)
+    }
+}
+
+/// The per-frame camera transform, as the vertex shader computes it (f32 `clip_from_world`),
+/// with the viewport transform to framebuffer pixels.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Projection {
+    pub clip_from_world: Mat4,
+    pub width: f32,
+    pub height: f32,
+    pub near: f32,
+    pub inv_far: f32,
+}
+
+impl Projection {
+    #[inline]
+    pub(crate) fn vertex(&self, p: Vec3) -> ScreenVertex {
+        let c: Vec4 = self.clip_from_world * p.extend(1.0);
+        let w = c.w;
+        // Framebuffer pixels: x = (ndc_x + 1) W / 2, y = (1 - ndc_y) H / 2 (wgpu's y flip).
+        let hx = (c.x + w) * (0.5 * self.width);
+        let hy = (w - c.y) * (0.5 * self.height);
+        let mut v = ScreenVertex {
+            hx,
+            hy,
+            w,
+            fx: i32::MIN,
+            fy: 0,
+        };
+        if w >= self.near {
+            let ndc_x = c.x / w;
+            let ndc_y = c.y / w;
+            let sx = ndc_x * (0.5 * self.width) + 0.5 * self.width;
+            let sy = -ndc_y * (0.5 * self.height) + 0.5 * self.height;
+            if sx > -GUARD_PIXELS
+                && sx < self.width + GUARD_PIXELS
+                && sy > -GUARD_PIXELS
+                && sy < self.height + GUARD_PIXELS
+            {
+                v.fx = (sx * SUBPIXEL).round() as i32;
+                v.fy = (sy * SUBPIXEL).round() as i32;
+            }
+        }
+        v
+    }
+}
+
+/// A set-up triangle: fixed-point corners with positive area, the pixel box of the pixel
+/// centres it may cover, the plane of 1 / w (at the centre of the box's first pixel) and its
+/// payload.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Triangle {
+    pub x: [i32; 3],
+    pub y: [i32; 3],
+    /// First and last pixel column and row (inclusive) whose centres may be covered.
+    pub px0: u16,
+    pub px1: u16,
+    pub py0: u16,
+    pub py1: u16,
+    /// 1 / w at the centre of pixel (px0, py0), and its steps per pixel in x and y.
+    pub inv_w: f32,
+    pub inv_w_dx: f32,
+    pub inv_w_dy: f32,
+    pub payload: u32,
+}
+
+/// Bins of one job: per band, the triangles overlapping it, in drawing order.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct JobBins {
+    pub bands: Vec<Vec<Triangle>>,
+}
+
+impl JobBins {
+    pub(crate) fn clear(&mut self, num_bands: usize) {
+        self.bands.resize_with(num_bands, Vec::new);
+        for band in &mut self.bands {
+            band.clear();
+        }
+    }
+}
+
+/// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the image
+/// `width x height`, and pushes it into the bands it overlaps.
+#[inline]
+fn push_triangle(
+    bins: &mut JobBins,
+    mut x: [i32; 3],
+    mut y: [i32; 3],
+    mut inv_w: [f32; 3],
+    mut exact: [(f32, f32); 3],
+    payload: u32,
+    width: u32,
+    height: u32,
+) {
+    let area = i64::from(x[1] - x[0]) * i64::from(y[2] - y[0])
+        - i64::from(x[2] - x[0]) * i64::from(y[1] - y[0]);
+    if area == 0 {
+        return;
+    }
+    if area < 0 {
+        x.swap(1, 2);
+        y.swap(1, 2);
+        inv_w.swap(1, 2);
+        exact.swap(1, 2);
+    }
+    // Pixel centres (i + 1/2) * 256 inside [min, max].
+    let first = |lo: i32| (i64::from(lo) - HALF_PIXEL + 255).div_euclid(256);
+    let last = |hi: i32| (i64::from(hi) - HALF_PIXEL).div_euclid(256);
+    let px0 = first(x[0].min(x[1]).min(x[2])).max(0);
+    let px1 = last(x[0].max(x[1]).max(x[2])).min(i64::from(width) - 1);
+    let py0 = first(y[0].min(y[1]).min(y[2])).max(0);
+    let py1 = last(y[0].max(y[1]).max(y[2])).min(i64::from(height) - 1);
+    if px0 > px1 || py0 > py1 {
+        return;
+    }
+    // Plane of 1/w in pixel units from the unsnapped corners (as attributes are interpolated on
+    // the GPU: snapping moves a corner by up to 1/512 pixel, which at grazing angles would move
+    // the depth by far more than the f32 precision of the GPU's interpolated depth).
+    let (x0, y0) = (f64::from(exact[0].0), f64::from(exact[0].1));
+    let (dx1, dy1) = (f64::from(exact[1].0) - x0, f64::from(exact[1].1) - y0);
+    let (dx2, dy2) = (f64::from(exact[2].0) - x0, f64::from(exact[2].1) - y0);
+    let (d1, d2) = (
+        f64::from(inv_w[1]) - f64::from(inv_w[0]),
+        f64::from(inv_w[2]) - f64::from(inv_w[0]),
+    );
+    let exact_area = dx1 * dy2 - dx2 * dy1;
+    let (gx, gy) = if exact_area == 0.0 {
+        (0.0, 0.0)
+    } else {
+        (
+            (d1 * dy2 - d2 * dy1) / exact_area,
+            (d2 * dx1 - d1 * dx2) / exact_area,
+        )
+    };
+    let at_origin =
+        f64::from(inv_w[0]) + gx * (px0 as f64 + 0.5 - x0) + gy * (py0 as f64 + 0.5 - y0);
+    let triangle = Triangle {
+        x,
+        y,
+        px0: px0 as u16,
+        px1: px1 as u16,
+        py0: py0 as u16,
+        py1: py1 as u16,
+        inv_w: at_origin as f32,
+        inv_w_dx: gx as f32,
+        inv_w_dy: gy as f32,
+        payload,
+    };
+    let rows = super::setup::BAND_ROWS as i64;
+    for band in py0 / rows..=py1 / rows {
+        bins.bands[band as usize].push(triangle);
+    }
+}
+
+/// A vertex of a clipped polygon: homogeneous pixel coordinates.
+#[derive(Clone, Copy, Debug, Default)]
+struct ClipVertex {
+    hx: f32,
+    hy: f32,
+    w: f32,
+}
+
+/// Clips a triangle that reaches behind the near plane or beyond the guard band (in homogeneous
+/// pixel coordinates) and pushes the fan of the clipped polygon.
+fn push_clipped(
+    bins: &mut JobBins,
+    corners: [ScreenVertex; 3],
+    payload: u32,
+    projection: &Projection,
+    width: u32,
+    height: u32,
+) {
+    let (wd, hd) = (projection.width, projection.height);
+    // Inside when >= 0: w >= near, hx >= -G w, hx <= (W + G) w, likewise for hy.
+    let planes: [fn(&ClipVertex, f32, f32, f32) -> f32; 5] = [
+        |v, near, _, _| v.w - near,
+        |v, _, _, _| v.hx + GUARD_PIXELS * v.w,
+        |v, _, wd, _| (wd + GUARD_PIXELS) * v.w - v.hx,
+        |v, _, _, _| v.hy + GUARD_PIXELS * v.w,
+        |v, _, _, hd| (hd + GUARD_PIXELS) * v.w - v.hy,
+    ];
+    let mut polygon = [ClipVertex::default(); 9];
+    let mut scratch = [ClipVertex::default(); 9];
+    let mut n = 3;
+    for (slot, c) in polygon.iter_mut().zip(corners) {
+        *slot = ClipVertex {
+            hx: c.hx,
+            hy: c.hy,
+            w: c.w,
+        };
+    }
+    for plane in planes {
+        let distance = |v: &ClipVertex| plane(v, projection.near, wd, hd);
+        let mut m = 0;
+        for i in 0..n {
+            let a = polygon[i];
+            let b = polygon[(i + 1) % n];
+            let (da, db) = (distance(&a), distance(&b));
+            if da >= 0.0 {
+                scratch[m] = a;
+                m += 1;
+            }
+            if (da >= 0.0) != (db >= 0.0) && m < scratch.len() {
+                let t = da / (da - db);
+                scratch[m] = ClipVertex {
+                    hx: a.hx + t * (b.hx - a.hx),
+                    hy: a.hy + t * (b.hy - a.hy),
+                    w: a.w + t * (b.w - a.w),
+                };
+                m += 1;
+            }
+        }
+        n = m;
+        polygon[..n].copy_from_slice(&scratch[..n]);
+        if n < 3 {
+            return;
+        }
+    }
+    let snap = |v: &ClipVertex| {
+        let w = v.w.max(projection.near);
+        let (sx, sy) = (v.hx / w, v.hy / w);
+        (
+            (sx * SUBPIXEL).round() as i32,
+            (sy * SUBPIXEL).round() as i32,
+            1.0 / w,
+            (sx, sy),
+        )
+    };
+    let (x0, y0, iw0, e0) = snap(&polygon[0]);
+    for i in 1..n - 1 {
+        let (x1, y1, iw1, e1) = snap(&polygon[i]);
+        let (x2, y2, iw2, e2) = snap(&polygon[i + 1]);
+        push_triangle(
+            bins,
+            [x0, x1, x2],
+            [y0, y1, y2],
+            [iw0, iw1, iw2],
+            [e0, e1, e2],
+            payload,
+            width,
+            height,
+        );
+    }
+}
+
+/// Transforms the vertices of the visible clusters of one job into `screen` (the job's vertex
+/// range) and bins their triangles. `payload_of` maps a triangle's index in the cluster mesh and
+/// its payload to the value stored per pixel.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "one call site per pass, all plain values"
+)]
+pub(crate) fn bin_job(
+    mesh: &ClusterMesh,
+    job: usize,
+    visible: &[bool],
+    screen: &mut [ScreenVertex],
+    bins: &mut JobBins,
+    projection: &Projection,
+    width: u32,
+    height: u32,
+    store_triangle_index: bool,
+) {
+    let (clusters, vertices) = &mesh.jobs[job];
+    let base = vertices.start;
+    for c in clusters.clone() {
+        if !visible[c] {
+            continue;
+        }
+        let cluster = &mesh.clusters[c];
+        for v in cluster.vertices.clone() {
+            screen[v - base] = projection.vertex(mesh.positions[v]);
+        }
+        for t in cluster.triangles.clone() {
+            let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
+            let payload = if store_triangle_index {
+                t as u32
+            } else {
+                mesh.payload[t]
+            };
+            if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
+                push_triangle(
+                    bins,
+                    [a.fx, b.fx, c.fx],
+                    [a.fy, b.fy, c.fy],
+                    [1.0 / a.w, 1.0 / b.w, 1.0 / c.w],
+                    [a.screen(), b.screen(), c.screen()],
+                    payload,
+                    width,
+                    height,
+                );
+            } else if a.w >= projection.near || b.w >= projection.near || c.w >= projection.near {
+                push_clipped(bins, [a, b, c], payload, projection, width, height);
+            }
+        }
+    }
+}

@@ -1,0 +1,255 @@
+//! Colour of the visible triangle at a pixel, once per pixel: perspective-correct barycentrics
+//! from the homogeneous corners, then vertex colours or the PTex fetch of `ptex.wgsl` (bilinear
+//! at `uv S - 1/2` with neighbour-aware addressing, habitat's tone mapping, 8-bit UNORM).
+
+use half::f16;
+
+use super::setup::ScreenVertex;
+use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
+
+/// Perspective-correct barycentric weights of the pixel centre `(sx, sy)` in the triangle with
+/// homogeneous corners `v`: the weights `b` with `sum b_i V_i` projecting onto the pixel,
+/// `b ~ adj(V) (sx, sy, 1)`, normalised to sum 1. Valid whatever the corners' side of the camera.
+#[inline]
+pub(crate) fn barycentrics(v: &[ScreenVertex; 3], sx: f32, sy: f32) -> [f32; 3] {
+    let p = |i: usize| glam::Vec3::new(v[i].hx, v[i].hy, v[i].w);
+    let s = glam::Vec3::new(sx, sy, 1.0);
+    let b0 = p(1).cross(p(2)).dot(s);
+    let b1 = p(2).cross(p(0)).dot(s);
+    let b2 = p(0).cross(p(1)).dot(s);
+    let sum = b0 + b1 + b2;
+    if sum == 0.0 || !sum.is_finite() {
+        return [1.0 / 3.0; 3];
+    }
+    [b0 / sum, b1 / sum, b2 / sum]
+}
+
+/// Buckets of the tone curve's lookup table.
+const TONE_BUCKETS: usize = 4096;
+
+/// The final `pow(c, gamma_exponent)`, `min(1)` and 8-bit rounding of the tone mapping as a
+/// table of thresholds: the output is `k` for `c` in `[T_(k-1), T_k)` with
+/// `T_k = ((k + 1/2) / 255)^(1 / gamma_exponent)`, found from a bucket table plus a few steps.
+#[derive(Clone, Debug)]
+pub(crate) struct ToneCurve {
+    thresholds: [f32; 255],
+    bucket_start: Vec<u8>,
+    bucket_scale: f32,
+}
+
+impl ToneCurve {
+    pub(crate) fn new(gamma_exponent: f32) -> Self {
+        let inverse = 1.0 / f64::from(gamma_exponent);
+        let thresholds: [f32; 255] =
+            std::array::from_fn(|k| ((k as f64 + 0.5) / 255.0).powf(inverse) as f32);
+        let top = thresholds[254];
+        let bucket_scale = TONE_BUCKETS as f32 / top;
+        let bucket_start = (0..TONE_BUCKETS)
+            .map(|b| {
+                let lo = b as f32 / bucket_scale;
+                thresholds.iter().filter(|&&t| t <= lo).count() as u8
+            })
+            .collect();
+        Self {
+            thresholds,
+            bucket_start,
+            bucket_scale,
+        }
+    }
+
+    /// `round(255 min(1, c^g))` for `c > 0`, 0 otherwise.
+    #[inline]
+    pub(crate) fn map(&self, c: f32) -> u8 {
+        if c.is_nan() || c <= 0.0 {
+            return 0;
+        }
+        let bucket = (c * self.bucket_scale) as usize;
+        let Some(&start) = self.bucket_start.get(bucket) else {
+            return 255;
+        };
+        let mut k = usize::from(start);
+        while k < 255 && c >= self.thresholds[k] {
+            k += 1;
+        }
+        k as u8
+    }
+}
+
+/// The PTex colour data in the layout the CPU fetch reads: per sub-mesh, the tiles of its faces
+/// one after the other (`S x S` RGB half floats each, rows top to bottom).
+#[derive(Clone, Debug)]
+pub(crate) struct PtexTexels {
+    tile_size: usize,
+    /// Per sub-mesh: (tiles, adjacency).
+    sub_meshes: Vec<(Vec<u16>, Vec<u32>)>,
+    /// Per quad of the PTex mesh: (sub-mesh, face id j).
+    pub quad_faces: Vec<(u32, u32)>,
+    half_to_f32: Vec<f32>,
+    tone: ToneMapping,
+    curve: ToneCurve,
+}
+
+impl PtexTexels {
+    pub(crate) fn new(ptex: &PtexScene, tone: ToneMapping) -> Self {
+        let s = ptex.tile_size as usize;
+        let mut quad_faces = vec![(0, 0); ptex.quads.len()];
+        let sub_meshes = ptex
+            .sub_meshes
+            .iter()
+            .enumerate()
+            .map(|(index, sub)| {
+                let per_row = sub.tiles_per_row(ptex.tile_size).max(1) as usize;
+                let dim = sub.atlas.dim() as usize;
+                let halves = sub.atlas.halves();
+                let mut tiles = vec![0u16; 3 * s * s * sub.faces.len()];
+                for (j, &face) in sub.faces.iter().enumerate() {
+                    quad_faces[face as usize] = (index as u32, j as u32);
+                    let (ox, oy) = ((j % per_row) * s, (j / per_row) * s);
+                    for ty in 0..s {
+                        let src = 3 * ((oy + ty) * dim + ox);
+                        let dst = 3 * (j * s * s + ty * s);
+                        if let Some(row) = halves.get(src..src + 3 * s) {
+                            tiles[dst..dst + 3 * s].copy_from_slice(row);
+                        }
+                    }
+                }
+                (tiles, sub.adjacency.clone())
+            })
+            .collect();
+        Self {
+            tile_size: s,
+            sub_meshes,
+            quad_faces,
+            half_to_f32: (0..=u16::MAX).map(|h| f16::from_bits(h).to_f32()).collect(),
+            tone,
+            curve: ToneCurve::new(tone.gamma_exponent),
+        }
+    }
+
+    #[inline]
+    fn texel(&self, tiles: &[u16], face: usize, x: usize, y: usize) -> [f32; 3] {
+        let s = self.tile_size;
+        let i = 3 * ((face * s + y) * s + x);
+        match tiles.get(i..i + 3) {
+            Some(t) => [
+                self.half_to_f32[usize::from(t[0])],
+                self.half_to_f32[usize::from(t[1])],
+                self.half_to_f32[usize::from(t[2])],
+            ],
+            None => [0.0; 3],
+        }
+    }
+
+    /// Texel (x, y), possibly outside the tile, of face `face` (`fetch_texel` of `ptex.wgsl`).
+    fn fetch(&self, sub: usize, face: u32, x: i32, y: i32) -> [f32; 3] {
+        let (tiles, adjacency) = &self.sub_meshes[sub];
+        let s = self.tile_size as i32;
+        let r = resolve_texel(adjacency, face, x, y, s);
+        self.texel(
+            tiles,
+            r.face as usize,
+            r.x.clamp(0, s - 1) as usize,
+            r.y.clamp(0, s - 1) as usize,
+        )
+    }
+
+    /// The 8-bit colour of quad `quad` at `uv` (`fs_main` of `ptex.wgsl`).
+    pub(crate) fn shade(&self, quad: usize, uv: [f32; 2]) -> [u8; 3] {
+        let Some(&(sub, face)) = self.quad_faces.get(quad) else {
+            return [0; 3];
+        };
+        let sub = sub as usize;
+        let s = self.tile_size as i32;
+        let sf = self.tile_size as f32;
+        let (qx, qy) = (uv[0] * sf - 0.5, uv[1] * sf - 0.5);
+        let (ix, iy) = (qx.floor(), qy.floor());
+        let (fx, fy) = (qx - ix, qy - iy);
+        let (px, py) = (ix as i32, iy as i32);
+        let [t00, t10, t01, t11] = if px >= 0 && py >= 0 && px <= s - 2 && py <= s - 2 {
+            let tiles = &self.sub_meshes[sub].0;
+            let (x, y, f) = (px as usize, py as usize, face as usize);
+            [
+                self.texel(tiles, f, x, y),
+                self.texel(tiles, f, x + 1, y),
+                self.texel(tiles, f, x, y + 1),
+                self.texel(tiles, f, x + 1, y + 1),
+            ]
+        } else {
+            [
+                self.fetch(sub, face, px, py),
+                self.fetch(sub, face, px + 1, py),
+                self.fetch(sub, face, px, py + 1),
+                self.fetch(sub, face, px + 1, py + 1),
+            ]
+        };
+        // WGSL mix(a, b, t) = a (1 - t) + b t.
+        let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;
+        let texel: [f32; 3] =
+            std::array::from_fn(|c| mix(mix(t00[c], t10[c], fx), mix(t01[c], t11[c], fx), fy));
+        // Tone mapping (docs/replica-format.md 4.6), in the shader's order of operations.
+        let c = texel.map(|v| v * self.tone.exposure);
+        let luminance = (c[0] * c[0] * 0.299 + c[1] * c[1] * 0.587 + c[2] * c[2] * 0.114).sqrt();
+        c.map(|v| {
+            let saturated = luminance + (v - luminance) * self.tone.saturation;
+            self.curve.map(saturated)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tone_curve_matches_pow_and_rounding() {
+        // The reference is the formula itself: round(255 min(1, c^g)), c > 0.
+        let g = ToneMapping::HABITAT.gamma_exponent;
+        let curve = ToneCurve::new(g);
+        let mut off = 0;
+        for i in 0..200_000 {
+            let c = i as f32 / 100_000.0;
+            let want = if c > 0.0 {
+                (c.powf(g).min(1.0) * 255.0).round() as u8
+            } else {
+                0
+            };
+            let got = curve.map(c);
+            assert!(got.abs_diff(want) <= 1, "c {c}: {got} vs {want}");
+            off += usize::from(got != want);
+        }
+        // Only values within f32 rounding of a threshold may differ.
+        assert!(off < 20, "{off} values differ");
+        assert_eq!(curve.map(-1.0), 0);
+        assert_eq!(curve.map(f32::NAN), 0);
+        assert_eq!(curve.map(1e9), 255);
+    }
+
+    #[test]
+    fn barycentrics_of_a_screen_aligned_triangle() {
+        // Corners at pixels (0,0), (4,0), (0,4) with w = 1: the centre (1,1) has weights
+        // (1 - 1/4 - 1/4, 1/4, 1/4) by hand.
+        let v = |x: f32, y: f32, w: f32| ScreenVertex {
+            hx: x * w,
+            hy: y * w,
+            w,
+            fx: 0,
+            fy: 0,
+        };
+        let b = barycentrics(
+            &[v(0.0, 0.0, 1.0), v(4.0, 0.0, 1.0), v(0.0, 4.0, 1.0)],
+            1.0,
+            1.0,
+        );
+        for (got, want) in b.iter().zip([0.5, 0.25, 0.25]) {
+            assert!((got - want).abs() < 1e-6, "{b:?}");
+        }
+        // With w = 2 at corner 1, the weight moves by perspective: solving by hand,
+        // b ~ (w1 w2 ..): b1 / w1 : b0 / w0 ... the projected point must still be (1, 1).
+        let corners = [v(0.0, 0.0, 1.0), v(4.0, 0.0, 2.0), v(0.0, 4.0, 1.0)];
+        let b = barycentrics(&corners, 1.0, 1.0);
+        let hx: f32 = (0..3).map(|i| b[i] * corners[i].hx).sum();
+        let hy: f32 = (0..3).map(|i| b[i] * corners[i].hy).sum();
+        let w: f32 = (0..3).map(|i| b[i] * corners[i].w).sum();
+        assert!((hx / w - 1.0).abs() < 1e-6 && (hy / w - 1.0).abs() < 1e-6);
+    }
+}

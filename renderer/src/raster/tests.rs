@@ -1,0 +1,174 @@
+//! Analytic checks of the CPU rasteriser that need no GPU (the comparisons with the GPU path and
+//! the golden images are in `renderer/tests/gpu_render.rs`).
+
+use glam::{DVec3, Vec3};
+use schema::{Intrinsics, Pose};
+
+use super::{CpuRenderer, CpuScene};
+use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError};
+
+/// Intrinsics of 90 degrees horizontal field of view: f = W / 2, principal point at the centre.
+fn hfov_90(width: u32, height: u32) -> Intrinsics {
+    Intrinsics {
+        width,
+        height,
+        fx: f64::from(width) / 2.0,
+        fy: f64::from(width) / 2.0,
+        cx: f64::from(width) / 2.0,
+        cy: f64::from(height) / 2.0,
+    }
+}
+
+/// Appends the quad `corners` (camera = world coordinates) as triangles (0,1,2), (0,2,3).
+fn quad(mesh: &mut CpuMesh, corners: [DVec3; 4], color: [u8; 3], id: u32) {
+    let base = mesh.positions.len() as u32;
+    for c in corners {
+        mesh.positions.push(c.as_vec3());
+        mesh.normals.push(Vec3::Z);
+        mesh.colors.push(color);
+    }
+    mesh.triangles.push([base, base + 1, base + 2]);
+    mesh.triangles.push([base, base + 2, base + 3]);
+    mesh.triangle_instance_ids.extend([id, id]);
+    let face = mesh.num_source_faces;
+    mesh.triangle_source_faces.extend([face, face]);
+    mesh.num_source_faces += 1;
+}
+
+/// A fronto-parallel rectangle at depth `z` over continuous pixels `u0..u1` x `v0..v1`.
+fn rect(mesh: &mut CpuMesh, k: &Intrinsics, u: (f64, f64), v: (f64, f64), z: f64, id: u32) {
+    let x = |u: f64| (u - k.cx) / k.fx * z;
+    let y = |v: f64| (v - k.cy) / k.fy * z;
+    let corners = [
+        DVec3::new(x(u.0), y(v.0), z),
+        DVec3::new(x(u.1), y(v.0), z),
+        DVec3::new(x(u.1), y(v.1), z),
+        DVec3::new(x(u.0), y(v.1), z),
+    ];
+    quad(mesh, corners, [id as u8 * 40, 100, 200], id);
+}
+
+fn render(mesh: &CpuMesh, k: Intrinsics, outputs: Outputs) -> crate::RenderedFrame {
+    let scene = CpuScene::new(mesh, ColorSource::VertexColors(mesh)).expect("valid mesh");
+    let mut renderer = CpuRenderer::new(k.width, k.height).expect("valid size");
+    let view = CameraView::with_habitat_clip(k, Pose::IDENTITY);
+    renderer
+        .render(&scene, &view, outputs)
+        .expect("renderable view")
+}
+
+#[test]
+fn plane_and_box_have_exact_depth_ids_and_pixel_bounds() {
+    let k = hfov_90(64, 48);
+    let mut mesh = CpuMesh::default();
+    // A plane behind everything at z = 2.5 (id 1) and a box at z = 1.25 (id 2) over pixels
+    // 10.25..20.75 x 5.25..30.75: it covers the pixel centres 10.5..=20.5, 5.5..=30.5.
+    rect(&mut mesh, &k, (-10.0, 80.0), (-10.0, 60.0), 2.5, 1);
+    rect(&mut mesh, &k, (10.25, 20.75), (5.25, 30.75), 1.25, 2);
+    let frame = render(&mesh, k, Outputs::ALL);
+    for j in 0..48 {
+        for i in 0..64 {
+            let n = j * 64 + i;
+            let inside = (10..=20).contains(&i) && (5..=30).contains(&j);
+            let (id, z) = if inside { (2, 1.25) } else { (1, 2.5) };
+            assert_eq!(frame.instance_ids[n], id, "pixel ({i}, {j})");
+            assert!(
+                (frame.depth_meters[n] - z).abs() < 1e-6,
+                "{}",
+                frame.depth_meters[n]
+            );
+            // Flat colours interpolate to themselves.
+            assert_eq!(&frame.rgb[3 * n..3 * n + 3], &[id as u8 * 40, 100, 200]);
+        }
+    }
+}
+
+#[test]
+fn shared_edges_through_pixel_centres_follow_the_top_left_rule() {
+    // Rectangles meeting at u = 16.5 (the centres of column 16) and v = 8.5 (row 8): a centre on
+    // an edge belongs to the rectangle whose left or top edge it is (Vulkan's top-left rule), so
+    // column 16 is the right rectangle's and row 8 the lower one's; no pixel is lost or doubled.
+    let k = hfov_90(32, 16);
+    let mut mesh = CpuMesh::default();
+    rect(&mut mesh, &k, (0.0, 16.5), (0.0, 8.5), 2.0, 1);
+    rect(&mut mesh, &k, (16.5, 32.0), (0.0, 8.5), 2.0, 2);
+    rect(&mut mesh, &k, (0.0, 16.5), (8.5, 16.0), 2.0, 3);
+    rect(&mut mesh, &k, (16.5, 32.0), (8.5, 16.0), 2.0, 4);
+    let frame = render(&mesh, k, Outputs::DEPTH_INSTANCE);
+    assert!(frame.rgb.is_empty());
+    for j in 0..16 {
+        for i in 0..32 {
+            let want = 1 + u32::from(i >= 16) + 2 * u32::from(j >= 8);
+            assert_eq!(frame.instance_ids[j * 32 + i], want, "pixel ({i}, {j})");
+        }
+    }
+}
+
+#[test]
+fn floor_reaching_behind_the_camera_is_clipped_at_the_near_plane() {
+    // The floor y = 1 (1 m below the optical axis, y down) from z = -10 to z = 10: a pixel row
+    // v (centre v + 1/2 > cy) sees it at z = fy / (v + 1/2 - cy) when that is <= 10.
+    let k = hfov_90(64, 48);
+    let mut mesh = CpuMesh::default();
+    let c = |x: f64, z: f64| DVec3::new(x, 1.0, z);
+    quad(
+        &mut mesh,
+        [
+            c(-50.0, -10.0),
+            c(50.0, -10.0),
+            c(50.0, 10.0),
+            c(-50.0, 10.0),
+        ],
+        [9, 9, 9],
+        7,
+    );
+    let frame = render(&mesh, k, Outputs::DEPTH_INSTANCE);
+    let mut hits = 0;
+    for j in 0..48 {
+        let dv = f64::from(j) + 0.5 - k.cy;
+        for i in 0..64 {
+            let n = (j * 64 + i) as usize;
+            let z = if dv > 0.0 { k.fy / dv } else { f64::INFINITY };
+            if z <= 9.9 {
+                hits += 1;
+                assert_eq!(frame.instance_ids[n], 7, "pixel ({i}, {j})");
+                let got = f64::from(frame.depth_meters[n]);
+                assert!(
+                    (got - z).abs() <= 1e-5 * z,
+                    "pixel ({i}, {j}): {got} vs {z}"
+                );
+            } else if z > 10.1 {
+                assert_eq!(frame.depth_meters[n], 0.0, "pixel ({i}, {j})");
+            }
+        }
+    }
+    // z <= 9.9 from dv >= 32 / 9.9, i.e. rows 27..=47: 21 rows of 64 pixels.
+    assert_eq!(hits, 64 * 21, "{hits}");
+}
+
+#[test]
+fn errors_for_bad_requests() {
+    let k = hfov_90(16, 8);
+    let mut mesh = CpuMesh::default();
+    rect(&mut mesh, &k, (0.0, 8.0), (0.0, 8.0), 1.0, 1);
+    let scene = CpuScene::new(&mesh, ColorSource::None).expect("valid mesh");
+    let mut renderer = CpuRenderer::new(16, 8).expect("valid size");
+    let view = CameraView::with_habitat_clip(k, Pose::IDENTITY);
+    assert!(matches!(
+        renderer.render(&scene, &view, Outputs::ALL),
+        Err(RenderError::NoColorSource)
+    ));
+    let other = CameraView::with_habitat_clip(hfov_90(17, 8), Pose::IDENTITY);
+    assert!(matches!(
+        renderer.render(&scene, &other, Outputs::DEPTH_INSTANCE),
+        Err(RenderError::SizeMismatch { .. })
+    ));
+    assert!(matches!(
+        CpuRenderer::new(0, 8),
+        Err(RenderError::ImageSize { .. })
+    ));
+    let mut bad = mesh.clone();
+    bad.triangles[1][2] = 999;
+    let err = CpuScene::new(&bad, ColorSource::None).expect_err("bad index");
+    assert!(err.to_string().contains("triangle 1"), "{err}");
+}
