@@ -1,6 +1,7 @@
 //! Frames per second of the headless renderer at 960 x 540 (90 degree field of view):
 //! depth + instance, and RGB + depth + instance (vertex colours and PTex), single frames and
-//! pipelined (two readback slots).
+//! pipelined (two readback slots); and the same outputs from the CPU rasteriser
+//! (`renderer::raster`, group `raster_960x540`, all cores through rayon).
 //!
 //! Scene: `RENDER_BENCH_SCENE=<scene dir>` (e.g. one written by
 //! `replica-ssg synth --scale replica`) loads `habitat/mesh_semantic.ply`, `mesh.ply` and its
@@ -17,6 +18,7 @@ use glam::{DMat3, DVec3, Vec3};
 use renderer::CpuMesh;
 use renderer::gpu::{CameraView, ColorSource, FrameRenderer, GpuContext, Outputs, SceneGpu};
 use renderer::ptex::{PtexAtlas, PtexScene};
+use renderer::raster::{CpuRenderer, CpuScene};
 use schema::{Intrinsics, Pose};
 
 /// A tessellated room: floor, ceiling and four walls of `cell`-sized quads plus a few boxes.
@@ -239,5 +241,60 @@ fn bench_render(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_render);
+fn bench_raster(c: &mut Criterion) {
+    let scene = load_scene();
+    eprintln!(
+        "bench_raster: {} on {} threads",
+        scene.name,
+        rayon::current_num_threads()
+    );
+    let intrinsics = Intrinsics::from_hfov(960, 540, 90.0);
+    let view = CameraView::with_habitat_clip(intrinsics, scene.world_from_camera);
+    let start = std::time::Instant::now();
+    let vertex_scene = CpuScene::new(
+        &scene.semantic,
+        ColorSource::VertexColors(&scene.vertex_colors),
+    )
+    .unwrap();
+    let ptex_scene = scene
+        .ptex
+        .as_ref()
+        .map(|p| CpuScene::new(&scene.semantic, ColorSource::Ptex(p)).unwrap());
+    eprintln!(
+        "bench_raster: scene preparation {:.2} s",
+        start.elapsed().as_secs_f64()
+    );
+    let mut renderer = CpuRenderer::new(960, 540).unwrap();
+    let mut frame = renderer::RenderedFrame::default();
+    let mut group = c.benchmark_group("raster_960x540");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(10));
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("depth_instance", |b| {
+        b.iter(|| {
+            renderer
+                .render_into(&vertex_scene, &view, Outputs::DEPTH_INSTANCE, &mut frame)
+                .unwrap();
+        });
+    });
+    group.bench_function("rgb_vertex_colors_depth_instance", |b| {
+        b.iter(|| {
+            renderer
+                .render_into(&vertex_scene, &view, Outputs::ALL, &mut frame)
+                .unwrap();
+        });
+    });
+    if let Some(ptex_scene) = &ptex_scene {
+        group.bench_function("rgb_ptex_depth_instance", |b| {
+            b.iter(|| {
+                renderer
+                    .render_into(ptex_scene, &view, Outputs::ALL, &mut frame)
+                    .unwrap();
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_render, bench_raster);
 criterion_main!(benches);

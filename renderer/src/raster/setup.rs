@@ -28,6 +28,14 @@ pub(crate) struct ScreenVertex {
     pub fy: i32,
 }
 
+/// Rounds a framebuffer coordinate (pixels) to 1/256 pixel, to nearest (ties to even), without a
+/// libm call: adding and subtracting 1.5 * 2^52 rounds an f64 to an integer.
+#[inline]
+fn snap(pixels: f32) -> i32 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    ((f64::from(pixels) * f64::from(SUBPIXEL) + MAGIC) - MAGIC) as i32
+}
+
 impl ScreenVertex {
     /// Framebuffer position in pixels (unsnapped).
     #[inline]
@@ -72,8 +80,8 @@ impl Projection {
                 && sy > -GUARD_PIXELS
                 && sy < self.height + GUARD_PIXELS
             {
-                v.fx = (sx * SUBPIXEL).round() as i32;
-                v.fy = (sy * SUBPIXEL).round() as i32;
+                v.fx = snap(sx);
+                v.fy = snap(sy);
             }
         }
         v
@@ -254,12 +262,7 @@ fn push_clipped(
     let snap = |v: &ClipVertex| {
         let w = v.w.max(projection.near);
         let (sx, sy) = (v.hx / w, v.hy / w);
-        (
-            (sx * SUBPIXEL).round() as i32,
-            (sy * SUBPIXEL).round() as i32,
-            1.0 / w,
-            (sx, sy),
-        )
+        (snap(sx), snap(sy), 1.0 / w, (sx, sy))
     };
     let (x0, y0, iw0, e0) = snap(&polygon[0]);
     for i in 1..n - 1 {

@@ -162,25 +162,41 @@ impl PtexTexels {
         let s = self.tile_size as i32;
         let sf = self.tile_size as f32;
         let (qx, qy) = (uv[0] * sf - 0.5, uv[1] * sf - 0.5);
-        let (ix, iy) = (qx.floor(), qy.floor());
-        let (fx, fy) = (qx - ix, qy - iy);
-        let (px, py) = (ix as i32, iy as i32);
-        let [t00, t10, t01, t11] = if px >= 0 && py >= 0 && px <= s - 2 && py <= s - 2 {
-            let tiles = &self.sub_meshes[sub].0;
-            let (x, y, f) = (px as usize, py as usize, face as usize);
-            [
-                self.texel(tiles, f, x, y),
-                self.texel(tiles, f, x + 1, y),
-                self.texel(tiles, f, x, y + 1),
-                self.texel(tiles, f, x + 1, y + 1),
-            ]
-        } else {
-            [
+        // floor without a libm call: the values are > -1 inside the quad (uv in [0, 1]); others
+        // (rounding at silhouettes) go through the general path below.
+        let floor = |q: f32| {
+            if q > -1.0 && q < sf {
+                (q + 1.0) as i32 - 1
+            } else {
+                q.floor() as i32
+            }
+        };
+        let (px, py) = (floor(qx), floor(qy));
+        let (fx, fy) = (qx - px as f32, qy - py as f32);
+        let (tiles, _) = &self.sub_meshes[sub];
+        let row = 3 * self.tile_size;
+        let first = 3 * ((face as usize * self.tile_size + py.max(0) as usize) * self.tile_size)
+            + 3 * px.max(0) as usize;
+        let fast = px >= 0 && py >= 0 && px <= s - 2 && py <= s - 2;
+        let [t00, t10, t01, t11] = match (
+            tiles.get(first..first + 6),
+            tiles.get(first + row..first + row + 6),
+        ) {
+            (Some(top), Some(bottom)) if fast => {
+                let f = |h: u16| self.half_to_f32[usize::from(h)];
+                [
+                    [f(top[0]), f(top[1]), f(top[2])],
+                    [f(top[3]), f(top[4]), f(top[5])],
+                    [f(bottom[0]), f(bottom[1]), f(bottom[2])],
+                    [f(bottom[3]), f(bottom[4]), f(bottom[5])],
+                ]
+            }
+            _ => [
                 self.fetch(sub, face, px, py),
                 self.fetch(sub, face, px + 1, py),
                 self.fetch(sub, face, px, py + 1),
                 self.fetch(sub, face, px + 1, py + 1),
-            ]
+            ],
         };
         // WGSL mix(a, b, t) = a (1 - t) + b t.
         let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;

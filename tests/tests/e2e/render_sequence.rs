@@ -464,3 +464,66 @@ fn bad_inputs_are_errors_naming_the_file() {
         "only _info.txt, _render.json and .render.lock at most: {written} files"
     );
 }
+
+#[test]
+fn cpu_and_gpu_renderers_write_the_same_frames() {
+    // `--renderer cpu` against `--renderer gpu` (lavapipe in CI) on the generated scene with PTex
+    // colour: on at least 99.9% of the pixels the same instance id and 16-bit millimetre depth
+    // within 1 unit (the renderers agree to 5e-6 relative in metres where they see the same
+    // triangle, renderer/tests/integration/gpu_render.rs; at silhouettes rounding may pick the
+    // neighbouring triangle), colour JPEGs within 2/255 on average.
+    let gpu = synth_root();
+    let cpu = synth_root();
+    render(gpu.path(), &["--frames", "0..3", "--renderer", "gpu"]);
+    render(cpu.path(), &["--frames", "0..3", "--renderer", "cpu"]);
+    let (mut pixels, mut id_mismatches, mut depth_off, mut rgb_abs) =
+        (0usize, 0usize, 0usize, 0u64);
+    for frame in 0..3 {
+        let name = |suffix: &str| format!("frame-{frame:06}.{suffix}");
+        let read = |root: &Path, suffix: &str| sequence_dir(root).join(name(suffix));
+        let ids = |root: &Path| {
+            image::open(read(root, "instance.png"))
+                .expect("instance png")
+                .to_luma16()
+                .into_raw()
+        };
+        let depth = |root: &Path| {
+            image::open(read(root, "depth.pgm"))
+                .expect("depth pgm")
+                .to_luma16()
+                .into_raw()
+        };
+        let rgb = |root: &Path| {
+            image::open(read(root, "color.jpg"))
+                .expect("colour jpg")
+                .to_rgb8()
+                .into_raw()
+        };
+        let (ig, ic, dg, dc) = (
+            ids(gpu.path()),
+            ids(cpu.path()),
+            depth(gpu.path()),
+            depth(cpu.path()),
+        );
+        pixels += ig.len();
+        for n in 0..ig.len() {
+            if ig[n] != ic[n] {
+                id_mismatches += 1;
+            } else if dg[n].abs_diff(dc[n]) > 1 {
+                depth_off += 1;
+            }
+        }
+        rgb_abs += rgb(gpu.path())
+            .iter()
+            .zip(rgb(cpu.path()))
+            .map(|(a, b)| u64::from(a.abs_diff(b)))
+            .sum::<u64>();
+    }
+    assert!(pixels == 3 * 128 * 96, "{pixels}");
+    assert!(
+        (id_mismatches + depth_off) * 1000 <= pixels,
+        "of {pixels} pixels, {id_mismatches} ids and {depth_off} depths differ"
+    );
+    let mean = rgb_abs as f64 / (3 * pixels) as f64;
+    assert!(mean < 2.0, "mean colour difference {mean}");
+}

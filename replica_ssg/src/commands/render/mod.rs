@@ -17,6 +17,7 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use renderer::backend::RendererChoice;
 use renderer::trajectory::{Keyframe, Trajectory, TrajectoryOptions, published_seconds};
 use schema::Intrinsics;
 use schema::layout::DatasetLayout;
@@ -61,6 +62,31 @@ impl From<ColorArg> for ColorMode {
             ColorArg::Auto => Self::Auto,
             ColorArg::Ptex => Self::Ptex,
             ColorArg::Vertex => Self::Vertex,
+        }
+    }
+}
+
+/// `--renderer`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RendererArg {
+    /// The CPU rasteriser when the only wgpu adapter is a CPU device (lavapipe) or there is
+    /// none, else the GPU.
+    #[value(name = "auto")]
+    Auto,
+    /// The CPU rasteriser (`renderer::raster`): all cores, no Vulkan needed.
+    #[value(name = "cpu")]
+    Cpu,
+    /// The GPU path (wgpu); an error without an adapter.
+    #[value(name = "gpu")]
+    Gpu,
+}
+
+impl From<RendererArg> for RendererChoice {
+    fn from(arg: RendererArg) -> Self {
+        match arg {
+            RendererArg::Auto => Self::Auto,
+            RendererArg::Cpu => Self::Cpu,
+            RendererArg::Gpu => Self::Gpu,
         }
     }
 }
@@ -118,6 +144,10 @@ pub struct RenderArgs {
     /// Colour source.
     #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
     pub color: ColorArg,
+    /// Renderer: `auto` (the CPU rasteriser when the only Vulkan device is a CPU driver or there
+    /// is none, else the GPU), `cpu` or `gpu`. Depth and ids agree between them (see README).
+    #[arg(long, value_enum, default_value_t = RendererArg::Auto)]
+    pub renderer: RendererArg,
     /// Encoding and writing threads [default: number of cores].
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -156,6 +186,8 @@ pub struct RenderConfig {
     pub overwrite: bool,
     /// Colour source.
     pub color: ColorMode,
+    /// Which renderer draws the frames.
+    pub renderer: RendererChoice,
     /// Encoding and writing threads; `None`: the number of cores.
     pub jobs: Option<usize>,
     /// Render and read back every frame but write no image.
@@ -182,6 +214,7 @@ impl RenderConfig {
             jitter: true,
             overwrite: false,
             color: ColorMode::Auto,
+            renderer: RendererChoice::Auto,
             jobs: None,
             discard: false,
             trajectories: None,
@@ -240,6 +273,7 @@ impl TryFrom<RenderArgs> for RenderConfig {
             jitter: !args.no_jitter,
             overwrite: args.overwrite,
             color: args.color.into(),
+            renderer: args.renderer.into(),
             jobs: args.jobs,
             discard: args.discard,
             trajectories: args.trajectories,
@@ -331,9 +365,9 @@ pub enum RenderCommandError {
         /// What went wrong.
         source: Box<renderer::ptex::PtexError>,
     },
-    /// The GPU renderer failed.
+    /// The renderer (GPU or CPU) failed.
     #[error("rendering")]
-    Gpu(#[from] Box<renderer::gpu::RenderError>),
+    Gpu(#[from] Box<renderer::RenderError>),
     /// An image could not be encoded.
     #[error("encoding {path:?}: {detail}")]
     Encode {
@@ -588,6 +622,7 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         intrinsics,
         depth_shift: info.depth_shift,
         color: args.color,
+        renderer: args.renderer,
         jobs: args.jobs,
         discard: args.discard,
         frames: &todo,

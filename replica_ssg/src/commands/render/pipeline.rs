@@ -1,6 +1,7 @@
-//! The GPU render loop and its writer pool: the render thread keeps the frame renderer's readback
-//! ring full (the GPU renders frame N+1 while frame N is copied out) and hands each finished frame
-//! to a bounded channel; a rayon pool of `--jobs` threads encodes and writes them.
+//! The render loop and its writer pool: the render thread keeps the renderer's ring full (on a
+//! GPU, frame N+1 renders while frame N is copied out; the CPU rasteriser renders at submission
+//! on all cores) and hands each finished frame to a bounded channel; a rayon pool of `--jobs`
+//! threads encodes and writes them.
 
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -9,7 +10,8 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use rayon::iter::{ParallelBridge as _, ParallelIterator as _};
-use renderer::gpu::{CameraView, ColorSource, FrameRenderer, GpuContext, Outputs, SceneGpu};
+use renderer::backend::{Device, RendererChoice, SceneRenderer};
+use renderer::gpu::{CameraView, ColorSource, GpuContext, Outputs, SceneGpu};
 use renderer::mesh::load_replica_ply;
 use renderer::ptex::PtexScene;
 use renderer::{CpuMesh, RenderedFrame};
@@ -27,6 +29,8 @@ pub(super) struct Job<'a> {
     /// Depth units per metre, from the `_info.txt` written.
     pub depth_shift: u32,
     pub color: ColorMode,
+    /// Which renderer draws the frames.
+    pub renderer: RendererChoice,
     pub jobs: Option<usize>,
     pub discard: bool,
     /// Frames to render with the `pose.txt` text of each.
@@ -93,8 +97,50 @@ pub(crate) fn load_semantic_mesh(
 pub(crate) struct UploadedScene {
     pub ctx: GpuContext,
     pub scene: SceneGpu,
-    /// Whether colour comes from the PTex textures (else from vertex colours).
-    pub ptex: bool,
+}
+
+/// The colour source the mode asks for: `mesh.ply` and, for PTex, the textures.
+struct ColorData {
+    mesh: CpuMesh,
+    ptex: Option<PtexScene>,
+}
+
+impl ColorData {
+    fn load(
+        layout: &DatasetLayout,
+        scene: &str,
+        color: ColorMode,
+    ) -> Result<Self, RenderCommandError> {
+        let scene_dir = layout.scene_dir(scene);
+        let mesh_path = layout.mesh_ply(scene);
+        let mesh = load_replica_ply(&mesh_path).map_err(|source| RenderCommandError::Mesh {
+            path: mesh_path.clone(),
+            source: Box::new(source),
+        })?;
+        let use_ptex = match color {
+            ColorMode::Auto => PtexScene::is_available(&scene_dir),
+            ColorMode::Ptex => true,
+            ColorMode::Vertex => false,
+        };
+        let ptex = if use_ptex {
+            Some(
+                PtexScene::load(&scene_dir, &mesh).map_err(|source| RenderCommandError::Ptex {
+                    path: scene_dir.clone(),
+                    source: Box::new(source),
+                })?,
+            )
+        } else {
+            None
+        };
+        Ok(Self { mesh, ptex })
+    }
+
+    fn source(&self) -> ColorSource<'_> {
+        match &self.ptex {
+            Some(p) => ColorSource::Ptex(p),
+            None => ColorSource::VertexColors(&self.mesh),
+        }
+    }
 }
 
 /// Loads the colour source the mode asks for (`mesh.ply`, PTex textures) and uploads it with the
@@ -105,58 +151,61 @@ pub(crate) fn upload_scene(
     color: ColorMode,
     semantic: &CpuMesh,
 ) -> Result<UploadedScene, RenderCommandError> {
-    let scene_dir = layout.scene_dir(scene);
-    let mesh_path = layout.mesh_ply(scene);
-    let color_mesh = load_replica_ply(&mesh_path).map_err(|source| RenderCommandError::Mesh {
-        path: mesh_path.clone(),
-        source: Box::new(source),
-    })?;
-    let use_ptex = match color {
-        ColorMode::Auto => PtexScene::is_available(&scene_dir),
-        ColorMode::Ptex => true,
-        ColorMode::Vertex => false,
-    };
-    let ptex = if use_ptex {
-        Some(PtexScene::load(&scene_dir, &color_mesh).map_err(|source| {
-            RenderCommandError::Ptex {
-                path: scene_dir.clone(),
-                source: Box::new(source),
-            }
-        })?)
-    } else {
-        None
-    };
-    let source = match &ptex {
-        Some(p) => ColorSource::Ptex(p),
-        None => ColorSource::VertexColors(&color_mesh),
-    };
+    let data = ColorData::load(layout, scene, color)?;
     let ctx = GpuContext::new_headless().map_err(Box::new)?;
-    let uploaded = SceneGpu::upload(&ctx, semantic, source).map_err(Box::new)?;
+    let uploaded = SceneGpu::upload(&ctx, semantic, data.source()).map_err(Box::new)?;
     Ok(UploadedScene {
         ctx,
         scene: uploaded,
-        ptex: use_ptex,
     })
+}
+
+/// The scene prepared on the renderer `choice` selects (`--renderer`), for `intrinsics`-sized
+/// frames, and whether its colour is PTex.
+pub(crate) fn prepare_renderer(
+    layout: &DatasetLayout,
+    scene: &str,
+    color: ColorMode,
+    choice: RendererChoice,
+    semantic: &CpuMesh,
+    intrinsics: &Intrinsics,
+) -> Result<(SceneRenderer, bool), RenderCommandError> {
+    let data = ColorData::load(layout, scene, color)?;
+    let device = Device::open(choice).map_err(Box::new)?;
+    let renderer = SceneRenderer::new(
+        device,
+        semantic,
+        data.source(),
+        renderer::ptex::ToneMapping::HABITAT,
+        intrinsics.width,
+        intrinsics.height,
+    )
+    .map_err(Box::new)?;
+    Ok((renderer, data.ptex.is_some()))
 }
 
 /// Loads the scene, renders `job.frames` and writes them.
 pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
     let semantic = load_semantic_mesh(job.layout, job.scene)?;
-    let UploadedScene { ctx, scene, ptex } =
-        upload_scene(job.layout, job.scene, job.color, &semantic)?;
+    let (mut renderer, ptex) = prepare_renderer(
+        job.layout,
+        job.scene,
+        job.color,
+        job.renderer,
+        &semantic,
+        &job.intrinsics,
+    )?;
     tracing::info!(
         "rendering {} frames of {} at {} x {} on {} ({} colour)",
         job.frames.len(),
         job.scene,
         job.intrinsics.width,
         job.intrinsics.height,
-        ctx.adapter_name(),
+        renderer.description(),
         if ptex { "PTex" } else { "vertex" }
     );
-    // The GPU holds its own copies now.
+    // The renderer holds its own copies now.
     drop(semantic);
-    let mut renderer =
-        FrameRenderer::new(&ctx, job.intrinsics.width, job.intrinsics.height).map_err(Box::new)?;
 
     let threads = job
         .jobs
@@ -192,7 +241,7 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
                 })
             })
         });
-        let loop_result = render_loop(job, &ctx, &scene, &mut renderer, sender, &progress);
+        let loop_result = render_loop(job, &mut renderer, sender, &progress);
         let write_result = writer
             .join()
             .unwrap_or_else(|_| Err(RenderCommandError::Worker("a writer panicked".to_owned())));
@@ -210,13 +259,12 @@ pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
     })
 }
 
-/// Submits every frame, finishing the oldest when the readback ring is full, and sends the
-/// finished frames to the writers. Returns the time spent waiting for the GPU and for the writers.
+/// Submits every frame, finishing the oldest when the renderer's ring is full, and sends the
+/// finished frames to the writers. Returns the time spent waiting for the renderer (on the CPU:
+/// rendering) and for the writers.
 fn render_loop<'a>(
     job: &Job<'a>,
-    ctx: &GpuContext,
-    scene: &SceneGpu,
-    renderer: &mut FrameRenderer,
+    renderer: &mut SceneRenderer,
     sender: SyncSender<Finished<'a>>,
     progress: &ProgressBar,
 ) -> Result<(Duration, Duration), RenderCommandError> {
@@ -224,6 +272,8 @@ fn render_loop<'a>(
     let mut writer_wait = Duration::ZERO;
     let mut in_flight = std::collections::VecDeque::with_capacity(renderer.num_slots());
     let mut next = job.frames.iter();
+    // Reused when frames are discarded.
+    let mut discarded = RenderedFrame::default();
     loop {
         // Keep the ring full.
         while in_flight.len() < renderer.num_slots() {
@@ -232,18 +282,24 @@ fn render_loop<'a>(
             };
             let view =
                 CameraView::with_habitat_clip(job.intrinsics, job.poses[frame - job.first_frame]);
-            let ticket = renderer
-                .submit(ctx, scene, &view, Outputs::ALL)
-                .map_err(Box::new)?;
-            in_flight.push_back((frame, pose_text, ticket));
+            let waited = Instant::now();
+            renderer.submit(&view, Outputs::ALL).map_err(Box::new)?;
+            gpu_wait += waited.elapsed();
+            in_flight.push_back((frame, pose_text));
         }
-        let Some((frame, pose_text, ticket)) = in_flight.pop_front() else {
+        let Some((frame, pose_text)) = in_flight.pop_front() else {
             break;
         };
         let waited = Instant::now();
-        let rendered = renderer.finish(ctx, ticket).map_err(Box::new)?;
+        let mut rendered = if job.discard {
+            std::mem::take(&mut discarded)
+        } else {
+            RenderedFrame::default()
+        };
+        renderer.finish_into(&mut rendered).map_err(Box::new)?;
         gpu_wait += waited.elapsed();
         if job.discard {
+            discarded = rendered;
             progress.inc(1);
             continue;
         }
