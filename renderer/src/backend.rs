@@ -22,6 +22,10 @@ pub enum RendererChoice {
 
 /// The device frames are rendered on.
 #[derive(Debug)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "opened once per run; boxing would only add an indirection"
+)]
 pub enum Device {
     /// The CPU rasteriser, with the reason it was chosen.
     Cpu {
@@ -90,6 +94,10 @@ impl Device {
     }
 }
 
+#[expect(
+    clippy::large_enum_variant,
+    reason = "one per renderer, created once per run"
+)]
 enum Inner {
     Cpu {
         scene: CpuScene,

@@ -122,6 +122,10 @@ impl JobBins {
     }
 }
 
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the hot path of binning: plain values, no struct to build per triangle"
+)]
 /// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the image
 /// `width x height`, and pushes it into the bands it overlaps.
 #[inline]
@@ -203,6 +207,9 @@ struct ClipVertex {
     w: f32,
 }
 
+/// Signed distance of a vertex to a clipping plane, given near, width and height.
+type ClipPlane = fn(&ClipVertex, f32, f32, f32) -> f32;
+
 /// Clips a triangle that reaches behind the near plane or beyond the guard band (in homogeneous
 /// pixel coordinates) and pushes the fan of the clipped polygon.
 fn push_clipped(
@@ -215,7 +222,7 @@ fn push_clipped(
 ) {
     let (wd, hd) = (projection.width, projection.height);
     // Inside when >= 0: w >= near, hx >= -G w, hx <= (W + G) w, likewise for hy.
-    let planes: [fn(&ClipVertex, f32, f32, f32) -> f32; 5] = [
+    let planes: [ClipPlane; 5] = [
         |v, near, _, _| v.w - near,
         |v, _, _, _| v.hx + GUARD_PIXELS * v.w,
         |v, _, wd, _| (wd + GUARD_PIXELS) * v.w - v.hx,
