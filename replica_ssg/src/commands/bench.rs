@@ -11,12 +11,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use renderer::RenderedFrame;
-use renderer::gpu::{CameraView, FrameRenderer, GpuContext, Outputs, SceneGpu};
+use renderer::backend::SceneRenderer;
+use renderer::gpu::{CameraView, Outputs};
 use schema::layout::DatasetLayout;
 use schema::sequence::pose_txt;
 
-use super::render::pipeline::{UploadedScene, load_semantic_mesh, upload_scene};
-use super::render::{self, ColorMode, FrameRange, RenderConfig};
+use super::render::pipeline::{load_semantic_mesh, prepare_renderer};
+use super::render::{self, ColorMode, FrameRange, RenderConfig, RendererArg};
 use crate::config::ConfigError;
 
 /// Default frames of the camera path to measure.
@@ -46,6 +47,10 @@ pub struct BenchArgs {
     /// Encoding and writing threads of the end-to-end run [default: number of cores].
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Which renderer to measure, as `render --renderer` (auto: the CPU rasteriser when the only
+    /// Vulkan adapter is a CPU driver such as lavapipe, the GPU otherwise).
+    #[arg(long, value_enum, default_value_t = RendererArg::Auto)]
+    pub renderer: RendererArg,
 }
 
 /// The validated settings of `replica-ssg bench`.
@@ -68,6 +73,7 @@ impl TryFrom<BenchArgs> for BenchConfig {
         render.height = args.height;
         render.jobs = args.jobs;
         render.frames = args.frames.unwrap_or(DEFAULT_FRAMES);
+        render.renderer = args.renderer.into();
         render.check()?;
         Ok(Self { render })
     }
@@ -103,33 +109,27 @@ pub struct BenchReport {
     pub rows: Vec<BenchRow>,
 }
 
-/// Renders `views` pipelined (the readback ring full) and returns the seconds taken.
+/// Renders `views` pipelined (the GPU's readback ring full; the CPU renders at submission) and
+/// returns the seconds taken.
 fn time_frames(
-    ctx: &GpuContext,
-    renderer: &mut FrameRenderer,
-    scene: &SceneGpu,
+    renderer: &mut SceneRenderer,
     views: &[CameraView],
     outputs: Outputs,
 ) -> anyhow::Result<f64> {
     let mut frame = RenderedFrame::default();
     // One frame first, so that pipeline compilation and first-touch costs are not measured.
     if let Some(view) = views.first() {
-        let ticket = renderer.submit(ctx, scene, view, outputs)?;
-        renderer.finish_into(ctx, ticket, &mut frame)?;
+        renderer.submit(view, outputs)?;
+        while renderer.finish_into(&mut frame)? {}
     }
     let started = Instant::now();
-    let mut in_flight = std::collections::VecDeque::with_capacity(renderer.num_slots());
     for view in views {
-        if in_flight.len() == renderer.num_slots()
-            && let Some(ticket) = in_flight.pop_front()
-        {
-            renderer.finish_into(ctx, ticket, &mut frame)?;
+        if renderer.num_in_flight() == renderer.num_slots() {
+            renderer.finish_into(&mut frame)?;
         }
-        in_flight.push_back(renderer.submit(ctx, scene, view, outputs)?);
+        renderer.submit(view, outputs)?;
     }
-    for ticket in in_flight {
-        renderer.finish_into(ctx, ticket, &mut frame)?;
-    }
+    while renderer.finish_into(&mut frame)? {}
     Ok(started.elapsed().as_secs_f64())
 }
 
@@ -164,11 +164,15 @@ pub fn bench(config: &BenchConfig) -> anyhow::Result<BenchReport> {
         if color == ColorMode::Ptex && !ptex_available {
             continue;
         }
-        let UploadedScene { ctx, scene, .. } =
-            upload_scene(&layout, &args.scene, color, &semantic)?;
-        let info = ctx.adapter_info();
-        adapter = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
-        let mut renderer = FrameRenderer::new(&ctx, intrinsics.width, intrinsics.height)?;
+        let (mut renderer, _) = prepare_renderer(
+            &layout,
+            &args.scene,
+            color,
+            args.renderer,
+            &semantic,
+            &intrinsics,
+        )?;
+        renderer.description().clone_into(&mut adapter);
         let sets: &[(&str, Outputs)] = if color == ColorMode::Vertex {
             &[
                 ("depth + instance", Outputs::DEPTH_INSTANCE),
@@ -178,7 +182,7 @@ pub fn bench(config: &BenchConfig) -> anyhow::Result<BenchReport> {
             &[("+ RGB from PTex", Outputs::ALL)]
         };
         for &(label, outputs) in sets {
-            let seconds = time_frames(&ctx, &mut renderer, &scene, &views, outputs)?;
+            let seconds = time_frames(&mut renderer, &views, outputs)?;
             rows.push(BenchRow {
                 label: label.to_owned(),
                 frames: views.len(),

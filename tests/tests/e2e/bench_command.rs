@@ -10,6 +10,12 @@ const SCENE: &str = "bench_synth";
 
 #[test]
 fn bench_measures_every_output_set_and_writes_nothing_into_the_dataset() {
+    for renderer in ["cpu", "gpu"] {
+        bench_with(renderer);
+    }
+}
+
+fn bench_with(renderer: &str) {
     let root = tempfile::tempdir().expect("temp dir");
     replica_ssg::commands::synth::run(&SynthConfig::new(root.path(), SCENE, 3)).expect("synth");
     let root_text = root.path().to_str().expect("utf-8 path");
@@ -28,13 +34,19 @@ fn bench_measures_every_output_set_and_writes_nothing_into_the_dataset() {
         "54",
         "--jobs",
         "1",
+        "--renderer",
+        renderer,
     ])
     .expect("arguments parse");
     let replica_ssg::cli::Command::Bench(args) = cli.command else {
         panic!("not the bench command");
     };
     let report = bench(&BenchConfig::try_from(args).expect("valid arguments")).expect("bench");
-    assert!(!report.adapter.is_empty());
+    // The device line names the renderer that ran (backend::Device::description).
+    let cpu = report
+        .adapter
+        .starts_with(renderer::raster::CPU_RENDERER_NAME);
+    assert_eq!(cpu, renderer == "cpu", "{}", report.adapter);
     assert_eq!(report.setup, format!("{SCENE}: frames 2..5 at 96 x 54"));
     let labels: Vec<&str> = report.rows.iter().map(|r| r.label.as_str()).collect();
     assert_eq!(labels.len(), 4, "{labels:?}");

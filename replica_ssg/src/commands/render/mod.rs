@@ -665,6 +665,7 @@ pub(crate) fn run_frames(
         intrinsics,
         depth_shift: info.depth_shift,
         color: args.color,
+        renderer: args.renderer,
         jobs: args.jobs,
         discard: false,
         frames,
