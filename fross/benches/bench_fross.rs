@@ -11,6 +11,7 @@
 use std::hint::black_box;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use fross::GlobalGraph as _;
 use fross::gaussian::Gaussian;
 use fross::lift::{FrameRelationship, LiftedFrame, LiftedObject};
 use fross::{

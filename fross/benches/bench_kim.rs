@@ -10,6 +10,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use fross::GlobalGraph as _;
 use fross::kim::similarity::ClassTopMode;
 use fross::kim::{ColorImage, KimFrame, KimGraph, KimOptions};
 use fross::{DepthImage, FrameObject};

@@ -204,6 +204,99 @@ pub fn majority_vote(counts: &[u32]) -> Option<u32> {
     best.map(|(index, _)| index)
 }
 
+/// The votes of a global graph's edges: per ordered pair of node slots, one count per predicate
+/// (only pairs with a vote are kept).
+pub type EdgeVotes = HashMap<(u32, u32), Box<[u32]>>;
+
+/// What both online global graphs answer once frames are merged in: FROSS's [`SceneGraph`] and
+/// Kim et al.'s baseline [`crate::kim::KimGraph`]. Each keeps its own nodes; the edges (votes
+/// per ordered slot pair) and what is read from them are the same.
+pub trait GlobalGraph {
+    /// The graph's options.
+    type Options;
+    /// A read-only view of one live node.
+    type Node<'a>
+    where
+        Self: 'a;
+
+    /// The options.
+    fn options(&self) -> &Self::Options;
+
+    /// Number of live nodes.
+    fn node_count(&self) -> usize;
+
+    /// Number of frames merged in.
+    fn frame_count(&self) -> u64;
+
+    /// The live nodes in slot order.
+    fn nodes(&self) -> impl Iterator<Item = Self::Node<'_>>;
+
+    /// The votes of every edge.
+    fn edge_votes(&self) -> &EdgeVotes;
+
+    /// Number of edges (ordered node pairs with a non-zero count).
+    fn edge_count(&self) -> usize {
+        self.edge_votes().len()
+    }
+
+    /// Every edge, ordered by (subject slot, object slot).
+    fn edges(&self) -> Vec<Edge<'_>> {
+        let mut edges: Vec<Edge<'_>> = self
+            .edge_votes()
+            .iter()
+            .map(|(&(subject, object), counts)| Edge {
+                subject,
+                object,
+                counts,
+            })
+            .collect();
+        edges.sort_unstable_by_key(|e| (e.subject, e.object));
+        edges
+    }
+
+    /// The count vector of edge `subject -> object` (slots), if it exists.
+    fn edge(&self, subject: u32, object: u32) -> Option<&[u32]> {
+        self.edge_votes().get(&(subject, object)).map(|c| &c[..])
+    }
+}
+
+impl GlobalGraph for SceneGraph {
+    type Options = FrossOptions;
+    type Node<'a> = NodeView<'a>;
+
+    fn options(&self) -> &FrossOptions {
+        &self.options
+    }
+
+    fn node_count(&self) -> usize {
+        self.live
+    }
+
+    /// Number of frames given to [`SceneGraph::update`] or [`SceneGraph::insert`].
+    fn frame_count(&self) -> u64 {
+        self.frames
+    }
+
+    fn nodes(&self) -> impl Iterator<Item = NodeView<'_>> {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.alive)
+            .map(|(slot, s)| NodeView {
+                slot: slot as u32,
+                id: s.id,
+                class: s.class,
+                gaussian: &self.gaussians[slot],
+                detections: s.detections,
+                points: &s.points,
+            })
+    }
+
+    fn edge_votes(&self) -> &EdgeVotes {
+        &self.edges
+    }
+}
+
 /// The global scene graph of one scene, updated online frame by frame.
 #[derive(Clone, Debug)]
 pub struct SceneGraph {
@@ -215,7 +308,7 @@ pub struct SceneGraph {
     slots: Vec<Slot>,
     free_slots: BinaryHeap<Reverse<u32>>,
     by_class: HashMap<u32, Vec<u32>>,
-    edges: HashMap<(u32, u32), Box<[u32]>>,
+    edges: EdgeVotes,
     next_id: u64,
     live: usize,
     frames: u64,
@@ -245,30 +338,6 @@ impl SceneGraph {
             new_slots: Vec::new(),
             triplets: Vec::new(),
         }
-    }
-
-    /// The options.
-    #[must_use]
-    pub fn options(&self) -> &FrossOptions {
-        &self.options
-    }
-
-    /// Number of live nodes.
-    #[must_use]
-    pub fn node_count(&self) -> usize {
-        self.live
-    }
-
-    /// Number of edges (ordered node pairs with a non-zero count).
-    #[must_use]
-    pub fn edge_count(&self) -> usize {
-        self.edges.len()
-    }
-
-    /// Number of frames given to [`Self::update`] or [`Self::insert`].
-    #[must_use]
-    pub fn frame_count(&self) -> u64 {
-        self.frames
     }
 
     /// Lifts a frame with this graph's options and merges it in: `lift` then [`Self::insert`].
@@ -536,44 +605,6 @@ impl SceneGraph {
         }
         self.free_slots.push(Reverse(i));
         self.live -= 1;
-    }
-
-    /// The live nodes in slot order.
-    pub fn nodes(&self) -> impl Iterator<Item = NodeView<'_>> {
-        self.slots
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.alive)
-            .map(|(slot, s)| NodeView {
-                slot: slot as u32,
-                id: s.id,
-                class: s.class,
-                gaussian: &self.gaussians[slot],
-                detections: s.detections,
-                points: &s.points,
-            })
-    }
-
-    /// Every edge, ordered by (subject slot, object slot).
-    #[must_use]
-    pub fn edges(&self) -> Vec<Edge<'_>> {
-        let mut edges: Vec<Edge<'_>> = self
-            .edges
-            .iter()
-            .map(|(&(subject, object), counts)| Edge {
-                subject,
-                object,
-                counts,
-            })
-            .collect();
-        edges.sort_unstable_by_key(|e| (e.subject, e.object));
-        edges
-    }
-
-    /// The count vector of edge `subject -> object` (slots), if it exists.
-    #[must_use]
-    pub fn edge(&self, subject: u32, object: u32) -> Option<&[u32]> {
-        self.edges.get(&(subject, object)).map(|c| &c[..])
     }
 
     /// An estimate of the heap memory the graph holds, in bytes (capacities of its buffers plus

@@ -30,7 +30,10 @@ pub mod output;
 pub mod predicted;
 
 pub use gaussian::Gaussian;
-pub use graph::{Edge, FrossOptions, LoneSlotZero, NodeView, SceneGraph, UpdateStats, WeightMode};
+pub use graph::{
+    Edge, EdgeVotes, FrossOptions, GlobalGraph, LoneSlotZero, NodeView, SceneGraph, UpdateStats,
+    WeightMode,
+};
 pub use lift::{
     DepthImage, Frame, FrameObject, FrameRelationship, JacobianMode, LiftedFrame, LiftedObject,
     SampleCountMode,

@@ -5,11 +5,27 @@ use std::collections::HashMap;
 
 use schema::predictions::{PredictedEdge, PredictedNode, ScenePredictions};
 
-use crate::graph::{Edge, SceneGraph, WeightMode};
+use crate::graph::{GlobalGraph, SceneGraph, WeightMode};
 use crate::kim::KimGraph;
 
-fn edges_by_id(edges: Vec<Edge<'_>>, id_of_slot: &HashMap<u32, u64>) -> Vec<PredictedEdge> {
-    edges
+/// The predictions of a global graph: `node(view)` gives each live node's slot and prediction;
+/// the edges (slots translated to node ids) and the frame count come from the graph.
+fn predictions_of<G: GlobalGraph>(
+    scene: &str,
+    graph: &G,
+    mut node: impl FnMut(G::Node<'_>) -> (u32, PredictedNode),
+) -> ScenePredictions {
+    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
+    let nodes = graph
+        .nodes()
+        .map(|view| {
+            let (slot, predicted) = node(view);
+            id_of_slot.insert(slot, predicted.id);
+            predicted
+        })
+        .collect();
+    let edges = graph
+        .edges()
         .into_iter()
         .filter_map(|e| {
             Some(PredictedEdge {
@@ -18,73 +34,57 @@ fn edges_by_id(edges: Vec<Edge<'_>>, id_of_slot: &HashMap<u32, u64>) -> Vec<Pred
                 counts: e.counts.to_vec(),
             })
         })
-        .collect()
+        .collect();
+    ScenePredictions {
+        scene: scene.to_owned(),
+        frames: graph.frame_count(),
+        nodes,
+        edges,
+    }
 }
 
 /// The predictions of one FROSS graph; a node's weight follows the graph's [`WeightMode`].
 #[must_use]
 pub fn gaussian_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions {
     let weights = graph.options().weights;
-    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
-    let nodes = graph
-        .nodes()
-        .map(|n| {
-            id_of_slot.insert(n.slot, n.id);
-            PredictedNode {
-                id: n.id,
-                class: n.class,
-                mean: n.gaussian.mean.to_array(),
-                covariance: crate::gaussian::to_rows(&n.gaussian.covariance),
-                weight: match weights {
-                    WeightMode::Points => n.points.len() as f64,
-                    WeightMode::Detections => n.detections as f64,
-                },
-                detections: n.detections,
-                points: n.points.iter().map(|p| p.to_array()).collect(),
-                class_scores: None,
-            }
-        })
-        .collect();
-    let edges = edges_by_id(graph.edges(), &id_of_slot);
-    ScenePredictions {
-        scene: scene.to_owned(),
-        frames: graph.frame_count(),
-        nodes,
-        edges,
-    }
+    predictions_of(scene, graph, |n| {
+        let node = PredictedNode {
+            id: n.id,
+            class: n.class,
+            mean: n.gaussian.mean.to_array(),
+            covariance: crate::gaussian::to_rows(&n.gaussian.covariance),
+            weight: match weights {
+                WeightMode::Points => n.points.len() as f64,
+                WeightMode::Detections => n.detections as f64,
+            },
+            detections: n.detections,
+            points: n.points.iter().map(|p| p.to_array()).collect(),
+            class_scores: None,
+        };
+        (n.slot, node)
+    })
 }
 
 /// The predictions of one Kim et al. graph; nodes keep every `stride`-th point (`main.py`:
 /// [`crate::kim::OUTPUT_POINT_STRIDE`]) and their class scores.
 #[must_use]
 pub fn kim_predictions(scene: &str, graph: &KimGraph, stride: usize) -> ScenePredictions {
-    let mut id_of_slot: HashMap<u32, u64> = HashMap::new();
-    let nodes = graph
-        .nodes()
-        .map(|n| {
-            id_of_slot.insert(n.slot, n.id);
-            PredictedNode {
-                id: n.id,
-                class: n.top_class(),
-                mean: n.gaussian.mean.to_array(),
-                covariance: crate::gaussian::to_rows(&n.gaussian.covariance),
-                weight: n.points.len() as f64,
-                detections: n.detections,
-                points: n
-                    .points
-                    .iter()
-                    .step_by(stride.max(1))
-                    .map(|p| p.to_array())
-                    .collect(),
-                class_scores: Some(n.class_scores.to_vec()),
-            }
-        })
-        .collect();
-    let edges = edges_by_id(graph.edges(), &id_of_slot);
-    ScenePredictions {
-        scene: scene.to_owned(),
-        frames: graph.frame_count(),
-        nodes,
-        edges,
-    }
+    predictions_of(scene, graph, |n| {
+        let node = PredictedNode {
+            id: n.id,
+            class: n.top_class(),
+            mean: n.gaussian.mean.to_array(),
+            covariance: crate::gaussian::to_rows(&n.gaussian.covariance),
+            weight: n.points.len() as f64,
+            detections: n.detections,
+            points: n
+                .points
+                .iter()
+                .step_by(stride.max(1))
+                .map(|p| p.to_array())
+                .collect(),
+            class_scores: Some(n.class_scores.to_vec()),
+        };
+        (n.slot, node)
+    })
 }

@@ -123,29 +123,15 @@ impl ObjectsFile {
     /// # Errors
     /// Shape errors naming the file and the JSON path.
     pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let root = JsonNode::root(value, path);
-        let scans = root
-            .field("scans")?
-            .elements()?
-            .iter()
-            .map(|scan| {
-                let objects = scan
-                    .field("objects")?
-                    .elements()?
-                    .iter()
-                    .map(|object| {
-                        let label = object.field("label")?.str()?.to_owned();
-                        let id_node = object.field("id")?;
-                        let id = parse_id_string(&id_node)?;
-                        Ok(ObjectEntry { id, label })
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                Ok(ScanObjects {
-                    scan: scan.field("scan")?.str()?.to_owned(),
-                    objects,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let scans = io::decode_scans(value, path, "objects", |object| {
+            let label = object.field("label")?.str()?.to_owned();
+            let id = parse_id_string(&object.field("id")?)?;
+            Ok(ObjectEntry { id, label })
+        })?;
+        let scans = scans
+            .into_iter()
+            .map(|(scan, objects)| ScanObjects { scan, objects })
+            .collect();
         Ok(Self { scans })
     }
 
@@ -163,26 +149,13 @@ impl ObjectsFile {
         let scans = self
             .scans
             .iter()
-            .map(|scan| {
-                let objects = scan
-                    .objects
-                    .iter()
-                    .map(|object| {
-                        let mut entry = Map::new();
-                        entry.insert("label".to_owned(), Value::String(object.label.clone()));
-                        entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
-                        Value::Object(entry)
-                    })
-                    .collect();
-                let mut entry = Map::new();
-                entry.insert("scan".to_owned(), Value::String(scan.scan.clone()));
-                entry.insert("objects".to_owned(), Value::Array(objects));
-                Value::Object(entry)
-            })
-            .collect();
-        let mut root = Map::new();
-        root.insert("scans".to_owned(), Value::Array(scans));
-        Value::Object(root)
+            .map(|scan| (scan.scan.as_str(), scan.objects.as_slice()));
+        io::encode_scans(scans, "objects", |object| {
+            let mut entry = Map::new();
+            entry.insert("label".to_owned(), Value::String(object.label.clone()));
+            entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
+            Value::Object(entry)
+        })
     }
 
     /// The file's text as published (indent 4, no trailing newline).

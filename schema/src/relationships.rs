@@ -3,10 +3,10 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 use crate::error::{Result, SchemaError};
-use crate::io::{self, JsonNode, JsonStyle};
+use crate::io::{self, JsonStyle};
 use crate::mapping::{ClassMapping, PredicateIndex};
 use crate::objects::InstanceId;
 
@@ -165,32 +165,22 @@ impl RelationshipsFile {
     /// # Errors
     /// Shape errors naming the file and the JSON path.
     pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let root = JsonNode::root(value, path);
-        let scans = root
-            .field("scans")?
-            .elements()?
-            .iter()
-            .map(|scan| {
-                let relationships = scan
-                    .field("relationships")?
-                    .elements()?
-                    .iter()
-                    .map(|entry| {
-                        let [subject, object, index, predicate] = entry.elements_exact::<4>()?;
-                        Ok(Relationship {
-                            subject: InstanceId(subject.u32()?),
-                            object: InstanceId(object.u32()?),
-                            predicate_index: PredicateIndex(index.usize()?),
-                            predicate: predicate.str()?.to_owned(),
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                Ok(ScanRelationships {
-                    scan: scan.field("scan")?.str()?.to_owned(),
-                    relationships,
-                })
+        let scans = io::decode_scans(value, path, "relationships", |entry| {
+            let [subject, object, index, predicate] = entry.elements_exact::<4>()?;
+            Ok(Relationship {
+                subject: InstanceId(subject.u32()?),
+                object: InstanceId(object.u32()?),
+                predicate_index: PredicateIndex(index.usize()?),
+                predicate: predicate.str()?.to_owned(),
             })
-            .collect::<Result<Vec<_>>>()?;
+        })?;
+        let scans = scans
+            .into_iter()
+            .map(|(scan, relationships)| ScanRelationships {
+                scan,
+                relationships,
+            })
+            .collect();
         Ok(Self { scans })
     }
 
@@ -252,28 +242,15 @@ impl RelationshipsFile {
         let scans = self
             .scans
             .iter()
-            .map(|scan| {
-                let relationships = scan
-                    .relationships
-                    .iter()
-                    .map(|relationship| {
-                        Value::Array(vec![
-                            Value::from(relationship.subject.0),
-                            Value::from(relationship.object.0),
-                            Value::from(relationship.predicate_index.0),
-                            Value::String(relationship.predicate.clone()),
-                        ])
-                    })
-                    .collect();
-                let mut entry = Map::new();
-                entry.insert("scan".to_owned(), Value::String(scan.scan.clone()));
-                entry.insert("relationships".to_owned(), Value::Array(relationships));
-                Value::Object(entry)
-            })
-            .collect();
-        let mut root = Map::new();
-        root.insert("scans".to_owned(), Value::Array(scans));
-        Value::Object(root)
+            .map(|scan| (scan.scan.as_str(), scan.relationships.as_slice()));
+        io::encode_scans(scans, "relationships", |relationship| {
+            Value::Array(vec![
+                Value::from(relationship.subject.0),
+                Value::from(relationship.object.0),
+                Value::from(relationship.predicate_index.0),
+                Value::String(relationship.predicate.clone()),
+            ])
+        })
     }
 
     /// The file's text as published (indent 4, no trailing newline).

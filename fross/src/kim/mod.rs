@@ -22,7 +22,7 @@ use glam::{DMat3, DVec3};
 use schema::{Intrinsics, Pose};
 
 use crate::gaussian::Gaussian;
-use crate::graph::{Edge, FrossError};
+use crate::graph::{EdgeVotes, FrossError, GlobalGraph};
 use crate::lift::{DepthImage, FrameObject, FrameRelationship};
 use similarity::ClassTopMode;
 
@@ -170,10 +170,48 @@ pub struct KimGraph {
     options: KimOptions,
     slots: Vec<KimSlot>,
     free: BinaryHeap<Reverse<u32>>,
-    edges: HashMap<(u32, u32), Box<[u32]>>,
+    edges: EdgeVotes,
     next_id: u64,
     live: usize,
     frames: u64,
+}
+
+impl GlobalGraph for KimGraph {
+    type Options = KimOptions;
+    type Node<'a> = KimNodeView<'a>;
+
+    fn options(&self) -> &KimOptions {
+        &self.options
+    }
+
+    fn node_count(&self) -> usize {
+        self.live
+    }
+
+    /// Number of frames given to [`KimGraph::update`].
+    fn frame_count(&self) -> u64 {
+        self.frames
+    }
+
+    fn nodes(&self) -> impl Iterator<Item = KimNodeView<'_>> {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.alive)
+            .map(|(slot, s)| KimNodeView {
+                slot: slot as u32,
+                id: s.id,
+                class_scores: &s.scores,
+                gaussian: &s.gaussian,
+                points: &s.points,
+                colour: s.colour,
+                detections: s.detections,
+            })
+    }
+
+    fn edge_votes(&self) -> &EdgeVotes {
+        &self.edges
+    }
 }
 
 /// Mean and sample covariance (`np.mean`, `np.cov(rowvar=False)`: divided by `n - 1`).
@@ -207,30 +245,6 @@ impl KimGraph {
             live: 0,
             frames: 0,
         }
-    }
-
-    /// The options.
-    #[must_use]
-    pub fn options(&self) -> &KimOptions {
-        &self.options
-    }
-
-    /// Live nodes.
-    #[must_use]
-    pub fn node_count(&self) -> usize {
-        self.live
-    }
-
-    /// Edges (ordered pairs with votes).
-    #[must_use]
-    pub fn edge_count(&self) -> usize {
-        self.edges.len()
-    }
-
-    /// Frames given to [`Self::update`].
-    #[must_use]
-    pub fn frame_count(&self) -> u64 {
-        self.frames
     }
 
     /// The node a box becomes, or `None` when the published code drops it: an empty crop, at
@@ -454,38 +468,5 @@ impl KimGraph {
         }
         self.free.push(Reverse(i));
         self.live -= 1;
-    }
-
-    /// The live nodes in slot order.
-    pub fn nodes(&self) -> impl Iterator<Item = KimNodeView<'_>> {
-        self.slots
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.alive)
-            .map(|(slot, s)| KimNodeView {
-                slot: slot as u32,
-                id: s.id,
-                class_scores: &s.scores,
-                gaussian: &s.gaussian,
-                points: &s.points,
-                colour: s.colour,
-                detections: s.detections,
-            })
-    }
-
-    /// Every edge, ordered by (subject slot, object slot).
-    #[must_use]
-    pub fn edges(&self) -> Vec<Edge<'_>> {
-        let mut edges: Vec<Edge<'_>> = self
-            .edges
-            .iter()
-            .map(|(&(subject, object), counts)| Edge {
-                subject,
-                object,
-                counts,
-            })
-            .collect();
-        edges.sort_unstable_by_key(|e| (e.subject, e.object));
-        edges
     }
 }

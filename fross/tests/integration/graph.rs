@@ -1,6 +1,7 @@
 //! The global graph: merge queue order, tie rules, slot reuse, weights and votes
 //! (docs/fross-spec.md section 3), on constructed frames.
 
+use fross::GlobalGraph as _;
 use fross::gaussian::{Gaussian, at};
 use fross::graph::{FrossError, LoneSlotZero, majority_vote};
 use fross::lift::{FrameRelationship, LiftedFrame, LiftedObject};

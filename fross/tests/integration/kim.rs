@@ -3,6 +3,7 @@
 //! node's class sums, colour and points, and relationship votes (docs/fross-variants.md
 //! section 3). Similarity values are worked out by hand in the comments.
 
+use fross::GlobalGraph as _;
 use fross::kim::similarity::ClassTopMode;
 use fross::kim::{ColorImage, KimFrame, KimGraph, KimOptions};
 use fross::{DepthImage, FrameObject, FrameRelationship};

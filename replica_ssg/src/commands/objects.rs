@@ -59,30 +59,15 @@ pub struct ObjectsSummary {
     pub kept: Vec<String>,
 }
 
-/// The scenes of `data/` that have a `habitat/info_semantic.json`, sorted.
+/// The scenes of `data/` that have a `habitat/info_semantic.json`, sorted (none when `data/`
+/// does not exist).
 ///
 /// # Errors
 /// `data/` cannot be listed.
 pub fn scenes_with_info_semantic(dataset_root: &Path) -> anyhow::Result<Vec<String>> {
-    let data_dir = dataset_root.join("data");
-    let entries = std::fs::read_dir(&data_dir)
-        .with_context(|| format!("cannot list {}", data_dir.display()))?;
-    let mut scenes = Vec::new();
-    for entry in entries {
-        let entry = entry.with_context(|| format!("cannot list {}", data_dir.display()))?;
-        let Some(name) = entry.file_name().to_str().map(str::to_owned) else {
-            continue;
-        };
-        if entry
-            .path()
-            .join("habitat")
-            .join(InfoSemantic::FILE_NAME)
-            .is_file()
-        {
-            scenes.push(name);
-        }
-    }
-    scenes.sort_unstable();
+    let layout = schema::DatasetLayout::new(dataset_root);
+    let mut scenes = layout.scenes_on_disk()?;
+    scenes.retain(|scene| layout.info_semantic_json(scene).is_file());
     Ok(scenes)
 }
 

@@ -7,6 +7,7 @@ mod floats;
 mod json_node;
 mod json_path;
 mod python_json;
+mod scans;
 
 use std::path::Path;
 
@@ -21,6 +22,7 @@ pub use python_json::{
     JsonStyle, PythonFormatter, to_python_json, to_python_json_writer, write_python_json,
     write_python_json_fast,
 };
+pub use scans::{decode_scans, encode_scans};
 
 /// Reads a whole file as bytes.
 ///

@@ -97,48 +97,35 @@ impl SsgObjectsFile {
     /// # Errors
     /// As [`Self::from_json_str`].
     pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let root = JsonNode::root(value, path);
         let optional = |node: &JsonNode<'_>, key: &str| -> Result<Option<String>> {
             match node.object()?.get(key) {
                 None => Ok(None),
                 Some(_) => Ok(Some(node.field(key)?.str()?.to_owned())),
             }
         };
-        let scans = root
-            .field("scans")?
-            .elements()?
-            .iter()
-            .map(|scan| {
-                let objects = scan
-                    .field("objects")?
-                    .elements()?
-                    .iter()
-                    .map(|object| {
-                        let id_node = object.field("id")?;
-                        let id = id_node
-                            .str()?
-                            .parse::<u32>()
-                            .map_err(|_| id_node.error("a decimal instance id string"))?;
-                        let color_node = object.field("ply_color")?;
-                        let ply_color = parse_hex_color(color_node.str()?)
-                            .ok_or_else(|| color_node.error("a colour \"#rrggbb\""))?;
-                        Ok(SsgObject {
-                            id: InstanceId(id),
-                            global_id: optional(object, "global_id")?,
-                            label: object.field("label")?.str()?.to_owned(),
-                            ply_color,
-                            nyu40: optional(object, "nyu40")?,
-                            eigen13: optional(object, "eigen13")?,
-                            rio27: optional(object, "rio27")?,
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                Ok(SsgScanObjects {
-                    scan: scan.field("scan")?.str()?.to_owned(),
-                    objects,
-                })
+        let scans = io::decode_scans(value, path, "objects", |object| {
+            let id_node = object.field("id")?;
+            let id = id_node
+                .str()?
+                .parse::<u32>()
+                .map_err(|_| id_node.error("a decimal instance id string"))?;
+            let color_node = object.field("ply_color")?;
+            let ply_color = parse_hex_color(color_node.str()?)
+                .ok_or_else(|| color_node.error("a colour \"#rrggbb\""))?;
+            Ok(SsgObject {
+                id: InstanceId(id),
+                global_id: optional(object, "global_id")?,
+                label: object.field("label")?.str()?.to_owned(),
+                ply_color,
+                nyu40: optional(object, "nyu40")?,
+                eigen13: optional(object, "eigen13")?,
+                rio27: optional(object, "rio27")?,
             })
-            .collect::<Result<Vec<_>>>()?;
+        })?;
+        let scans = scans
+            .into_iter()
+            .map(|(scan, objects)| SsgScanObjects { scan, objects })
+            .collect();
         Ok(Self { scans })
     }
 
@@ -157,42 +144,29 @@ impl SsgObjectsFile {
         let scans = self
             .scans
             .iter()
-            .map(|scan| {
-                let objects = scan
-                    .objects
-                    .iter()
-                    .map(|object| {
-                        let mut entry = Map::new();
-                        entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
-                        if let Some(global_id) = &object.global_id {
-                            entry.insert("global_id".to_owned(), Value::String(global_id.clone()));
-                        }
-                        entry.insert("label".to_owned(), Value::String(object.label.clone()));
-                        entry.insert(
-                            "ply_color".to_owned(),
-                            Value::String(hex_color(object.ply_color)),
-                        );
-                        for (key, value) in [
-                            ("nyu40", &object.nyu40),
-                            ("eigen13", &object.eigen13),
-                            ("rio27", &object.rio27),
-                        ] {
-                            if let Some(value) = value {
-                                entry.insert(key.to_owned(), Value::String(value.clone()));
-                            }
-                        }
-                        Value::Object(entry)
-                    })
-                    .collect();
-                let mut entry = Map::new();
-                entry.insert("scan".to_owned(), Value::String(scan.scan.clone()));
-                entry.insert("objects".to_owned(), Value::Array(objects));
-                Value::Object(entry)
-            })
-            .collect();
-        let mut root = Map::new();
-        root.insert("scans".to_owned(), Value::Array(scans));
-        Value::Object(root)
+            .map(|scan| (scan.scan.as_str(), scan.objects.as_slice()));
+        io::encode_scans(scans, "objects", |object| {
+            let mut entry = Map::new();
+            entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
+            if let Some(global_id) = &object.global_id {
+                entry.insert("global_id".to_owned(), Value::String(global_id.clone()));
+            }
+            entry.insert("label".to_owned(), Value::String(object.label.clone()));
+            entry.insert(
+                "ply_color".to_owned(),
+                Value::String(hex_color(object.ply_color)),
+            );
+            for (key, value) in [
+                ("nyu40", &object.nyu40),
+                ("eigen13", &object.eigen13),
+                ("rio27", &object.rio27),
+            ] {
+                if let Some(value) = value {
+                    entry.insert(key.to_owned(), Value::String(value.clone()));
+                }
+            }
+            Value::Object(entry)
+        })
     }
 
     /// Writes the file atomically (Python's `json.dump` without indent).

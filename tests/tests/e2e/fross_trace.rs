@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use fross::GlobalGraph as _;
 use replica_ssg::commands::fross::{FrossConfig, compute_with};
 
 fn fixture() -> PathBuf {

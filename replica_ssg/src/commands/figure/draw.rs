@@ -145,6 +145,19 @@ fn arrow_head(from: DVec2, tip: DVec2, head: f64) -> [DVec2; 3] {
     [back + side, tip, back - side]
 }
 
+/// An arrow along `points` as drawn: its line, stopping where the head begins, and its head
+/// (left, tip, right); `None` for fewer than two points.
+fn arrow_parts(points: &[DVec2], head: f64) -> Option<(Vec<DVec2>, [DVec2; 3])> {
+    let n = points.len();
+    if n < 2 {
+        return None;
+    }
+    let [left, tip, right] = arrow_head(points[n - 2], points[n - 1], head);
+    let mut line = points.to_vec();
+    line[n - 1] = (left + right) * 0.5;
+    Some((line, [left, tip, right]))
+}
+
 struct Canvas<'a> {
     image: &'a mut RgbImage,
 }
@@ -278,9 +291,31 @@ impl Canvas<'_> {
     }
 }
 
-/// Draws the figure over `image` (which must be `figure.width x figure.height`).
-pub fn rasterize(figure: &Figure, image: &mut RgbImage, font: &FontRef<'_>) {
-    let mut canvas = Canvas { image };
+/// A drawing target of a figure's shapes, in pixels: the raster canvas or the SVG text. A shape
+/// is taken apart once, in [`paint`]; each target draws the parts.
+trait Painter {
+    /// A polyline (closed: the last point joins the first).
+    fn polyline(&mut self, points: &[DVec2], closed: bool, color: [u8; 3], width: f64, alpha: f64);
+    /// An axis-aligned rectangle outline.
+    fn rect(&mut self, min: DVec2, max: DVec2, color: [u8; 3], width: f64);
+    /// An arrow: its line (ending where the head begins) and its filled head.
+    fn arrow(&mut self, line: &[DVec2], head: [DVec2; 3], color: [u8; 3], width: f64);
+    /// A filled disc.
+    fn dot(&mut self, center: DVec2, radius: f64, color: [u8; 3]);
+    /// Text in a filled box at `min` of size `extent` (from [`label_box`]).
+    fn label(&mut self, min: DVec2, extent: DVec2, label: &LabelStyle<'_>);
+}
+
+/// What a label draws besides its box.
+struct LabelStyle<'a> {
+    text: &'a str,
+    background: [u8; 3],
+    color: [u8; 3],
+    size: f64,
+}
+
+/// Draws every shape of `figure` on `painter`, in order.
+fn paint(figure: &Figure, font: &FontRef<'_>, painter: &mut impl Painter) {
     for shape in &figure.shapes {
         match shape {
             Shape::Polyline {
@@ -289,52 +324,28 @@ pub fn rasterize(figure: &Figure, image: &mut RgbImage, font: &FontRef<'_>) {
                 color,
                 width,
                 alpha,
-            } => canvas.polyline(points, *closed, *color, *width, *alpha),
+            } => painter.polyline(points, *closed, *color, *width, *alpha),
             Shape::Rect {
                 min,
                 max,
                 color,
                 width,
-            } => {
-                let corners = [
-                    *min,
-                    DVec2::new(max.x, min.y),
-                    *max,
-                    DVec2::new(min.x, max.y),
-                ];
-                canvas.polyline(&corners, true, *color, *width, 1.0);
-            }
+            } => painter.rect(*min, *max, *color, *width),
             Shape::Arrow {
                 points,
                 color,
                 width,
                 head,
             } => {
-                if points.len() < 2 {
-                    continue;
+                if let Some((line, head)) = arrow_parts(points, *head) {
+                    painter.arrow(&line, head, *color, *width);
                 }
-                let n = points.len();
-                let [left, tip, right] = arrow_head(points[n - 2], points[n - 1], *head);
-                // The line stops where the head begins.
-                let mut line = points.clone();
-                line[n - 1] = (left + right) * 0.5;
-                canvas.polyline(&line, false, *color, *width, 1.0);
-                canvas.fill_triangle([left, tip, right], *color);
             }
             Shape::Dot {
                 center,
                 radius,
                 color,
-            } => {
-                let r = *radius;
-                for y in (center.y - r - 1.0).floor() as i64..(center.y + r + 1.0).ceil() as i64 {
-                    for x in (center.x - r - 1.0).floor() as i64..(center.x + r + 1.0).ceil() as i64
-                    {
-                        let d = (DVec2::new(x as f64 + 0.5, y as f64 + 0.5) - *center).length();
-                        canvas.blend(x, y, *color, (r + 0.5 - d).clamp(0.0, 1.0));
-                    }
-                }
-            }
+            } => painter.dot(*center, *radius, *color),
             Shape::Label {
                 anchor,
                 align,
@@ -344,12 +355,69 @@ pub fn rasterize(figure: &Figure, image: &mut RgbImage, font: &FontRef<'_>) {
                 size,
             } => {
                 let (min, extent) = label_box(font, *anchor, *align, text, *size);
-                canvas.fill_rect(min, extent, *background);
-                let pad = size * LABEL_PADDING;
-                canvas.text(font, min + DVec2::splat(pad), text, *size, *color);
+                let style = LabelStyle {
+                    text,
+                    background: *background,
+                    color: *color,
+                    size: *size,
+                };
+                painter.label(min, extent, &style);
             }
         }
     }
+}
+
+/// The raster target: a canvas and the font its labels are set in.
+struct RasterPainter<'a, 'f> {
+    canvas: Canvas<'a>,
+    font: &'f FontRef<'f>,
+}
+
+impl Painter for RasterPainter<'_, '_> {
+    fn polyline(&mut self, points: &[DVec2], closed: bool, color: [u8; 3], width: f64, alpha: f64) {
+        self.canvas.polyline(points, closed, color, width, alpha);
+    }
+
+    fn rect(&mut self, min: DVec2, max: DVec2, color: [u8; 3], width: f64) {
+        let corners = [min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)];
+        self.canvas.polyline(&corners, true, color, width, 1.0);
+    }
+
+    fn arrow(&mut self, line: &[DVec2], head: [DVec2; 3], color: [u8; 3], width: f64) {
+        self.canvas.polyline(line, false, color, width, 1.0);
+        self.canvas.fill_triangle(head, color);
+    }
+
+    fn dot(&mut self, center: DVec2, r: f64, color: [u8; 3]) {
+        for y in (center.y - r - 1.0).floor() as i64..(center.y + r + 1.0).ceil() as i64 {
+            for x in (center.x - r - 1.0).floor() as i64..(center.x + r + 1.0).ceil() as i64 {
+                let d = (DVec2::new(x as f64 + 0.5, y as f64 + 0.5) - center).length();
+                self.canvas
+                    .blend(x, y, color, (r + 0.5 - d).clamp(0.0, 1.0));
+            }
+        }
+    }
+
+    fn label(&mut self, min: DVec2, extent: DVec2, label: &LabelStyle<'_>) {
+        self.canvas.fill_rect(min, extent, label.background);
+        let pad = label.size * LABEL_PADDING;
+        self.canvas.text(
+            self.font,
+            min + DVec2::splat(pad),
+            label.text,
+            label.size,
+            label.color,
+        );
+    }
+}
+
+/// Draws the figure over `image` (which must be `figure.width x figure.height`).
+pub fn rasterize(figure: &Figure, image: &mut RgbImage, font: &FontRef<'_>) {
+    let mut painter = RasterPainter {
+        canvas: Canvas { image },
+        font,
+    };
+    paint(figure, font, &mut painter);
 }
 
 fn hex([r, g, b]: [u8; 3]) -> String {
@@ -371,116 +439,93 @@ fn points_attr(points: &[DVec2]) -> String {
     out.trim_end().to_owned()
 }
 
+/// The SVG target: the document text so far.
+struct SvgPainter {
+    out: String,
+}
+
+impl Painter for SvgPainter {
+    fn polyline(&mut self, points: &[DVec2], closed: bool, color: [u8; 3], width: f64, alpha: f64) {
+        let _ = writeln!(
+            self.out,
+            "<{} points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{width:.2}\" \
+             stroke-opacity=\"{alpha:.2}\"/>",
+            if closed { "polygon" } else { "polyline" },
+            points_attr(points),
+            hex(color)
+        );
+    }
+
+    fn rect(&mut self, min: DVec2, max: DVec2, color: [u8; 3], width: f64) {
+        let _ = writeln!(
+            self.out,
+            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"none\" \
+             stroke=\"{}\" stroke-width=\"{width:.2}\"/>",
+            min.x,
+            min.y,
+            max.x - min.x,
+            max.y - min.y,
+            hex(color)
+        );
+    }
+
+    fn arrow(&mut self, line: &[DVec2], head: [DVec2; 3], color: [u8; 3], width: f64) {
+        let _ = writeln!(
+            self.out,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{c}\" \
+             stroke-width=\"{width:.2}\"/>\n<polygon points=\"{}\" fill=\"{c}\"/>",
+            points_attr(line),
+            points_attr(&head),
+            c = hex(color)
+        );
+    }
+
+    fn dot(&mut self, center: DVec2, radius: f64, color: [u8; 3]) {
+        let _ = writeln!(
+            self.out,
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{radius:.2}\" fill=\"{}\"/>",
+            center.x,
+            center.y,
+            hex(color)
+        );
+    }
+
+    fn label(&mut self, min: DVec2, extent: DVec2, label: &LabelStyle<'_>) {
+        let _ = writeln!(
+            self.out,
+            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" rx=\"2\" \
+             fill=\"{}\"/>\n<text x=\"{:.2}\" y=\"{:.2}\" font-family=\"Hack, \
+             monospace\" font-size=\"{:.1}\" text-anchor=\"middle\" \
+             dominant-baseline=\"central\" fill=\"{}\">{}</text>",
+            min.x,
+            min.y,
+            extent.x,
+            extent.y,
+            hex(label.background),
+            min.x + extent.x * 0.5,
+            min.y + extent.y * 0.5,
+            label.size,
+            hex(label.color),
+            xml_escape(label.text)
+        );
+    }
+}
+
 /// The figure as SVG over a background image given as a data URI (or a relative file name); text
 /// stays text (sans-serif), label boxes are sized with the raster font's metrics.
 pub fn to_svg(figure: &Figure, background_href: &str, font: &FontRef<'_>) -> String {
     let (w, h) = (figure.width, figure.height);
-    let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" \
-         width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n\
-         <image x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" xlink:href=\"{}\"/>\n",
-        xml_escape(background_href)
-    );
-    for shape in &figure.shapes {
-        match shape {
-            Shape::Polyline {
-                points,
-                closed,
-                color,
-                width,
-                alpha,
-            } => {
-                let _ = writeln!(
-                    out,
-                    "<{} points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{width:.2}\" \
-                     stroke-opacity=\"{alpha:.2}\"/>",
-                    if *closed { "polygon" } else { "polyline" },
-                    points_attr(points),
-                    hex(*color)
-                );
-            }
-            Shape::Rect {
-                min,
-                max,
-                color,
-                width,
-            } => {
-                let _ = writeln!(
-                    out,
-                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"none\" \
-                     stroke=\"{}\" stroke-width=\"{width:.2}\"/>",
-                    min.x,
-                    min.y,
-                    max.x - min.x,
-                    max.y - min.y,
-                    hex(*color)
-                );
-            }
-            Shape::Arrow {
-                points,
-                color,
-                width,
-                head,
-            } => {
-                if points.len() < 2 {
-                    continue;
-                }
-                let n = points.len();
-                let [left, tip, right] = arrow_head(points[n - 2], points[n - 1], *head);
-                let mut line = points.clone();
-                line[n - 1] = (left + right) * 0.5;
-                let _ = writeln!(
-                    out,
-                    "<polyline points=\"{}\" fill=\"none\" stroke=\"{c}\" \
-                     stroke-width=\"{width:.2}\"/>\n<polygon points=\"{}\" fill=\"{c}\"/>",
-                    points_attr(&line),
-                    points_attr(&[left, tip, right]),
-                    c = hex(*color)
-                );
-            }
-            Shape::Dot {
-                center,
-                radius,
-                color,
-            } => {
-                let _ = writeln!(
-                    out,
-                    "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{radius:.2}\" fill=\"{}\"/>",
-                    center.x,
-                    center.y,
-                    hex(*color)
-                );
-            }
-            Shape::Label {
-                anchor,
-                align,
-                text,
-                background,
-                color,
-                size,
-            } => {
-                let (min, extent) = label_box(font, *anchor, *align, text, *size);
-                let _ = writeln!(
-                    out,
-                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" rx=\"2\" \
-                     fill=\"{}\"/>\n<text x=\"{:.2}\" y=\"{:.2}\" font-family=\"Hack, \
-                     monospace\" font-size=\"{size:.1}\" text-anchor=\"middle\" \
-                     dominant-baseline=\"central\" fill=\"{}\">{}</text>",
-                    min.x,
-                    min.y,
-                    extent.x,
-                    extent.y,
-                    hex(*background),
-                    min.x + extent.x * 0.5,
-                    min.y + extent.y * 0.5,
-                    hex(*color),
-                    xml_escape(text)
-                );
-            }
-        }
-    }
-    out.push_str("</svg>\n");
-    out
+    let mut painter = SvgPainter {
+        out: format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" \
+             width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n\
+             <image x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" xlink:href=\"{}\"/>\n",
+            xml_escape(background_href)
+        ),
+    };
+    paint(figure, font, &mut painter);
+    painter.out.push_str("</svg>\n");
+    painter.out
 }
 
 #[cfg(test)]

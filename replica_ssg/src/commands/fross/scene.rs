@@ -8,7 +8,9 @@ use anyhow::{Context, Result, bail};
 use fross::keyframe::{KeyframeMode, KeyframeSelector, KeyframeStrategy};
 use fross::kim::{self, ColorImage, KimFrame, KimGraph, KimOptions};
 use fross::predicted::{self, FilterOptions};
-use fross::{DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, SceneGraph};
+use fross::{
+    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, GlobalGraph, SceneGraph,
+};
 use rayon::prelude::*;
 use schema::predicted_2dsg::PredictedFrame;
 use schema::predictions::ScenePredictions;
