@@ -57,6 +57,7 @@ pub mod predictions;
 pub mod relationships;
 pub mod render_manifest;
 pub mod rscan;
+pub mod scene_name;
 pub mod sequence;
 pub mod slam;
 pub mod splits;

@@ -83,7 +83,7 @@ impl SceneList {
     ///
     /// # Errors
     /// [`SchemaError::TextLine`] for an empty line before the end, or a name that breaks the
-    /// scene name rule ([`crate::layout::check_scene_name`]).
+    /// scene name rule ([`crate::scene_name::check_scene_name`]).
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
         let trailing_newline = text.ends_with('\n');
         let body = text.strip_suffix('\n').unwrap_or(text);
@@ -91,7 +91,7 @@ impl SceneList {
         if !body.is_empty() {
             for (index, line) in body.split('\n').enumerate() {
                 let line = line.strip_suffix('\r').unwrap_or(line);
-                if let Err(rule) = crate::layout::check_scene_name(line) {
+                if let Err(rule) = crate::scene_name::check_scene_name(line) {
                     return Err(SchemaError::TextLine {
                         line: index + 1,
                         expected: format!("a scene name ({rule})"),
@@ -135,7 +135,7 @@ impl SceneList {
     /// written here reads back), [`SchemaError::Write`].
     pub fn write(&self, path: &Path) -> Result<()> {
         for (index, scene) in self.scenes.iter().enumerate() {
-            if let Err(rule) = crate::layout::check_scene_name(scene) {
+            if let Err(rule) = crate::scene_name::check_scene_name(scene) {
                 return Err(SchemaError::Invalid {
                     place: format!("line {}", index + 1),
                     line_column: None,
@@ -208,9 +208,9 @@ mod tests {
                 "{bad:?}"
             );
         }
-        let long = "a".repeat(crate::layout::MAX_SCENE_NAME_BYTES + 1);
-        assert!(crate::layout::check_scene_name(&long).is_err());
-        assert!(crate::layout::check_scene_name(&long[1..]).is_ok());
+        let long = "a".repeat(crate::scene_name::MAX_SCENE_NAME_BYTES + 1);
+        assert!(crate::scene_name::check_scene_name(&long).is_err());
+        assert!(crate::scene_name::check_scene_name(&long[1..]).is_ok());
     }
 
     #[test]
