@@ -409,16 +409,15 @@ impl SceneGraph {
     }
 
     fn allocate(&mut self, class: u32, gaussian: Gaussian, points: Vec<DVec3>) -> u32 {
-        let slot = match self.free_slots.pop() {
-            Some(Reverse(slot)) => slot,
-            None => {
-                // Checked by the caller: the slot count fits in u32.
-                let slot = self.slots.len() as u32;
-                self.slots.push(Slot::default());
-                self.gaussians.push(gaussian);
-                self.determinants.push(0.0);
-                slot
-            }
+        let slot = if let Some(Reverse(slot)) = self.free_slots.pop() {
+            slot
+        } else {
+            // Checked by the caller: the slot count fits in u32.
+            let slot = self.slots.len() as u32;
+            self.slots.push(Slot::default());
+            self.gaussians.push(gaussian);
+            self.determinants.push(0.0);
+            slot
         };
         let s = slot as usize;
         let members = self.by_class.entry(class).or_default();

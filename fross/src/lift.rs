@@ -283,7 +283,7 @@ pub fn camera_covariance(
                 + pseudo_inverse[r][1] * var_v * pseudo_inverse[c][1];
         }
     }
-    s[2][2] += (s[0][0] + s[1][1]) / 2.0;
+    s[2][2] += f64::midpoint(s[0][0], s[1][1]);
     crate::gaussian::from_rows(&s)
 }
 

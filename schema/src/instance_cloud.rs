@@ -74,7 +74,7 @@ impl InstanceCloud {
                 ["format", ..] => {
                     return Err(error(line, "`format ascii 1.0`", content));
                 }
-                ["comment", ..] | ["obj_info", ..] | [] => {}
+                ["comment" | "obj_info", ..] | [] => {}
                 ["element", "vertex", count] => {
                     num_vertices = Some(
                         count

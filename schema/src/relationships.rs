@@ -132,15 +132,14 @@ impl RelationshipsFile {
 
     /// The relationships of `scan` to change, appending an empty scan entry when there is none.
     pub fn scan_mut(&mut self, scan: &str) -> &mut Vec<Relationship> {
-        let index = match self.scans.iter().position(|entry| entry.scan == scan) {
-            Some(index) => index,
-            None => {
-                self.scans.push(ScanRelationships {
-                    scan: scan.to_owned(),
-                    relationships: Vec::new(),
-                });
-                self.scans.len() - 1
-            }
+        let index = if let Some(index) = self.scans.iter().position(|entry| entry.scan == scan) {
+            index
+        } else {
+            self.scans.push(ScanRelationships {
+                scan: scan.to_owned(),
+                relationships: Vec::new(),
+            });
+            self.scans.len() - 1
         };
         &mut self.scans[index].relationships
     }

@@ -349,15 +349,12 @@ impl KimGraph {
         };
         self.next_id += 1;
         self.live += 1;
-        match self.free.pop() {
-            Some(Reverse(s)) => {
-                self.slots[s as usize] = slot;
-                s
-            }
-            None => {
-                self.slots.push(slot);
-                (self.slots.len() - 1) as u32
-            }
+        if let Some(Reverse(s)) = self.free.pop() {
+            self.slots[s as usize] = slot;
+            s
+        } else {
+            self.slots.push(slot);
+            (self.slots.len() - 1) as u32
         }
     }
 

@@ -91,7 +91,7 @@ pub fn statistical_outlier_filter(points: &[DVec3], k: usize, std_ratio: f64) ->
     if n == 0 || k == 0 {
         return Vec::new();
     }
-    let coordinates: Vec<[f64; 3]> = points.iter().map(|p| p.to_array()).collect();
+    let coordinates: Vec<[f64; 3]> = points.iter().map(glam::DVec3::to_array).collect();
     let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&coordinates);
     let neighbours = std::num::NonZeroUsize::new(k.min(n)).unwrap_or(std::num::NonZeroUsize::MIN);
     let mut averages = Vec::with_capacity(n);

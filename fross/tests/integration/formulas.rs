@@ -143,7 +143,7 @@ fn camera_covariance_at_the_principal_point_is_closed_form() {
     let syy = h * h * z * z / (12.0 * 96.0 * 96.0);
     assert!(close(at(&s, 0, 0), sxx, 1e-14));
     assert!(close(at(&s, 1, 1), syy, 1e-14));
-    assert!(close(at(&s, 2, 2), (sxx + syy) / 2.0, 1e-14));
+    assert!(close(at(&s, 2, 2), f64::midpoint(sxx, syy), 1e-14));
     assert_eq!(at(&s, 0, 1), 0.0);
     assert_eq!(at(&s, 0, 2), 0.0);
 }
@@ -259,7 +259,7 @@ fn lifting_rotates_the_covariance_into_the_world() {
     let syy = 24.0 * 24.0 * 4.0 / (12.0 * 96.0 * 96.0);
     // world x = camera z, world y = -camera x, world z = -camera y.
     let c = &o.gaussian.covariance;
-    assert!(close(at(c, 0, 0), (sxx + syy) / 2.0, 1e-14));
+    assert!(close(at(c, 0, 0), f64::midpoint(sxx, syy), 1e-14));
     assert!(close(at(c, 1, 1), sxx, 1e-14));
     assert!(close(at(c, 2, 2), syy, 1e-14));
 }

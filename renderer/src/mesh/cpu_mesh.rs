@@ -151,7 +151,7 @@ impl CpuMesh {
                     acc + self
                         .positions
                         .get(i as usize)
-                        .map_or(DVec3::NAN, |p| p.as_dvec3())
+                        .map_or(DVec3::NAN, glam::Vec3::as_dvec3)
                 });
                 (sum / 3.0).as_vec3()
             })
@@ -194,7 +194,7 @@ impl CpuMesh {
                 *sum += self
                     .positions
                     .get(i as usize)
-                    .map_or(DVec3::NAN, |p| p.as_dvec3());
+                    .map_or(DVec3::NAN, glam::Vec3::as_dvec3);
                 *count += 1;
             }
             *face_id = id;

@@ -61,25 +61,24 @@ pub fn load_gltf(path: &Path) -> Result<CpuMesh, MeshError> {
     let document = ::gltf::Document::from_json(json).map_err(gltf_error)?;
     let buffers = ::gltf::import_buffers(&document, path.parent(), blob).map_err(gltf_error)?;
 
-    let roots: Vec<::gltf::Node<'_>> = match document
+    let roots: Vec<::gltf::Node<'_>> = if let Some(scene) = document
         .default_scene()
         .or_else(|| document.scenes().next())
     {
-        Some(scene) => scene.nodes().collect(),
-        None => {
-            let mut is_child = vec![false; document.nodes().len()];
-            for node in document.nodes() {
-                for child in node.children() {
-                    if let Some(c) = is_child.get_mut(child.index()) {
-                        *c = true;
-                    }
+        scene.nodes().collect()
+    } else {
+        let mut is_child = vec![false; document.nodes().len()];
+        for node in document.nodes() {
+            for child in node.children() {
+                if let Some(c) = is_child.get_mut(child.index()) {
+                    *c = true;
                 }
             }
-            document
-                .nodes()
-                .filter(|n| !is_child.get(n.index()).copied().unwrap_or(false))
-                .collect()
         }
+        document
+            .nodes()
+            .filter(|n| !is_child.get(n.index()).copied().unwrap_or(false))
+            .collect()
     };
 
     let mut mesh = CpuMesh::default();

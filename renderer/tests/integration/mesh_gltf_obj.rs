@@ -48,7 +48,7 @@ fn gltf_two_nodes_with_extras_and_transforms() {
         assert_eq!(mesh.triangles, vec![[0, 1, 2], [3, 4, 5]]);
         // Node 0: translated by +10 x, id 7. Node 2: child of the scale-2 node 1, translated by
         // +1 z before scaling, so z = 2; no extras of its own, so it inherits 9.
-        let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+        let positions: Vec<[f32; 3]> = mesh.positions.iter().map(glam::Vec3::to_array).collect();
         assert_eq!(
             positions,
             vec![

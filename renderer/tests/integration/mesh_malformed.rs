@@ -547,7 +547,7 @@ fn every_prefix_and_random_mutations_are_handled_without_panic() {
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
     for _ in 0..1000 {
         let mut mutated = bytes.clone();
-        for _ in 0..1 + rng.next() % 3 {
+        for _ in 0..=(rng.next() % 3) {
             let at = (rng.next() % mutated.len() as u64) as usize;
             mutated[at] = (rng.next() & 0xff) as u8;
         }

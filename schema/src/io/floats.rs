@@ -89,10 +89,10 @@ impl FloatFormatter {
             out.push_str(if value.is_sign_negative() { "-0" } else { "0" });
             return;
         }
-        let (negative, exponent) = match exact_rounded_digits(value, significant, &mut self.digits)
-        {
-            Some(found) => found,
-            None => {
+        let (negative, exponent) =
+            if let Some(found) = exact_rounded_digits(value, significant, &mut self.digits) {
+                found
+            } else {
                 self.text.clear();
                 let _ = write!(
                     self.text,
@@ -100,8 +100,7 @@ impl FloatFormatter {
                     precision = significant - 1
                 );
                 split_exponential(&self.text, &mut self.digits)
-            }
-        };
+            };
         let trimmed = self.digits.trim_end_matches('0').len().max(1);
         self.digits.truncate(trimmed);
         if negative {

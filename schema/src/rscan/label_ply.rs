@@ -150,7 +150,7 @@ impl LabelMesh {
                         ));
                     }
                 }
-                ["comment", ..] | ["obj_info", ..] => {}
+                ["comment" | "obj_info", ..] => {}
                 ["element", name, count] => {
                     let count: usize = count
                         .parse()

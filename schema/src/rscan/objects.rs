@@ -202,7 +202,7 @@ mod tests {
             .expect_err("numeric id")
             .to_string();
         assert!(message.contains("$.scans[0].objects[0].id"), "{message}");
-        let bad = r##"{"scans": [{"scan": "s1", "objects": [{"id": "3", "label": "chair", "ply_color": "aec7e8"}]}]}"##;
+        let bad = r#"{"scans": [{"scan": "s1", "objects": [{"id": "3", "label": "chair", "ply_color": "aec7e8"}]}]}"#;
         let message = SsgObjectsFile::from_json_str(bad, path)
             .expect_err("colour without #")
             .to_string();

@@ -28,7 +28,8 @@ fn per_frame_state_matches_the_published_trace() {
     let text = std::fs::read_to_string(fixture().join("reference/fross_hell0.85_trace.json"))
         .expect("trace file of the fixture");
     let trace: serde_json::Value = serde_json::from_str(&text).expect("trace JSON");
-    let mut frame_number: std::collections::HashMap<String, usize> = Default::default();
+    let mut frame_number: std::collections::HashMap<String, usize> =
+        std::collections::HashMap::default();
     let mut first_divergence: Option<String> = None;
     compute_with(&args(0.85), &mut |scene, frame, graph| {
         let n = frame_number.entry(scene.to_owned()).or_insert(0);

@@ -289,7 +289,7 @@ fn synth_removes_the_orphans_of_an_interrupted_run() {
     for path in [&orphan, &fresh] {
         std::fs::write(path, b"{\"half").expect("write");
     }
-    let old = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+    let old = std::time::SystemTime::now() - std::time::Duration::from_hours(1);
     std::fs::File::options()
         .write(true)
         .open(&orphan)

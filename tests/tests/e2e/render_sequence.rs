@@ -227,7 +227,7 @@ fn killed_process_resumes_to_the_same_files() {
         .expect("spawn replica-ssg");
     // Kill it as soon as the first frame is complete (or give up waiting after a minute).
     let started = Instant::now();
-    while !dir.join("frame-000000.pose.txt").exists() && started.elapsed() < Duration::from_secs(60)
+    while !dir.join("frame-000000.pose.txt").exists() && started.elapsed() < Duration::from_mins(1)
     {
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -456,9 +456,8 @@ fn bad_inputs_are_errors_naming_the_file() {
     let text = message(root.path(), &["--overwrite"]);
     assert!(text.contains("habitat/mesh_semantic.ply"), "{text}");
     // No frame was written by the failed runs.
-    let written = std::fs::read_dir(sequence_dir(root.path()))
-        .map(|entries| entries.filter(|e| e.is_ok()).count())
-        .unwrap_or(0);
+    let written =
+        std::fs::read_dir(sequence_dir(root.path())).map_or(0, |entries| entries.flatten().count());
     assert!(
         written <= 3,
         "only _info.txt, _render.json and .render.lock at most: {written} files"

@@ -192,7 +192,7 @@ fn info_semantic_ids_and_classes() {
             .collect();
         let (lo, hi) = bounds[&id];
         for axis in 0..3 {
-            let mesh_centre = (lo[axis] + hi[axis]) / 2.0;
+            let mesh_centre = f64::midpoint(lo[axis], hi[axis]);
             // Yawed boxes have wider axis-aligned bounds but the same centre.
             assert!(
                 (world[axis] - mesh_centre).abs() < 1e-3,
@@ -261,7 +261,7 @@ fn ptex_files() {
         })
         .collect::<Vec<_>>();
     let cell = |v: u32, axis: usize| {
-        ((mesh.positions[v as usize][axis] - min[axis]) as f64 / split).trunc() as u64
+        (f64::from(mesh.positions[v as usize][axis] - min[axis]) / split).trunc() as u64
     };
     for (b, block) in blocks.iter().enumerate() {
         for &f in block {

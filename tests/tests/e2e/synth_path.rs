@@ -177,7 +177,8 @@ fn keyframes_see_every_annotated_object_from_several_sides() {
             true,
         );
         let bounds = instance_bounds(&semantic);
-        let mut triangles: std::collections::BTreeMap<u16, Vec<[[f64; 3]; 3]>> = Default::default();
+        let mut triangles: std::collections::BTreeMap<u16, Vec<[[f64; 3]; 3]>> =
+            std::collections::BTreeMap::default();
         for (quad, &id) in semantic.quads.iter().zip(&semantic.object_ids) {
             let p = quad.map(|v| semantic.positions[v as usize].map(f64::from));
             let list = triangles.entry(id).or_default();

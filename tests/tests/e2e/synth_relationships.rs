@@ -19,7 +19,7 @@ fn gap(a: &Bounds, b: &Bounds) -> f64 {
 }
 
 fn centre(b: &Bounds) -> [f64; 3] {
-    [0, 1, 2].map(|k| (b.0[k] + b.1[k]) / 2.0)
+    [0, 1, 2].map(|k| f64::midpoint(b.0[k], b.1[k]))
 }
 
 fn inside_xy(point: [f64; 3], b: &Bounds, margin: f64) -> bool {

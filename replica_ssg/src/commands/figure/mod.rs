@@ -320,7 +320,7 @@ fn ground_truth_graph(
             semantic
                 .positions
                 .get(v as usize)
-                .map_or(DVec3::ZERO, |p| p.as_dvec3())
+                .map_or(DVec3::ZERO, glam::Vec3::as_dvec3)
         });
         let area = 0.5 * (b - a).cross(c - a).length();
         let centroid = (a + b + c) / 3.0;

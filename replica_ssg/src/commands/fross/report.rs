@@ -74,7 +74,7 @@ pub fn stats(values: &[f64]) -> (f64, f64, f64) {
     let median = if n % 2 == 1 {
         sorted[n / 2]
     } else {
-        (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
+        f64::midpoint(sorted[n / 2 - 1], sorted[n / 2])
     };
     (mean, median, sorted[n - 1])
 }

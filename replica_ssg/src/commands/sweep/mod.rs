@@ -294,7 +294,11 @@ pub fn csv(name: &str, rows: &[SweepRow]) -> String {
         "{name},object_recall,predicate_recall,relationship_recall,object_mean_recall,predicate_mean_recall,nodes,keyframes\n"
     );
     for r in rows {
-        let cells: Vec<String> = r.recalls.iter().map(|v| v.to_string()).collect();
+        let cells: Vec<String> = r
+            .recalls
+            .iter()
+            .map(std::string::ToString::to_string)
+            .collect();
         out.push_str(&format!(
             "{},{},{},{}\n",
             r.value,

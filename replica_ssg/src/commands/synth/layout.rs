@@ -583,7 +583,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
         ),
         (
             DVec3::new(
-                (chair_width + chair_gap) / 2.0,
+                f64::midpoint(chair_width, chair_gap),
                 table_depth / 2.0 + 0.2,
                 0.0,
             ),
@@ -850,7 +850,11 @@ fn chair_parts(width: f64, seat_height: f64, back_top: f64) -> Vec<Part> {
             DVec3::new(width, depth, seat),
         ),
         Part::cuboid(
-            DVec3::new(0.0, depth / 2.0 - 0.02, (seat_height + back_top) / 2.0),
+            DVec3::new(
+                0.0,
+                depth / 2.0 - 0.02,
+                f64::midpoint(seat_height, back_top),
+            ),
             DVec3::new(width, 0.04, back_top - seat_height),
         ),
     ];

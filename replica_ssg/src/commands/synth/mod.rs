@@ -313,7 +313,7 @@ fn check_scene_name(name: &str) -> Result<(), SynthError> {
 
 /// How long a temporary `.*.partial` file must have been left untouched before a run counts it
 /// as the orphan of an interrupted run and removes it.
-pub const STALE_PARTIAL_AGE: std::time::Duration = std::time::Duration::from_secs(60);
+pub const STALE_PARTIAL_AGE: std::time::Duration = std::time::Duration::from_mins(1);
 
 /// Removes the temporary files an interrupted `synth` left in the folders it writes (the scene
 /// folder, `habitat/`, `textures/` and `ReplicaSSG/`).

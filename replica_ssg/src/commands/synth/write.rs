@@ -122,8 +122,8 @@ pub fn write_scene_folder(
 
     let mesh = &scene.mesh;
     let mut ply = ReplicaQuadMesh {
-        positions: mesh.positions.iter().map(|p| p.to_array()).collect(),
-        normals: mesh.normals.iter().map(|n| n.to_array()).collect(),
+        positions: mesh.positions.iter().map(glam::Vec3::to_array).collect(),
+        normals: mesh.normals.iter().map(glam::Vec3::to_array).collect(),
         colors: mesh.colors.clone(),
         quads: mesh.quads.clone(),
         quad_object_ids: mesh.quad_object_ids.clone(),
