@@ -58,7 +58,7 @@ pub fn gaussian_predictions(scene: &str, graph: &SceneGraph) -> ScenePredictions
                 WeightMode::Detections => n.detections as f64,
             },
             detections: n.detections,
-            points: n.points.iter().map(|p| p.to_array()).collect(),
+            points: n.points.iter().map(glam::DVec3::to_array).collect(),
             class_scores: None,
         };
         (n.slot, node)
@@ -81,7 +81,7 @@ pub fn kim_predictions(scene: &str, graph: &KimGraph, stride: usize) -> ScenePre
                 .points
                 .iter()
                 .step_by(stride.max(1))
-                .map(|p| p.to_array())
+                .map(glam::DVec3::to_array)
                 .collect(),
             class_scores: Some(n.class_scores.to_vec()),
         };
