@@ -367,7 +367,9 @@ impl CandidateIndex {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
                     if let Some(list) = grid.cells.get(&[x, y, z]) {
-                        list.iter().for_each(|&k| test(k));
+                        for &k in list {
+                            test(k);
+                        }
                     }
                 }
             }
