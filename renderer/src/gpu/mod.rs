@@ -41,10 +41,10 @@
 //! `max_texture_array_layers`; adjacency tables are storage buffers (one per sub-mesh).
 //!
 //! # Testing
-//! `cargo test -p renderer --test gpu_render` runs on any adapter and prefers a CPU one
+//! `cargo test -p renderer --test integration gpu_render::` runs on any adapter and prefers a CPU one
 //! (lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1`; force it with
 //! `WGPU_BACKEND=vulkan VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json`). Without
-//! an adapter the tests fail with that hint. `--test gpu_shaders` validates the WGSL with naga
+//! an adapter the tests fail with that hint. `--test integration gpu_shaders::` validates the WGSL with naga
 //! and needs no GPU. `cargo bench -p renderer --bench bench_render` measures fps at 960 x 540
 //! (`RENDER_BENCH_SCENE=<scene dir>` for a scene on disk).
 

@@ -153,7 +153,7 @@ fn dim_from_texel_count(num_texels: u64) -> Option<u32> {
 ///
 /// # Errors
 /// IO errors or a truncated file. Face indices are checked later against the mesh
-/// ([`PtexScene::new`]).
+/// ([`PtexScene::new`](super::PtexScene::new)).
 pub fn read_sorted_faces(path: &Path) -> Result<Vec<Vec<u32>>, PtexError> {
     let bytes = std::fs::read(path).map_err(io_error(path))?;
     parse_sorted_faces(&bytes, path)

@@ -221,7 +221,7 @@ pub fn bench(config: &BenchConfig) -> anyhow::Result<BenchReport> {
 /// Runs the bench and prints its table.
 ///
 /// # Errors
-/// As [`bench`].
+/// As [`bench()`].
 pub fn run(config: &BenchConfig) -> anyhow::Result<()> {
     let report = bench(config)?;
     let mut out = crate::config::stdout();
