@@ -41,8 +41,11 @@ fn frame_files(dir: &Path, suffix: &str) -> usize {
 }
 
 #[test]
-fn poses_only_writes_every_frame_of_all_18_scenes() {
+fn poses_only_knows_the_frame_count_of_all_18_scenes() {
     // Frame counts: docs/replica-format.md section 6.2 (F per scene, computed with numpy 1.26.4).
+    // Each scene writes only its last frames (`--frames` past the end is clamped to the
+    // sequence), so the test costs seconds instead of 70,000 files; every frame of a whole
+    // scene is written and compared in `room_1_files_equal_the_published_ones`.
     let expected = [
         ("apartment_0", 8997),
         ("apartment_1", 3600),
@@ -66,10 +69,19 @@ fn poses_only_writes_every_frame_of_all_18_scenes() {
     let root = real_root();
     let root_str = root.path().to_str().expect("utf-8 path");
     for (scene, frames) in expected {
-        run(&["--dataset", root_str, "--scene", scene, "--poses-only"])
-            .expect("render --poses-only");
+        let range = format!("{}..{}", frames - 3, frames + 5);
+        run(&[
+            "--dataset",
+            root_str,
+            "--scene",
+            scene,
+            "--poses-only",
+            "--frames",
+            &range,
+        ])
+        .expect("render --poses-only");
         let dir = root.path().join("data").join(scene).join("sequence");
-        assert_eq!(frame_files(&dir, ".pose.txt"), frames, "{scene}");
+        assert_eq!(frame_files(&dir, ".pose.txt"), 3, "{scene}");
         assert_eq!(
             frame_files(&dir, ".color.jpg"),
             0,

@@ -1,7 +1,7 @@
 //! `synth --format 3rscan` + `render-3rscan` end to end on a generated scan (lavapipe in CI):
 //! every output of rio_renderer's mode 0, and an independent CPU ray cast of the same OBJ and
 //! label PLY through the same poses agreeing with the rendered depth and instance images on at
-//! least 99.5% of the pixels (the acceptance bar; expected values come from the ray
+//! least 99.5% of the sampled pixels (a quarter of each frame) (the acceptance bar; expected values come from the ray
 //! cast, the conventions from docs/3rscan.md section 4); `validate`'s layout doctor before and
 //! after the chain.
 
@@ -9,6 +9,7 @@ use std::path::Path;
 
 use clap::Parser as _;
 use glam::DVec3;
+use rayon::prelude::*;
 use renderer::mesh::{load_ply, load_textured_obj};
 use renderer::raycast::RayCaster;
 use replica_ssg::commands::rscan::doctor::{Level, Problem, diagnose};
@@ -191,44 +192,57 @@ fn rendered_depth_and_instances_agree_with_a_cpu_ray_cast() {
         assert_eq!(labels_png.dimensions(), (540, 960));
         let color = image::open(name("rendered.color.jpg")).expect("color");
         assert_eq!((color.width(), color.height()), (540, 960));
-        // Every pixel: landscape (x, y) is saved at row x, column H - 1 - y.
-        for y in 0..k.height {
-            for x in 0..k.width {
-                let saved = (x * k.height + (k.height - 1 - y)) as usize;
-                let ray = DVec3::new(
-                    (f64::from(x) + 0.5 - k.cx) / k.fx,
-                    (f64::from(y) + 0.5 - k.cy) / k.fy,
-                    1.0,
-                );
-                let direction = pose.rotation * ray;
-                let near = f64::from(frame::NEAR_M);
-                let far = f64::from(frame::FAR_M);
-                let expected_depth = obj_caster
-                    .cast(pose.translation, direction, near, far)
-                    .map_or(frame::BACKGROUND_DEPTH_MM, |hit| {
-                        (hit.t * f64::from(frame::RENDERED_DEPTH_UNITS_PER_M)) as u16
-                    });
-                let expected_id = label_caster
-                    .cast(pose.translation, direction, near, far)
-                    .map_or(0, |hit| {
-                        let index = labels.mesh.triangle_instance_ids[hit.triangle];
-                        labels.palette.instance_ids[index as usize]
-                    });
-                let depth_ok = depth[saved].abs_diff(expected_depth) <= 1;
-                let id_ok = instances[saved] == expected_id;
-                total += 1;
-                agree += usize::from(depth_ok && id_ok);
-                object_pixels += usize::from(expected_id != 0);
-                // The labels image shows the colour of the instance's palette entry.
-                if id_ok && expected_id != 0 {
-                    let rgb = labels_png.get_pixel(k.height - 1 - y, x);
-                    assert!(
-                        labels.palette.colors.contains(&rgb.0),
-                        "frame {f} pixel ({x}, {y}): labels colour {rgb:?} not a mesh colour"
+        // A quarter of the pixels, a different quarter in each frame (x and y of one parity:
+        // frame 0 even/even, frame 1 odd x, frame 2 odd y), cast in parallel: the full image at
+        // three frames cost 2.5 minutes of CI with the debug-built ray caster. Landscape (x, y)
+        // is saved at row x, column H - 1 - y.
+        let (x0, y0) = ((f % 2) as u32, ((f / 2) % 2) as u32);
+        let near = f64::from(frame::NEAR_M);
+        let far = f64::from(frame::FAR_M);
+        let rows: Vec<u32> = (y0..k.height).step_by(2).collect();
+        let (row_agree, row_total, row_objects) = rows
+            .par_iter()
+            .map(|&y| {
+                let (mut agree, mut total, mut objects) = (0_usize, 0_usize, 0_usize);
+                for x in (x0..k.width).step_by(2) {
+                    let saved = (x * k.height + (k.height - 1 - y)) as usize;
+                    let ray = DVec3::new(
+                        (f64::from(x) + 0.5 - k.cx) / k.fx,
+                        (f64::from(y) + 0.5 - k.cy) / k.fy,
+                        1.0,
                     );
+                    let direction = pose.rotation * ray;
+                    let expected_depth = obj_caster
+                        .cast(pose.translation, direction, near, far)
+                        .map_or(frame::BACKGROUND_DEPTH_MM, |hit| {
+                            (hit.t * f64::from(frame::RENDERED_DEPTH_UNITS_PER_M)) as u16
+                        });
+                    let expected_id = label_caster
+                        .cast(pose.translation, direction, near, far)
+                        .map_or(0, |hit| {
+                            let index = labels.mesh.triangle_instance_ids[hit.triangle];
+                            labels.palette.instance_ids[index as usize]
+                        });
+                    let depth_ok = depth[saved].abs_diff(expected_depth) <= 1;
+                    let id_ok = instances[saved] == expected_id;
+                    total += 1;
+                    agree += usize::from(depth_ok && id_ok);
+                    objects += usize::from(expected_id != 0);
+                    // The labels image shows the colour of the instance's palette entry.
+                    if id_ok && expected_id != 0 {
+                        let rgb = labels_png.get_pixel(k.height - 1 - y, x);
+                        assert!(
+                            labels.palette.colors.contains(&rgb.0),
+                            "frame {f} pixel ({x}, {y}): labels colour {rgb:?} not a mesh colour"
+                        );
+                    }
                 }
-            }
-        }
+                (agree, total, objects)
+            })
+            .reduce(|| (0, 0, 0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
+        agree += row_agree;
+        total += row_total;
+        object_pixels += row_objects;
         // bb.txt: the extremes of every object id of the instance image, landscape pixels.
         let boxes = read_boxes(&name("bb.txt")).expect("bb.txt");
         assert!(!boxes.is_empty(), "frame {f} sees objects");
