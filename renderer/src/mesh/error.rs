@@ -321,6 +321,23 @@ pub enum MeshError {
         /// The OBJ file.
         path: PathBuf,
     },
+    /// An OBJ face or line index is 0, or reaches past the elements it can refer to.
+    #[error(
+        "line {line}: {kind} index {index} is out of range: {available} can be referred to there (OBJ indices start at 1; a negative one counts back from the last read) in {path:?}"
+    )]
+    ObjIndex {
+        /// The line (1-based).
+        line: usize,
+        /// `vertex`, `texture coordinate` or `normal`.
+        kind: &'static str,
+        /// The index read.
+        index: i64,
+        /// How many elements of that kind the index may refer to (the file's count for a
+        /// positive index, the count read so far for a negative one).
+        available: usize,
+        /// The OBJ file.
+        path: PathBuf,
+    },
     /// The OBJ instance sidecar JSON is malformed.
     #[error(
         "invalid OBJ instance sidecar (expected a JSON object mapping object/group names to unsigned integer instance ids): {message} in {path:?}"

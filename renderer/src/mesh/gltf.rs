@@ -230,7 +230,61 @@ fn check_accessor_types(primitive: &::gltf::Primitive<'_>) -> Result<(), String>
             describe(&indices)
         ));
     }
+    // After the types: an extent is only meaningful for an element size the readers take.
+    for (_, accessor) in primitive.attributes() {
+        check_accessor_extent(&accessor)?;
+    }
+    if let Some(indices) = primitive.indices() {
+        check_accessor_extent(&indices)?;
+    }
     Ok(())
+}
+
+/// The most elements an accessor without a buffer view may have: the gltf crate allocates such
+/// an accessor's elements (zeros, for sparse accessors) before reading them, so its count is
+/// bounded (2^27, over a hundred times the vertices of a Replica mesh).
+const MAX_VIEWLESS_ACCESSOR_COUNT: usize = 1 << 27;
+
+/// An accessor's elements lie within its buffer view (glTF 2.0 section 3.6.2.4: `count` is at
+/// least 1, and `byteOffset + stride * (count - 1) + element size` at most the view's length).
+/// The gltf crate's reader computes that end without overflow checks, so a count of 0
+/// underflowed (a panic with debug assertions; found by the `gltf` fuzz target,
+/// fuzz/README.md) and a huge count could wrap.
+fn check_accessor_extent(accessor: &::gltf::Accessor<'_>) -> Result<(), String> {
+    let count = accessor.count();
+    if count == 0 {
+        return Err(format!(
+            "accessor {} has count 0, expected at least 1",
+            accessor.index()
+        ));
+    }
+    let Some(view) = accessor.view() else {
+        if count > MAX_VIEWLESS_ACCESSOR_COUNT {
+            return Err(format!(
+                "accessor {} without a buffer view has count {count}, at most \
+                 {MAX_VIEWLESS_ACCESSOR_COUNT} allowed",
+                accessor.index()
+            ));
+        }
+        return Ok(());
+    };
+    let size = accessor.size();
+    let stride = view.stride().unwrap_or(size);
+    let end = stride
+        .checked_mul(count - 1)
+        .and_then(|n| n.checked_add(accessor.offset()))
+        .and_then(|n| n.checked_add(size));
+    match end {
+        Some(end) if end <= view.length() => Ok(()),
+        _ => Err(format!(
+            "accessor {} ({count} elements of {size} bytes, stride {stride}, offset {}) does \
+             not fit its buffer view {} of {} bytes",
+            accessor.index(),
+            accessor.offset(),
+            view.index(),
+            view.length()
+        )),
+    }
 }
 
 #[expect(clippy::too_many_arguments, reason = "internal helper of one loop")]

@@ -163,7 +163,18 @@ fn load_obj_with(path: &Path, textured: bool) -> Result<CpuMesh, MeshError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, materials) = tobj::load_obj(path, &options).map_err(|source| MeshError::Obj {
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        action: "read",
+        source,
+        path: path_buf(),
+    })?;
+    check_face_indices(&bytes, path)?;
+    // As `tobj::load_obj` does: the material library is relative to the OBJ's folder.
+    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (models, materials) = tobj::load_obj_buf(&mut &bytes[..], &options, |mtl| {
+        tobj::load_mtl(folder.join(mtl))
+    })
+    .map_err(|source| MeshError::Obj {
         source,
         path: path_buf(),
     })?;
@@ -317,4 +328,66 @@ fn load_obj_with(path: &Path, textured: bool) -> Result<CpuMesh, MeshError> {
         path: path_buf(),
     })?;
     Ok(mesh)
+}
+
+/// The element kinds a face corner `v/vt/vn` indexes, in that order.
+const CORNER_KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+
+/// Checks every index of the `f` and `l` lines before tobj sees them: tobj turns an index
+/// reaching before the first element (`-201` with 3 vertices) or far past the last into a
+/// `usize` that it multiplies without overflow checks (a panic with debug assertions, a wrong
+/// texture coordinate or normal without), found by the `obj` fuzz target (`fuzz/README.md`).
+/// A positive index must be at most the file's count of that element, a negative one at most
+/// the count read so far (OBJ's relative indices), and 0 is never valid. Lines are split as
+/// tobj splits them (whitespace, then `/`); a line tobj cannot read at all is left to tobj.
+fn check_face_indices(bytes: &[u8], path: &Path) -> Result<(), MeshError> {
+    let Ok(text) = std::str::from_utf8(bytes) else {
+        return Ok(());
+    };
+    let kind_of = |word: Option<&str>| match word {
+        Some("v") => Some(0),
+        Some("vt") => Some(1),
+        Some("vn") => Some(2),
+        _ => None,
+    };
+    let mut totals = [0_usize; 3];
+    for line in text.lines() {
+        if let Some(kind) = kind_of(line.split_whitespace().next()) {
+            totals[kind] += 1;
+        }
+    }
+    let mut so_far = [0_usize; 3];
+    for (number, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let first = words.next();
+        if let Some(kind) = kind_of(first) {
+            so_far[kind] += 1;
+            continue;
+        }
+        if !matches!(first, Some("f" | "l")) {
+            continue;
+        }
+        for corner in words {
+            for (kind, piece) in corner.split('/').enumerate().take(3) {
+                let Ok(index) = piece.parse::<i64>() else {
+                    continue; // empty (`v//vn`) or unreadable: tobj's own error
+                };
+                let available = if index < 0 {
+                    so_far[kind]
+                } else {
+                    totals[kind]
+                };
+                if index == 0 || index.unsigned_abs() > available as u64 {
+                    return Err(MeshError::ObjIndex {
+                        line: number + 1,
+                        kind: CORNER_KINDS[kind],
+                        index,
+                        available,
+                        path: path.to_path_buf(),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use renderer::mesh::{MeshError, ReplicaQuadMesh, load_mesh, load_ply, load_replica_ply};
+use renderer::mesh::{MeshError, ReplicaQuadMesh, load_mesh, load_obj, load_ply, load_replica_ply};
 
 const VERTEX_PROPS: &str = "property float x\nproperty float y\nproperty float z\n\
 property float nx\nproperty float ny\nproperty float nz\n\
@@ -494,9 +494,66 @@ fn obj_face_index_out_of_range() {
     let path = f.write("room.obj", b"o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
     assert_error(
         &message(load_mesh(&path)),
-        "face vertex index out of bounds",
+        "line 5: vertex index 9 is out of range: 3 can be referred to there",
         &path,
     );
+}
+
+/// The `obj` fuzz target's crash (fuzz/README.md): tobj multiplied a texture coordinate index
+/// that a relative `-201` had wrapped to nearly `usize::MAX` (a panic with debug assertions, a
+/// wrong texture coordinate without). Every index is now checked before tobj sees it: the
+/// expected counts are those of the file (3 vertices and 1 texture coordinate).
+#[test]
+fn obj_indices_before_the_first_or_past_the_last_element_are_errors() {
+    let f = Fixture::new();
+    let cases: [(&[u8], &str); 5] = [
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/-201 2/1 3/1\n",
+            "line 5: texture coordinate index -201 is out of range: 1 can be referred to",
+        ),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/9223372036854775807 2/1 3/1\n",
+            "line 5: texture coordinate index 9223372036854775807 is out of range",
+        ),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//-2\n",
+            "line 5: normal index -2 is out of range: 1 can be referred to",
+        ),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+            "line 4: vertex index 0 is out of range",
+        ),
+        // A relative index counts only what was read before its line.
+        (
+            b"v 0 0 0\nv 1 0 0\nf -1 -2 -3\nv 0 1 0\n",
+            "line 3: vertex index -3 is out of range: 2 can be referred to",
+        ),
+    ];
+    for (i, (bytes, expected)) in cases.iter().enumerate() {
+        let path = f.write(&format!("case{i}.obj"), bytes);
+        assert_error(&message(load_obj(&path)), expected, &path);
+    }
+    // The fuzzer's own input, byte for byte.
+    let path = f.write(
+        "crash.obj",
+        b"v%# 0 0\nf 1/-201 1 0\nv 0 1 0\nf 1 2 3 411\nvt  0 1\nf\nf 10\nv 1 1 00 \n>v0\r/-2v!0\x0001",
+    );
+    assert!(message(load_obj(&path)).contains("crash.obj"));
+    // Relative indices within range load as their absolute equivalents.
+    let relative = f.write(
+        "relative.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf -3/-3 -2/-2 -1/-1\n",
+    );
+    let absolute = f.write(
+        "absolute.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n",
+    );
+    let (a, b) = (
+        load_obj(&relative).expect("relative indices"),
+        load_obj(&absolute).expect("absolute indices"),
+    );
+    assert_eq!(a.positions, b.positions);
+    assert_eq!(a.triangles, b.triangles);
 }
 
 /// xorshift64*, a tiny deterministic generator for the mutation test.
@@ -611,6 +668,45 @@ fn gltf_accessor_of_the_wrong_element_type_is_an_error() {
     );
     // The same file with the right types loads.
     let path = f.write("ok.gltf", file("VEC3", 5123).as_bytes());
+    assert_eq!(
+        renderer::mesh::load_gltf(&path)
+            .expect("valid")
+            .positions
+            .len(),
+        3
+    );
+}
+
+/// The `gltf` fuzz target's second crash (fuzz/README.md): a POSITION accessor of count 0
+/// underflowed the gltf crate's end-of-data computation. Counts of 0, and elements reaching past
+/// their buffer view (3 VEC3 of f32 = 36 bytes in a 24-byte view), are errors naming the
+/// accessor and the view.
+#[test]
+fn gltf_accessor_outside_its_buffer_view_is_an_error() {
+    let f = Fixture::new();
+    let file = |count: u32, view_length: u32| {
+        format!(
+            r#"{{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}}],
+            "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": {view_length}}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 6}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": {count}, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}},
+                          {{"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#
+        )
+    };
+    let path = f.write("count0.gltf", file(0, 36).as_bytes());
+    assert_error(
+        &message(renderer::mesh::load_gltf(&path)),
+        "accessor 0 has count 0, expected at least 1",
+        &path,
+    );
+    let path = f.write("short_view.gltf", file(3, 24).as_bytes());
+    assert_error(
+        &message(renderer::mesh::load_gltf(&path)),
+        "accessor 0 (3 elements of 12 bytes, stride 12, offset 0) does not fit its buffer view 0 of 24 bytes",
+        &path,
+    );
+    let path = f.write("ok.gltf", file(3, 36).as_bytes());
     assert_eq!(
         renderer::mesh::load_gltf(&path)
             .expect("valid")
