@@ -8,6 +8,7 @@
 
 use std::io::Write;
 
+use schema::LabelCategories;
 use schema::splits::Split;
 
 /// A command-line value that does not validate: which argument, and what was expected.
@@ -54,6 +55,29 @@ impl From<SplitArg> for Split {
         match split {
             SplitArg::Test => Self::Test,
             SplitArg::Val => Self::Validation,
+        }
+    }
+}
+
+/// `--label-categories` of `fross` and `eval`: the dataset and label set
+/// ([`LabelCategories`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum LabelCategoriesArg {
+    /// ReplicaSSG: `2DSG/`, `ReplicaSSG/`, Visual Genome classes and predicates.
+    #[default]
+    #[value(name = "replica")]
+    Replica,
+    /// 3RScan + 3DSSG: `2DSG20/`, `3DSSG_subset/`, the 20 ScanNet classes and 7 predicates,
+    /// rendered depth, images turned a quarter (docs/3rscan.md section 7).
+    #[value(name = "scannet")]
+    Scannet,
+}
+
+impl From<LabelCategoriesArg> for LabelCategories {
+    fn from(categories: LabelCategoriesArg) -> Self {
+        match categories {
+            LabelCategoriesArg::Replica => Self::Replica,
+            LabelCategoriesArg::Scannet => Self::Scannet,
         }
     }
 }

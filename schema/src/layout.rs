@@ -21,6 +21,18 @@ use crate::trajectories::Trajectories;
 
 pub use crate::scene_name::{MAX_SCENE_NAME_BYTES, check_scene_name};
 
+/// Which dataset and label set a FROSS run or an evaluation works on (FROSS's
+/// `--label_categories`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum LabelCategories {
+    /// ReplicaSSG: `2DSG/`, `ReplicaSSG/`, Visual Genome classes and predicates.
+    #[default]
+    Replica,
+    /// 3RScan + 3DSSG: `2DSG20/`, `3DSSG_subset/`, the 20 ScanNet classes and 7 predicates,
+    /// rendered depth, images turned a quarter (docs/3rscan.md section 7).
+    Scannet,
+}
+
 /// A per-frame file of a sequence: `frame-%06d.<suffix>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FrameFile {

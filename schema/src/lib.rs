@@ -67,7 +67,7 @@ pub mod trajectories;
 
 pub use camera::{Intrinsics, Pose};
 pub use error::{Result, SchemaError};
-pub use layout::{DatasetLayout, FrameFile};
+pub use layout::{DatasetLayout, FrameFile, LabelCategories};
 pub use mapping::{ClassIndex, ClassMapping, PredicateIndex};
 pub use objects::{InstanceId, ObjectsFile};
 pub use relationships::{Relationship, RelationshipsFile};

@@ -3,7 +3,8 @@
 
 use glam::DVec3;
 
-use super::{Keyframe, TrajectoryError};
+use super::Keyframe;
+use super::error::TrajectoryError;
 
 /// numpy's pairwise summation of a float64 array (`np.sum`), so that the sum of the segment
 /// lengths rounds exactly as in the published script.

@@ -3,7 +3,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::TrajectoryError;
+use super::error::TrajectoryError;
 
 /// A piecewise cubic through `(knot_i, value_i)`, `C2` everywhere and with a continuous third
 /// derivative at the second and the second-to-last knots (`not-a-knot`). With two knots it is the

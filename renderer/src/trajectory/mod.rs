@@ -15,6 +15,7 @@
 mod budget;
 mod chain;
 mod cubic_spline;
+mod error;
 mod perlin;
 mod rotation_spline;
 
@@ -28,6 +29,7 @@ pub use chain::{
     replica_from_habitat, rotation_matrix,
 };
 pub use cubic_spline::CubicSpline;
+pub use error::TrajectoryError;
 pub use perlin::{PNOISE1_DEFAULT_REPEAT, pnoise1, pnoise1_f32};
 pub use rotation_spline::{RotationSpline, quat_from_rotvec, rotvec_from_quat};
 
@@ -37,57 +39,6 @@ pub const NOISE_FREQUENCY: f64 = 0.025;
 pub const NOISE_AMPLITUDE_POSITION_METERS: f64 = 0.01;
 /// Rotation jitter amplitude, radians.
 pub const NOISE_AMPLITUDE_ROTATION_RADIANS: f64 = 0.003;
-
-/// Errors of trajectory construction.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum TrajectoryError {
-    /// Fewer than two keyframes.
-    #[error("a trajectory needs at least 2 keyframes, found {count}")]
-    TooFewKeyframes {
-        /// How many there are.
-        count: usize,
-    },
-    /// Knots and values differ in number.
-    #[error("{knots} knot times but {values} values")]
-    LengthMismatch {
-        /// Number of knots.
-        knots: usize,
-        /// Number of values.
-        values: usize,
-    },
-    /// Knot times not strictly increasing (or not finite).
-    #[error("knot time {index} is not finite or not greater than the previous one")]
-    KnotsNotIncreasing {
-        /// Index of the offending knot.
-        index: usize,
-    },
-    /// A keyframe has a non-finite number.
-    #[error("keyframe {index}: translation and rotation must be finite numbers")]
-    NonFinite {
-        /// Index of the keyframe.
-        index: usize,
-    },
-    /// A keyframe's rotation quaternion is zero.
-    #[error("keyframe {index}: rotation quaternion has zero norm, expected a unit [w, x, y, z]")]
-    BadRotation {
-        /// Index of the keyframe.
-        index: usize,
-    },
-    /// All keyframes are the same pose, so there is nothing to share frames between.
-    #[error("all keyframes are the same pose: the path has zero length")]
-    ZeroLengthPath,
-    /// The path length overflows `f64` (keyframe coordinates of about 1e308).
-    #[error("the path length is not finite: keyframe coordinates are too large")]
-    PathLengthNotFinite,
-    /// The options give no frames, or more than 10^12.
-    #[error("fps {fps} x seconds {seconds} must give between 1 and 10^12 frames")]
-    NoFrames {
-        /// Frames per second.
-        fps: f64,
-        /// Seconds.
-        seconds: f64,
-    },
-}
 
 /// One keyframe of `trajectories.json` (the colour camera's pose in habitat's world, y up):
 /// schema's type, the one keyframe type of the workspace.

@@ -5,8 +5,8 @@
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::TrajectoryError;
 use super::cubic_spline::segment_index;
+use super::error::TrajectoryError;
 
 /// scipy's iteration limit of the angular-rate solver.
 const MAX_ITER: usize = 10;

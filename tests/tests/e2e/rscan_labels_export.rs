@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser as _;
 use replica_ssg::commands::eval::{self, EvalConfig};
-use replica_ssg::commands::rscan::LabelCategories;
+use schema::LabelCategories;
 
 fn fixture() -> PathBuf {
     workspace_tests::tests_dir().join("fixtures/3rscan")

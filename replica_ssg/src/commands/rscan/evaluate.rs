@@ -6,13 +6,16 @@
 //! of `data/<scan>/labels.instances.annotated.v2.ply` whose `objectId` is one of those objects.
 
 use std::collections::HashMap;
+use std::path::Path;
 
 use anyhow::{Context as _, Result, bail};
 use fross::eval::{GtObject, GtScene, GtTriplet};
 use schema::relationships::RelationshipsFile;
-use schema::rscan::scannet::ScanNetClass;
 use schema::rscan::{LabelMesh, RscanLayout, ScanNetMapping, SsgObjectsFile};
 use schema::splits::{SceneList, Split};
+
+use super::labels::scannet_class;
+use crate::commands::eval::report::{Evaluation, SplitNames, evaluate_split};
 
 /// The scans of a split, the ground truth of each, the class and predicate names.
 #[derive(Clone, Debug)]
@@ -60,22 +63,14 @@ pub fn ground_truth(layout: &RscanLayout, split: Split) -> Result<ScannetGroundT
         };
         let mut index_of_id: HashMap<u32, u32> = HashMap::new();
         for object in &scan_objects.objects {
-            match mapping.class_of(&object.label) {
-                ScanNetClass::Class(class) => {
-                    index_of_id.insert(object.id.0, gt.objects.len() as u32);
-                    gt.objects.push(GtObject {
-                        id: object.id.0,
-                        class: class as u32,
-                    });
-                }
-                ScanNetClass::Outside => {}
-                ScanNetClass::Unmapped => bail!(
-                    "label {:?} of object {} of scan {scan:?} ({}) is not a key of 3DSSG2NYUv2 in {}",
-                    object.label,
-                    object.id,
-                    objects_path.display(),
-                    mapping_path.display()
-                ),
+            if let Some(class) =
+                scannet_class(&mapping, object, scan, &objects_path, &mapping_path)?
+            {
+                index_of_id.insert(object.id.0, gt.objects.len() as u32);
+                gt.objects.push(GtObject {
+                    id: object.id.0,
+                    class: class as u32,
+                });
             }
         }
         for r in relationships
@@ -125,69 +120,38 @@ pub fn ground_truth(layout: &RscanLayout, split: Split) -> Result<ScannetGroundT
     })
 }
 
-/// `eval --label-categories scannet`: matches the predictions of every scan of the split to
-/// [`ground_truth`] with the evaluation of `eval` (`fross::eval`).
+/// `eval --label-categories scannet`: matches the predictions `predictions` of every scan of
+/// `split` of the 3RScan root `dataset` to [`ground_truth`] with the evaluation of `eval`
+/// (`fross::eval`); with `explain`, why each missed relationship is missed.
 ///
 /// # Errors
 /// As [`ground_truth`], or unreadable predictions.
 pub fn compute(
-    args: &crate::commands::eval::EvalConfig,
-) -> Result<crate::commands::eval::Evaluation> {
-    use fross::eval::{MatchOptions, PredictedScene, evaluate};
-    let layout = RscanLayout::new(&args.dataset);
-    let gt = ground_truth(&layout, args.split)?;
-    let predictions = schema::predictions::Predictions::read(&args.predictions)?;
+    dataset: &Path,
+    split: Split,
+    predictions_path: &Path,
+    explain: bool,
+) -> Result<Evaluation> {
+    let layout = RscanLayout::new(dataset);
+    let gt = ground_truth(&layout, split)?;
+    let predictions = schema::predictions::Predictions::read(predictions_path)?;
     if predictions.object_classes != gt.classes {
         tracing::warn!(
             "{}: object classes differ from 3DSSG_subset/3dssg_to_scannet.json's ScanNet_list",
-            args.predictions.display()
+            predictions_path.display()
         );
     }
-    let by_name: HashMap<&str, &schema::predictions::ScenePredictions> = predictions
-        .scenes
-        .iter()
-        .map(|s| (s.scene.as_str(), s))
-        .collect();
-    let pairs: Vec<(GtScene, PredictedScene)> = gt
-        .scenes
-        .into_iter()
-        .map(|scene| {
-            let predicted = match by_name.get(scene.name.as_str()) {
-                Some(s) => PredictedScene::from_predictions(s),
-                None => {
-                    tracing::warn!(
-                        "{}: no scan {}: all its objects count as unmatched",
-                        args.predictions.display(),
-                        scene.name
-                    );
-                    PredictedScene::default()
-                }
-            };
-            (scene, predicted)
-        })
-        .collect();
-    let options = MatchOptions::default();
-    let report = evaluate(&pairs, &options, gt.classes.len() as u32);
-    let (diagnoses, node_ids) = if args.explain {
-        let node_ids = pairs
-            .iter()
-            .map(|(scene, _)| {
-                by_name
-                    .get(scene.name.as_str())
-                    .map_or_else(Vec::new, |s| s.nodes.iter().map(|n| n.id).collect())
-            })
-            .collect();
-        crate::commands::eval::explain_all(&pairs, node_ids, &options)
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    Ok(crate::commands::eval::Evaluation {
+    let names = SplitNames {
         scenes: gt.scans,
-        report,
         classes: gt.classes,
         predicates: gt.predicates,
-        options,
-        diagnoses,
-        node_ids,
-    })
+        unit: "scan",
+    };
+    evaluate_split(
+        names,
+        gt.scenes.into_iter().map(Ok),
+        &predictions,
+        predictions_path,
+        explain,
+    )
 }

@@ -28,11 +28,12 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use schema::coco::{CocoAnnotation, CocoFile, CocoImage, FrameRelationship, RelFile};
 use schema::relationships::RelationshipsFile;
-use schema::rscan::scannet::ScanNetClass;
 use schema::rscan::visibility::read_visibility;
 use schema::rscan::{RscanLayout, ScanNetMapping, SsgObjectsFile};
 use schema::sequence::{SequenceInfo, read_boxes};
 use schema::splits::{SceneList, Split};
+
+use super::labels::scannet_class;
 
 /// Visibility below which a box is dropped (`t_ratio * o_ratio < 0.1`).
 pub const MIN_VISIBILITY: f32 = 0.1;
@@ -94,18 +95,9 @@ pub fn export_scannet20(root: &Path) -> anyhow::Result<Scannet20Summary> {
     for scan in &objects.scans {
         let mut ids = HashMap::new();
         for object in &scan.objects {
-            let category = match mapping.class_of(&object.label) {
-                ScanNetClass::Class(index) => index as u32 + 1,
-                ScanNetClass::Outside => 0,
-                ScanNetClass::Unmapped => anyhow::bail!(
-                    "label {:?} of object {} of scan {:?} ({}) is not a key of 3DSSG2NYUv2 in {}",
-                    object.label,
-                    object.id,
-                    scan.scan,
-                    objects_path.display(),
-                    mapping_path.display()
-                ),
-            };
+            let category =
+                scannet_class(&mapping, object, &scan.scan, &objects_path, &mapping_path)?
+                    .map_or(0, |index| index as u32 + 1);
             ids.insert(object.id.0, category);
         }
         categories.insert(scan.scan.as_str(), ids);

@@ -17,7 +17,7 @@ use schema::mapping::PredicateIndex;
 use schema::objects::InstanceId;
 use schema::relationships::{Relationship, RelationshipsFile, ScanRelationships};
 use schema::rscan::scannet::ScanNetClass;
-use schema::rscan::{RscanLayout, ScanNetMapping, SsgObjectsFile};
+use schema::rscan::{RscanLayout, ScanNetMapping, SsgObject, SsgObjectsFile};
 
 /// Arguments of `replica-ssg labels`.
 #[derive(Clone, Debug, clap::Args)]
@@ -55,6 +55,33 @@ impl From<LabelsArgs> for LabelsConfig {
     }
 }
 
+/// The ScanNet class (0-based index into `ScanNet_list`) of the 3DSSG object `object` of scan
+/// `scan`, `None` when its label maps to an NYUv2 class outside `ScanNet_list` (the scripts'
+/// `-1`).
+///
+/// # Errors
+/// A label that is not a key of `3DSSG2NYUv2` (the published scripts stop with a `KeyError`),
+/// naming the object, the scan and both files.
+pub fn scannet_class(
+    mapping: &ScanNetMapping,
+    object: &SsgObject,
+    scan: &str,
+    objects_path: &std::path::Path,
+    mapping_path: &std::path::Path,
+) -> anyhow::Result<Option<usize>> {
+    match mapping.class_of(&object.label) {
+        ScanNetClass::Class(index) => Ok(Some(index)),
+        ScanNetClass::Outside => Ok(None),
+        ScanNetClass::Unmapped => anyhow::bail!(
+            "label {:?} of object {} of scan {scan:?} ({}) is not a key of 3DSSG2NYUv2 in {}",
+            object.label,
+            object.id,
+            objects_path.display(),
+            mapping_path.display()
+        ),
+    }
+}
+
 /// The filtered relationships (what `relationship2scannet.py` computes).
 ///
 /// # Errors
@@ -71,18 +98,8 @@ pub fn relationships20(
     for scan in &objects.scans {
         let mut classes = HashMap::new();
         for object in &scan.objects {
-            let inside = match mapping.class_of(&object.label) {
-                ScanNetClass::Class(_) => true,
-                ScanNetClass::Outside => false,
-                ScanNetClass::Unmapped => anyhow::bail!(
-                    "label {:?} of object {} of scan {:?} ({}) is not a key of 3DSSG2NYUv2 in {}",
-                    object.label,
-                    object.id,
-                    scan.scan,
-                    objects_path.display(),
-                    mapping_path.display()
-                ),
-            };
+            let inside =
+                scannet_class(mapping, object, &scan.scan, objects_path, mapping_path)?.is_some();
             classes.insert(object.id, inside);
         }
         in_scannet.insert(scan.scan.as_str(), classes);

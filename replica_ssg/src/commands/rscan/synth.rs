@@ -626,18 +626,6 @@ pub fn synthesize(config: &RscanSynthConfig) -> anyhow::Result<RscanSynthSummary
     })
 }
 
-impl From<synth::SynthConfig> for RscanSynthConfig {
-    fn from(args: synth::SynthConfig) -> Self {
-        Self {
-            out: args.out,
-            scan: args.scene,
-            seed: args.seed,
-            frames: args.frames,
-            split: args.split,
-        }
-    }
-}
-
 /// Runs `synth --format 3rscan` and prints what it wrote.
 ///
 /// # Errors

@@ -10,8 +10,8 @@ use anyhow::{Context as _, Result, bail};
 use schema::{DatasetLayout, FrameFile, Pose, sequence};
 use serde_json::{Value, json};
 
+use super::inputs::{read_gt_poses, read_info, require_frame_file, select_scenes};
 use super::lost::lost_frames;
-use super::{read_gt_poses, read_info, require_frame_file, select_scenes};
 use crate::plot::{LineChart, Series, line_chart};
 use crate::slam::metrics::{Alignment, Stats, aligned, ate, rpe};
 

@@ -12,7 +12,7 @@ use schema::slam::{
 };
 use schema::{DatasetLayout, FrameFile};
 
-use super::{inverse, read_gt_poses, read_info, require_frame_file, select_scenes};
+use super::inputs::{inverse, read_gt_poses, read_info, require_frame_file, select_scenes};
 use crate::slam::published;
 
 /// The frame rate of the published scripts' timestamps (`FPS = 30`), whatever the sequence's.

@@ -12,7 +12,7 @@ use anyhow::{Context as _, Result, bail};
 use schema::slam::{LostPolicy, SlamImportRecord, TumTrajectory, slam_pose_txt};
 use schema::{DatasetLayout, FrameFile, Pose};
 
-use super::{read_association, read_gt_poses, read_info};
+use super::inputs::{read_association, read_gt_poses, read_info};
 use crate::slam::published;
 
 /// Largest difference, in seconds, between a trajectory timestamp and the association timestamp

@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use schema::DatasetLayout;
 use schema::slam::{TumPose, TumStyle, TumTrajectory};
 
-use super::{read_association, read_gt_poses, read_info};
+use super::inputs::{read_association, read_gt_poses, read_info};
 use crate::commands::render::FrameRange;
 use crate::slam::simulate::{
     DEFAULT_DRIFT, DEFAULT_NOISE, DEFAULT_ROT_DRIFT_DEG, DEFAULT_ROT_NOISE_DEG, DEFAULT_SCALE,

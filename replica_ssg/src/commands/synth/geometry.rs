@@ -272,7 +272,7 @@ mod tests {
     use rand::SeedableRng as _;
 
     use super::*;
-    use crate::commands::synth::layout::generate_layout;
+    use crate::commands::synth::room::generate_layout;
 
     #[test]
     fn count_matches_tessellation() {

@@ -15,22 +15,8 @@ use schema::splits::{SceneList, Split};
 use schema::trajectories::Trajectories;
 use serde_json::json;
 
-use super::SynthError;
-use super::SynthScene;
 use super::layout::REPLICA_CLASSES;
-
-/// The published `replica_to_visual_genome.json`, byte for byte.
-pub const PUBLISHED_MAPPING: &str = include_str!("../../../data/replica_to_visual_genome.json");
-
-/// The published mapping, parsed.
-///
-/// # Panics
-/// Never: the embedded file is the published one (parsed by the tests).
-#[must_use]
-pub fn published_mapping() -> ClassMapping {
-    ClassMapping::from_json_str(PUBLISHED_MAPPING, Path::new(ClassMapping::FILE_NAME))
-        .expect("the embedded published mapping parses")
-}
+use super::scene::{PUBLISHED_MAPPING, SynthError, SynthScene, published_mapping};
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {
     move |source| SynthError::Io {
