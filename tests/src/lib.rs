@@ -8,6 +8,9 @@ use std::process::ExitCode;
 
 use clap::Parser as _;
 
+pub mod golden;
+pub mod module_graph;
+
 /// The `tests/` crate folder.
 #[must_use]
 pub fn tests_dir() -> PathBuf {
@@ -77,6 +80,107 @@ pub fn fixture_dataset() -> anyhow::Result<tempfile::TempDir> {
         !(relative.starts_with("2DSG") || relative.starts_with("reference"))
     })?;
     Ok(temp)
+}
+
+/// A fresh copy of the fixture dataset ([`fixture_dataset`]) with its `2DSG/` exported by
+/// `export-2dsg`; returns it and its root as a command-line argument.
+///
+/// # Errors
+/// Any IO error, or a failing `export-2dsg`.
+pub fn exported_fixture() -> anyhow::Result<(tempfile::TempDir, String)> {
+    let dataset = fixture_dataset()?;
+    let root = dataset.path().display().to_string();
+    run_cli(["export-2dsg", "--dataset", &root])?;
+    Ok((dataset, root))
+}
+
+/// Runs `fross --dataset ROOT --split test ARGS... --out OUT` in-process (`args` choose the
+/// input, `--gt-2dsg` or `--predictions FILE`, and any option).
+///
+/// # Errors
+/// The command's error.
+pub fn fross_test_split(root: &str, args: &[&str], out: &Path) -> anyhow::Result<ExitCode> {
+    let out = out.display().to_string();
+    let mut line = vec!["fross", "--dataset", root, "--split", "test"];
+    line.extend_from_slice(args);
+    line.extend_from_slice(&["--out", &out]);
+    run_cli(line)
+}
+
+/// Runs `slam import --dataset ROOT --scene SCENE --trajectory TRAJECTORY ARGS...` in-process.
+///
+/// # Errors
+/// The command's error.
+pub fn slam_import(
+    root: &str,
+    scene: &str,
+    trajectory: &Path,
+    args: &[&str],
+) -> anyhow::Result<ExitCode> {
+    let trajectory = trajectory.display().to_string();
+    let mut line = vec![
+        "slam",
+        "import",
+        "--dataset",
+        root,
+        "--scene",
+        scene,
+        "--trajectory",
+        &trajectory,
+    ];
+    line.extend_from_slice(args);
+    run_cli(line)
+}
+
+/// On a 3RScan root: `labels 3dssg-to-scannet` (`3DSSG_subset/relationships20.json`), then
+/// `export-2dsg --label-set scannet20` (`2DSG20/`), in-process.
+///
+/// # Errors
+/// The first command's error.
+pub fn scannet_labels_and_export(root: &str) -> anyhow::Result<()> {
+    run_cli(["labels", "3dssg-to-scannet", "--dataset", root])?;
+    run_cli(["export-2dsg", "--dataset", root, "--label-set", "scannet20"])?;
+    Ok(())
+}
+
+/// Runs `eval --dataset ROOT --split test --predictions PREDICTIONS ARGS...` in-process.
+///
+/// # Errors
+/// The command's error.
+pub fn eval_test_split(root: &str, predictions: &Path, args: &[&str]) -> anyhow::Result<ExitCode> {
+    let predictions = predictions.display().to_string();
+    let mut line = vec![
+        "eval",
+        "--dataset",
+        root,
+        "--split",
+        "test",
+        "--predictions",
+        &predictions,
+    ];
+    line.extend_from_slice(args);
+    run_cli(line)
+}
+
+/// Reads the JSON file `path`, changes it with `edit` and writes it back, pretty-printed (one
+/// value per line, so that a parse error names a line of its own) or on one line.
+///
+/// # Errors
+/// Unreadable file, invalid JSON, or a failed write.
+pub fn edit_json(
+    path: &Path,
+    pretty: bool,
+    edit: impl FnOnce(&mut serde_json::Value),
+) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let mut value = read_json(path)?;
+    edit(&mut value);
+    let text = if pretty {
+        serde_json::to_string_pretty(&value)?
+    } else {
+        serde_json::to_string(&value)?
+    };
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Parses `args` (without the program name) as a `replica-ssg` command line and runs it

@@ -1,7 +1,9 @@
 //! The command line on the golden fixture dataset: `export-2dsg` reproduces the published
 //! `2DSG/` files byte for byte.
 
-use workspace_tests::{fixture_dataset, fross_fixture, run_cli};
+use workspace_tests::{
+    exported_fixture, fixture_dataset, fross_fixture, fross_test_split, run_cli,
+};
 
 #[test]
 fn export_2dsg_reproduces_the_published_files() {
@@ -39,25 +41,17 @@ fn check_published_evaluation(hellinger: &str, reference_file: &str) {
     use replica_ssg::cli::{Cli, Command};
     use workspace_tests::read_json;
 
-    let dataset = fixture_dataset().expect("fixture copy");
-    let root = dataset.path().display().to_string();
-    let predictions = dataset.path().join("fross_test.json").display().to_string();
-    run_cli(["export-2dsg", "--dataset", &root]).expect("export-2dsg");
-    run_cli([
-        "fross",
-        "--dataset",
-        &root,
-        "--split",
-        "test",
+    let (dataset, root) = exported_fixture().expect("fixture copy with 2DSG/");
+    let predictions = dataset.path().join("fross_test.json");
+    let options = [
         "--gt-2dsg",
         "--sample-count",
         "published",
         "--hellinger",
         hellinger,
-        "--out",
-        &predictions,
-    ])
-    .expect("fross");
+    ];
+    fross_test_split(&root, &options, &predictions).expect("fross");
+    let predictions = predictions.display().to_string();
     let eval_line = [
         "replica-ssg",
         "eval",

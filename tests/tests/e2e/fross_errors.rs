@@ -3,27 +3,23 @@
 
 use std::path::Path;
 
-use workspace_tests::{error_text, fixture_dataset, run_cli};
+use workspace_tests::{edit_json, error_text, eval_test_split, exported_fixture, fross_test_split};
 
 /// A copy of the fixture with its `2DSG/` exported; returns it and its root as an argument.
 fn exported() -> (tempfile::TempDir, String) {
-    let dataset = fixture_dataset().expect("fixture copy");
-    let root = dataset.path().display().to_string();
-    run_cli(["export-2dsg", "--dataset", &root]).expect("export-2dsg");
-    (dataset, root)
+    exported_fixture().expect("fixture copy with 2DSG/")
 }
 
 fn fross_gt(root: &str, out: &Path) -> String {
-    error_text(run_cli([
-        "fross",
-        "--dataset",
-        root,
-        "--split",
-        "test",
-        "--gt-2dsg",
-        "--out",
-        &out.display().to_string(),
-    ]))
+    error_text(fross_test_split(root, &["--gt-2dsg"], out))
+}
+
+/// The first image of the test split of `rel.json`.
+fn first_test_image(rel: &serde_json::Value) -> String {
+    rel["test"]
+        .as_object()
+        .and_then(|m| m.keys().next().cloned())
+        .expect("an image of the test split")
 }
 
 #[test]
@@ -64,15 +60,12 @@ fn fross_names_a_depth_image_whose_size_disagrees_with_info_txt() {
 fn fross_names_the_line_of_a_malformed_rel_json() {
     let (dataset, root) = exported();
     let path = dataset.path().join("2DSG/rel.json");
-    let mut value: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("rel.json");
     // A string where a predicate index belongs, in a file written one value per line.
-    let image = value["test"]
-        .as_object()
-        .and_then(|m| m.keys().next().cloned())
-        .expect("an image of the test split");
-    value["test"][&image][0][2] = serde_json::json!("on");
-    std::fs::write(&path, serde_json::to_string_pretty(&value).expect("json")).expect("write");
+    edit_json(&path, true, |value| {
+        let image = first_test_image(value);
+        value["test"][&image][0][2] = serde_json::json!("on");
+    })
+    .expect("rel.json");
     let out = dataset.path().join("out.json");
     let message = fross_gt(&root, &out);
     assert!(message.contains("rel.json"), "{message}");
@@ -84,15 +77,12 @@ fn fross_names_the_line_of_a_malformed_rel_json() {
 fn fross_names_rel_json_for_a_predicate_outside_the_mapping() {
     let (dataset, root) = exported();
     let path = dataset.path().join("2DSG/rel.json");
-    let mut value: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("rel.json");
-    let image = value["test"]
-        .as_object()
-        .and_then(|m| m.keys().next().cloned())
-        .expect("an image of the test split");
     // ReplicaSSG has 50 predicates (indices 0 to 49).
-    value["test"][&image][0][2] = serde_json::json!(50);
-    std::fs::write(&path, serde_json::to_string(&value).expect("json")).expect("write");
+    edit_json(&path, false, |value| {
+        let image = first_test_image(value);
+        value["test"][&image][0][2] = serde_json::json!(50);
+    })
+    .expect("rel.json");
     let out = dataset.path().join("out.json");
     let message = fross_gt(&root, &out);
     assert!(message.contains("rel.json"), "{message}");
@@ -153,17 +143,11 @@ fn fross_names_the_wrong_line_of_a_predictions_file() {
         let path = dataset.path().join("predicted.jsonl");
         std::fs::write(&path, text).expect("write");
         let out = dataset.path().join("out.json");
-        let message = error_text(run_cli([
-            "fross",
-            "--dataset",
+        let message = error_text(fross_test_split(
             &root,
-            "--split",
-            "test",
-            "--predictions",
-            &path.display().to_string(),
-            "--out",
-            &out.display().to_string(),
-        ]));
+            &["--predictions", &path.display().to_string()],
+            &out,
+        ));
         assert!(message.contains("predicted.jsonl"), "{message}");
         assert!(message.contains(place), "{place}: {message}");
         assert!(!out.exists(), "nothing may be written");
@@ -174,32 +158,14 @@ fn fross_names_the_wrong_line_of_a_predictions_file() {
 fn eval_names_a_missing_instance_cloud() {
     let (dataset, root) = exported();
     let out = dataset.path().join("out.json");
-    run_cli([
-        "fross",
-        "--dataset",
-        &root,
-        "--split",
-        "test",
-        "--gt-2dsg",
-        "--out",
-        &out.display().to_string(),
-    ])
-    .expect("fross");
+    fross_test_split(&root, &["--gt-2dsg"], &out).expect("fross");
     std::fs::remove_file(
         dataset
             .path()
             .join("data/synth_office/labels.instances.annotated.v2.ply"),
     )
     .expect("remove");
-    let message = error_text(run_cli([
-        "eval",
-        "--dataset",
-        &root,
-        "--split",
-        "test",
-        "--predictions",
-        &out.display().to_string(),
-    ]));
+    let message = error_text(eval_test_split(&root, &out, &[]));
     assert!(
         message.contains("synth_office/labels.instances.annotated.v2.ply"),
         "{message}"

@@ -9,6 +9,7 @@ use ::fross::keyframe::KeyframeStrategy;
 use replica_ssg::commands::eval::{self, EvalConfig};
 use replica_ssg::commands::fross::{self, FrossConfig};
 use serde_json::Value;
+use workspace_tests::golden::assert_scene_matches;
 
 fn fixture() -> PathBuf {
     workspace_tests::fross_fixture()
@@ -33,14 +34,6 @@ fn f(v: &Value) -> f64 {
     v.as_f64().expect("a number")
 }
 
-fn assert_close(actual: f64, expected: f64, what: &str) {
-    let error = (actual - expected).abs() / expected.abs().max(f64::MIN_POSITIVE);
-    assert!(
-        error <= 1e-9 || actual == expected,
-        "{what}: {actual} vs published {expected} (relative error {error:e})"
-    );
-}
-
 fn check_predictions(hellinger: f64, reference_name: &str) -> PathBuf {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.keep().join("predictions.json");
@@ -55,80 +48,7 @@ fn check_predictions_of(args: &FrossConfig, reference_name: &str) -> PathBuf {
     let reference = reference(reference_name);
     assert_eq!(predictions.scenes.len(), 2);
     for scene in &predictions.scenes {
-        let expected = &reference["scenes"][&scene.scene];
-        let objects = expected["objects"].as_array().expect("objects");
-        assert_eq!(
-            scene.nodes.len(),
-            objects.len(),
-            "{}: node count",
-            scene.scene
-        );
-        let mut index_of_id = std::collections::HashMap::new();
-        for (i, (node, object)) in scene.nodes.iter().zip(objects).enumerate() {
-            index_of_id.insert(node.id, i);
-            let place = format!("{} node {i}", scene.scene);
-            assert_eq!(
-                u64::from(node.class),
-                object["class"].as_u64().expect("class"),
-                "{place}"
-            );
-            let points = object["points"].as_array().expect("points");
-            assert_eq!(node.points.len(), points.len(), "{place}: points");
-            assert_eq!(
-                node.points.len() as u64,
-                object["num_points"].as_u64().expect("n")
-            );
-            for axis in 0..3 {
-                assert_close(
-                    node.mean[axis],
-                    f(&object["mean"][axis]),
-                    &format!("{place} mean"),
-                );
-                for col in 0..3 {
-                    assert_close(
-                        node.covariance[axis][col],
-                        f(&object["cov"][axis][col]),
-                        &format!("{place} cov[{axis}][{col}]"),
-                    );
-                }
-            }
-            for (p, q) in node.points.iter().zip(points) {
-                for axis in 0..3 {
-                    assert_close(p[axis], f(&q[axis]), &format!("{place} point"));
-                }
-            }
-        }
-        let mut ours: Vec<(usize, usize, Vec<u64>)> = scene
-            .edges
-            .iter()
-            .map(|e| {
-                (
-                    index_of_id[&e.subject],
-                    index_of_id[&e.object],
-                    e.counts.iter().map(|&c| u64::from(c)).collect(),
-                )
-            })
-            .collect();
-        let mut theirs: Vec<(usize, usize, Vec<u64>)> = expected["edges"]
-            .as_array()
-            .expect("edges")
-            .iter()
-            .map(|e| {
-                (
-                    e["subject"].as_u64().expect("s") as usize,
-                    e["object"].as_u64().expect("o") as usize,
-                    e["counts"]
-                        .as_array()
-                        .expect("counts")
-                        .iter()
-                        .map(|c| c.as_u64().expect("count"))
-                        .collect(),
-                )
-            })
-            .collect();
-        ours.sort();
-        theirs.sort();
-        assert_eq!(ours, theirs, "{}: edges and counts", scene.scene);
+        assert_scene_matches(scene, &reference["scenes"][&scene.scene]);
     }
     out
 }

@@ -8,6 +8,7 @@
 /// [`replica_ssg::main`]), for the tests that need its exit status, stdout or stderr.
 pub const REPLICA_SSG: &str = env!("CARGO_BIN_EXE_replica-ssg-e2e");
 
+mod architecture;
 mod bench_command;
 mod cli_errors;
 mod dataset_exports;

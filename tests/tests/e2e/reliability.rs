@@ -2,24 +2,14 @@
 //! bound, accept non-finite numbers, or write files its own readers refuse. Each test failed (a
 //! crash, an abort or a silent success) before the fix it names.
 
-use std::path::Path;
-
-use workspace_tests::{error_text, fixture_dataset, run_cli};
+use workspace_tests::{
+    edit_json, error_text, eval_test_split, exported_fixture, fixture_dataset,
+    fross_test_split as fross, run_cli,
+};
 
 /// A copy of the fixture with its `2DSG/` exported; returns it and its root as an argument.
 fn exported() -> (tempfile::TempDir, String) {
-    let dataset = fixture_dataset().expect("fixture copy");
-    let root = dataset.path().display().to_string();
-    run_cli(["export-2dsg", "--dataset", &root]).expect("export-2dsg");
-    (dataset, root)
-}
-
-fn fross(root: &str, input: &[&str], out: &Path) -> anyhow::Result<std::process::ExitCode> {
-    let out = out.display().to_string();
-    let mut args = vec!["fross", "--dataset", root, "--split", "test"];
-    args.extend_from_slice(input);
-    args.extend_from_slice(&["--out", &out]);
-    run_cli(args)
+    exported_fixture().expect("fixture copy with 2DSG/")
 }
 
 /// A fixture copy with a fresh `synth_room/sequence/` and a two-keyframe
@@ -121,10 +111,10 @@ fn a_category_id_above_the_class_count_is_an_error() {
     // Before: category_id 99999 became a node of class 99998, which `eval` refused.
     let (dataset, root) = exported();
     let path = dataset.path().join("2DSG/test.json");
-    let mut value: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("json");
-    value["annotations"][0]["category_id"] = serde_json::json!(99999);
-    std::fs::write(&path, serde_json::to_string(&value).expect("json")).expect("write");
+    edit_json(&path, false, |value| {
+        value["annotations"][0]["category_id"] = serde_json::json!(99999);
+    })
+    .expect("test.json");
     let out = dataset.path().join("out.json");
     let message = error_text(fross(&root, &["--gt-2dsg"], &out));
     assert!(message.contains("test.json"), "{message}");
@@ -138,34 +128,20 @@ fn eval_refuses_predictions_of_another_split() {
     let (dataset, root) = exported();
     let out = dataset.path().join("out.json");
     fross(&root, &["--gt-2dsg"], &out).expect("fross");
-    let mut value: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).expect("read")).expect("json");
-    value["split"] = serde_json::json!("val");
-    std::fs::write(&out, serde_json::to_string(&value).expect("json")).expect("write");
-    let message = error_text(run_cli([
-        "eval",
-        "--dataset",
-        &root,
-        "--split",
-        "test",
-        "--predictions",
-        &out.display().to_string(),
-    ]));
+    edit_json(&out, false, |value| {
+        value["split"] = serde_json::json!("val")
+    })
+    .expect("edit");
+    let message = error_text(eval_test_split(&root, &out, &[]));
     assert!(message.contains("split"), "{message}");
     assert!(message.contains("\"test\""), "{message}");
     // And a version this toolkit does not read.
-    value["split"] = serde_json::json!("test");
-    value["version"] = serde_json::json!(2);
-    std::fs::write(&out, serde_json::to_string(&value).expect("json")).expect("write");
-    let message = error_text(run_cli([
-        "eval",
-        "--dataset",
-        &root,
-        "--split",
-        "test",
-        "--predictions",
-        &out.display().to_string(),
-    ]));
+    edit_json(&out, false, |value| {
+        value["split"] = serde_json::json!("test");
+        value["version"] = serde_json::json!(2);
+    })
+    .expect("edit");
+    let message = error_text(eval_test_split(&root, &out, &[]));
     assert!(message.contains("version"), "{message}");
 }
 

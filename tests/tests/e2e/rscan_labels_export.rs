@@ -12,27 +12,15 @@
 //! 645153b) run on the same root: `tests/fixtures/3rscan/fross/published/`, produced as that
 //! folder's README says (`tests/fixtures/3rscan/README.md`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Parser as _;
 use replica_ssg::commands::eval::{self, EvalConfig};
 use schema::LabelCategories;
+use workspace_tests::golden::assert_scene_matches;
 
 fn fixture() -> PathBuf {
     workspace_tests::tests_dir().join("fixtures/3rscan")
-}
-
-fn copy_tree(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).expect("mkdir");
-    for entry in std::fs::read_dir(from).expect("read dir") {
-        let entry = entry.expect("entry");
-        let target = to.join(entry.file_name());
-        if entry.path().is_dir() {
-            copy_tree(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), &target).expect("copy");
-        }
-    }
 }
 
 fn run(argv: &[&str]) {
@@ -43,23 +31,10 @@ fn run(argv: &[&str]) {
 #[test]
 fn relationships20_and_2dsg20_equal_the_published_scripts() {
     let root = tempfile::tempdir().expect("temp dir");
-    copy_tree(&fixture().join("input"), root.path());
+    workspace_tests::copy_tree(&fixture().join("input"), root.path(), &|_| true)
+        .expect("fixture copy");
     let path = root.path().to_str().expect("utf-8");
-    run(&[
-        "replica-ssg",
-        "labels",
-        "3dssg-to-scannet",
-        "--dataset",
-        path,
-    ]);
-    run(&[
-        "replica-ssg",
-        "export-2dsg",
-        "--dataset",
-        path,
-        "--label-set",
-        "scannet20",
-    ]);
+    workspace_tests::scannet_labels_and_export(path).expect("labels and export-2dsg");
     let expected = fixture().join("expected");
     for (ours, theirs) in [
         ("3DSSG_subset/relationships20.json", "relationships20.json"),
@@ -77,7 +52,8 @@ fn relationships20_and_2dsg20_equal_the_published_scripts() {
 #[test]
 fn a_label_missing_from_the_mapping_is_an_error_naming_it() {
     let root = tempfile::tempdir().expect("temp dir");
-    copy_tree(&fixture().join("input"), root.path());
+    workspace_tests::copy_tree(&fixture().join("input"), root.path(), &|_| true)
+        .expect("fixture copy");
     let objects = root.path().join("3DSSG/objects.json");
     let text = std::fs::read_to_string(&objects).expect("objects");
     std::fs::write(
@@ -114,23 +90,14 @@ fn number(v: &serde_json::Value) -> f64 {
     v.as_f64().expect("a number")
 }
 
-/// Means, covariances and sample points: equal to 1e-9 relative (both sides compute in f64; the
-/// order of a few sums differs), or exactly equal (zeros).
-fn assert_close(actual: f64, expected: f64, what: &str) {
-    let error = (actual - expected).abs() / expected.abs().max(f64::MIN_POSITIVE);
-    assert!(
-        error <= 1e-9 || actual == expected,
-        "{what}: {actual} vs published {expected} (relative error {error:e})"
-    );
-}
-
 /// Runs `fross` and `eval` through the command line on a copy of the fixture and compares them
 /// with the published outputs at `hellinger`: graphs (classes, point counts, means, covariances,
 /// points in slot order; edges with their raw predicate counts) and evaluation (the three
 /// recalls and the per-class recalls exactly, every ground-truth object's and triplet's rank).
 fn check_against_published(hellinger: &str) {
     let root = tempfile::tempdir().expect("temp dir");
-    copy_tree(&fross_fixture().join("input"), root.path());
+    workspace_tests::copy_tree(&fross_fixture().join("input"), root.path(), &|_| true)
+        .expect("fixture copy");
     let path = root.path().to_str().expect("utf-8");
     let predictions = root.path().join("predictions.json");
     run(&[
@@ -161,65 +128,7 @@ fn check_against_published(hellinger: &str) {
         ["scan-a", "scan-b"]
     );
     for scene in &ours.scenes {
-        let expected = &theirs["scenes"][&scene.scene];
-        let objects = expected["objects"].as_array().expect("objects");
-        assert_eq!(scene.nodes.len(), objects.len(), "{}: nodes", scene.scene);
-        let mut index_of_id = std::collections::HashMap::new();
-        for (i, (node, object)) in scene.nodes.iter().zip(objects).enumerate() {
-            index_of_id.insert(node.id, i);
-            let place = format!("{} node {i}", scene.scene);
-            assert_eq!(
-                Some(u64::from(node.class)),
-                object["class"].as_u64(),
-                "{place}"
-            );
-            let points = object["points"].as_array().expect("points");
-            assert_eq!(node.points.len(), points.len(), "{place}: points");
-            for axis in 0..3 {
-                assert_close(node.mean[axis], number(&object["mean"][axis]), &place);
-                for col in 0..3 {
-                    assert_close(
-                        node.covariance[axis][col],
-                        number(&object["cov"][axis][col]),
-                        &format!("{place} cov"),
-                    );
-                }
-            }
-            for (p, q) in node.points.iter().zip(points) {
-                for axis in 0..3 {
-                    assert_close(p[axis], number(&q[axis]), &format!("{place} point"));
-                }
-            }
-        }
-        let mut our_edges: Vec<(usize, usize, Vec<u64>)> = scene
-            .edges
-            .iter()
-            .map(|e| {
-                let counts = e.counts.iter().map(|&c| u64::from(c)).collect();
-                (index_of_id[&e.subject], index_of_id[&e.object], counts)
-            })
-            .collect();
-        let mut their_edges: Vec<(usize, usize, Vec<u64>)> = expected["edges"]
-            .as_array()
-            .expect("edges")
-            .iter()
-            .map(|e| {
-                let counts = e["counts"].as_array().expect("counts");
-                (
-                    e["subject"].as_u64().expect("s") as usize,
-                    e["object"].as_u64().expect("o") as usize,
-                    counts.iter().map(|c| c.as_u64().expect("count")).collect(),
-                )
-            })
-            .collect();
-        our_edges.sort();
-        their_edges.sort();
-        assert!(
-            !their_edges.is_empty(),
-            "{}: the fixture has edges",
-            scene.scene
-        );
-        assert_eq!(our_edges, their_edges, "{}: edges and counts", scene.scene);
+        assert_scene_matches(scene, &theirs["scenes"][&scene.scene]);
     }
 
     let mut config = EvalConfig::new(root.path(), &predictions);
@@ -318,7 +227,8 @@ fn kim_on_3rscan_needs_colour_frames_of_the_rendered_size() {
     // read in parallel: any of the first scan's) and the size it needs (the portrait rendered
     // depth, 540 x 960).
     let root = tempfile::tempdir().expect("temp dir");
-    copy_tree(&fross_fixture().join("input"), root.path());
+    workspace_tests::copy_tree(&fross_fixture().join("input"), root.path(), &|_| true)
+        .expect("fixture copy");
     let cli = replica_ssg::cli::Cli::try_parse_from([
         "replica-ssg",
         "fross",

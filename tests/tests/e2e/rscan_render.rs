@@ -84,21 +84,7 @@ fn rendered_depth_and_instances_agree_with_a_cpu_ray_cast() {
     // After rendering, labels and export-2dsg: no error and no warning but the empty train and
     // validation splits of the generated root (it has one test scan).
     assert_eq!(errors(&diagnose(root.path())), Vec::<String>::new());
-    run(&[
-        "replica-ssg",
-        "labels",
-        "3dssg-to-scannet",
-        "--dataset",
-        path,
-    ]);
-    run(&[
-        "replica-ssg",
-        "export-2dsg",
-        "--dataset",
-        path,
-        "--label-set",
-        "scannet20",
-    ]);
+    workspace_tests::scannet_labels_and_export(path).expect("labels and export-2dsg");
     let problems = diagnose(root.path());
     assert_eq!(problems.len(), 2, "{problems:?}");
     for (problem, split) in problems

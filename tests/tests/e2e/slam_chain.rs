@@ -87,20 +87,12 @@ fn import(
         .join("data")
         .join(scene)
         .join("CameraTrajectory.txt");
-    run_cli([
-        "slam",
-        "import",
-        "--dataset",
+    workspace_tests::slam_import(
         root,
-        "--scene",
         scene,
-        "--trajectory",
-        &trajectory.display().to_string(),
-        "--lost",
-        policy,
-        "--anchor",
-        anchor,
-    ])
+        &trajectory,
+        &["--lost", policy, "--anchor", anchor],
+    )
 }
 
 fn slam_pose(root: &str, scene: &str, frame: usize) -> std::path::PathBuf {

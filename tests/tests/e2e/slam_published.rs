@@ -87,17 +87,7 @@ fn import_writes_the_published_slam_poses() {
             .join("fixtures/slam/published")
             .join(scene)
             .join("CameraTrajectory.txt");
-        run_cli([
-            "slam",
-            "import",
-            "--dataset",
-            &root,
-            "--scene",
-            scene,
-            "--trajectory",
-            &trajectory.display().to_string(),
-        ])
-        .expect("slam import");
+        workspace_tests::slam_import(&root, scene, &trajectory, &[]).expect("slam import");
         let sequence = dataset.path().join("data").join(scene).join("sequence");
         let mut ours = Vec::new();
         for frame in 0..80 {
