@@ -85,21 +85,6 @@ pub fn egtr_box(class: u32, center_size: [f32; 4], width: u32, height: u32) -> F
     }
 }
 
-/// A version 1 box: `x = trunc(x1)`, `w = trunc(x2 - x1)`, centre `x + w / 2` (integer division).
-#[must_use]
-pub fn corner_box(class: u32, corners: [f64; 4]) -> FrameObject {
-    let [x1, y1, x2, y2] = corners;
-    let (x, y) = (x1.trunc() as i64, y1.trunc() as i64);
-    let (w, h) = ((x2 - x1).trunc() as i64, (y2 - y1).trunc() as i64);
-    FrameObject {
-        class,
-        center_u: x + w / 2,
-        center_v: y + h / 2,
-        width: w,
-        height: h,
-    }
-}
-
 /// Whether a best score is kept under the rule.
 fn kept(score: f64, options: &FilterOptions) -> bool {
     match options.filter {
@@ -125,7 +110,8 @@ pub fn detect(
                     continue;
                 };
                 if kept(score, options) {
-                    out.objects.push(corner_box(class, b.corners));
+                    out.objects
+                        .push(FrameObject::from_corners(class, b.corners));
                     out.query.push(i);
                     out.scores.push(score);
                 }

@@ -339,11 +339,8 @@ fn csv_record(text: &str) -> Option<(Vec<String>, &str)> {
 /// [`SchemaError::TextLine`] naming the record for a wrong header, an unclosed quote, a record
 /// without five fields or a value that is not a non-negative integer.
 pub fn parse_stats_csv(text: &str, path: &Path) -> Result<Vec<StatsCsvRow>> {
-    let error = |line: usize, expected: &str, found: &str| SchemaError::TextLine {
-        path: path.to_path_buf(),
-        line,
-        expected: expected.to_owned(),
-        found: found.to_owned(),
+    let error = |line: usize, expected: &str, found: &str| {
+        SchemaError::text_line(line, expected, found, path)
     };
     let mut rest = text;
     let mut rows = Vec::new();

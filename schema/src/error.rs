@@ -3,7 +3,7 @@
 //! Every message names the place (a JSON path, a line and column, a line number or a byte offset),
 //! what was expected and what was found, and ends with the file.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// An error reading, parsing, checking or writing a dataset file.
 #[derive(Debug, thiserror::Error)]
@@ -108,6 +108,31 @@ fn format_location(location: Option<(usize, usize)>) -> String {
 
 /// Result type of this crate.
 pub type Result<T, E = SchemaError> = std::result::Result<T, E>;
+
+impl SchemaError {
+    /// [`SchemaError::TextLine`]: line `line` (1-based) of `path` should hold `expected` and
+    /// holds `found`.
+    #[must_use]
+    pub fn text_line(line: usize, expected: &str, found: &str, path: &Path) -> Self {
+        Self::TextLine {
+            line,
+            expected: expected.to_owned(),
+            found: found.to_owned(),
+            path: path.to_path_buf(),
+        }
+    }
+
+    /// [`SchemaError::Invalid`] at the end of a `key = value` file that lacks the key `key`.
+    #[must_use]
+    pub fn missing_key(key: &str, path: &Path) -> Self {
+        Self::Invalid {
+            place: "end of file".to_owned(),
+            line_column: None,
+            message: format!("missing key {key}"),
+            path: path.to_path_buf(),
+        }
+    }
+}
 
 /// An error and its causes (`source()`, recursively) joined by `": "`, each printed once: the
 /// one-line form the command line and the annotator show. Messages in this workspace never

@@ -46,11 +46,8 @@ impl InstanceCloud {
     /// [`SchemaError::TextLine`] naming the line for a bad header, a missing property, a value
     /// that does not parse or does not fit its type, or fewer vertex lines than declared.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let error = |line: usize, expected: &str, found: &str| SchemaError::TextLine {
-            line,
-            expected: expected.to_owned(),
-            found: found.to_owned(),
-            path: path.to_path_buf(),
+        let error = |line: usize, expected: &str, found: &str| {
+            SchemaError::text_line(line, expected, found, path)
         };
         let mut lines = text
             .lines()

@@ -88,12 +88,17 @@ impl SequenceInfo {
                 continue;
             }
             let Some((key, value)) = trimmed.split_once('=') else {
-                return Err(line_error(line, "a line `key = value`", raw, path));
+                return Err(SchemaError::text_line(
+                    line,
+                    "a line `key = value`",
+                    raw,
+                    path,
+                ));
             };
             let key = key.trim();
             if let Some(slot) = INFO_KEYS.iter().position(|known| *known == key) {
                 if let Some((first, _)) = values[slot] {
-                    return Err(line_error(
+                    return Err(SchemaError::text_line(
                         line,
                         &format!("{key} only once (first on line {first})"),
                         raw,
@@ -104,17 +109,12 @@ impl SequenceInfo {
             }
         }
         let get = |slot: usize| -> Result<(usize, &str)> {
-            values[slot].ok_or_else(|| SchemaError::Invalid {
-                line_column: None,
-                place: "end of file".to_owned(),
-                message: format!("missing key {}", INFO_KEYS[slot]),
-                path: path.to_path_buf(),
-            })
+            values[slot].ok_or_else(|| SchemaError::missing_key(INFO_KEYS[slot], path))
         };
         let integer = |slot: usize| -> Result<u32> {
             let (line, value) = get(slot)?;
             value.parse().map_err(|_| {
-                line_error(
+                SchemaError::text_line(
                     line,
                     &format!("a non-negative integer for {}", INFO_KEYS[slot]),
                     value,
@@ -132,7 +132,7 @@ impl SequenceInfo {
                     .ok()
                     .filter(|v: &f64| v.is_finite())
                     .ok_or_else(|| {
-                        line_error(
+                        SchemaError::text_line(
                             line,
                             &format!("a finite number in {}", INFO_KEYS[slot]),
                             word,
@@ -145,7 +145,7 @@ impl SequenceInfo {
                 count += 1;
             }
             if count != 16 {
-                return Err(line_error(
+                return Err(SchemaError::text_line(
                     line,
                     &format!("16 numbers (a row-major 4x4) for {}", INFO_KEYS[slot]),
                     value,
@@ -162,7 +162,7 @@ impl SequenceInfo {
                 && m[10] == 1.0
                 && m[15] == 1.0;
             if !pattern_ok || m[0] <= 0.0 || m[5] <= 0.0 {
-                return Err(line_error(
+                return Err(SchemaError::text_line(
                     line,
                     "an intrinsic `fx 0 cx 0 0 fy cy 0 0 0 1 0 0 0 0 1` with fx, fy > 0",
                     get(slot)?.1,
@@ -182,7 +182,7 @@ impl SequenceInfo {
             let value = integer(slot)?;
             if value == 0 || value > MAX_IMAGE_SIDE {
                 let (line, text) = get(slot)?;
-                return Err(line_error(
+                return Err(SchemaError::text_line(
                     line,
                     &format!(
                         "{} in 1..={MAX_IMAGE_SIDE} pixels (the image size limit)",
@@ -198,7 +198,7 @@ impl SequenceInfo {
         let depth = intrinsics(side(2)?, side(3)?, 7)?;
         let (frames_line, frames_text) = get(9)?;
         let num_frames = frames_text.parse().map_err(|_| {
-            line_error(
+            SchemaError::text_line(
                 frames_line,
                 "a non-negative integer for m_frames.size",
                 frames_text,
@@ -302,15 +302,6 @@ fn integer_or_repr(value: f64) -> String {
     }
 }
 
-fn line_error(line: usize, expected: &str, found: &str, path: &Path) -> SchemaError {
-    SchemaError::TextLine {
-        line,
-        expected: expected.to_owned(),
-        found: found.to_owned(),
-        path: path.to_path_buf(),
-    }
-}
-
 /// Parses exactly `N` whitespace-separated numbers of line `line`.
 fn numbers<const N: usize>(text: &str, line: usize, what: &str, path: &Path) -> Result<[f64; N]> {
     let mut out = [0.0; N];
@@ -320,14 +311,16 @@ fn numbers<const N: usize>(text: &str, line: usize, what: &str, path: &Path) -> 
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| line_error(line, &format!("a finite number in {what}"), word, path))?;
+            .ok_or_else(|| {
+                SchemaError::text_line(line, &format!("a finite number in {what}"), word, path)
+            })?;
         if let Some(cell) = out.get_mut(count) {
             *cell = value;
         }
         count += 1;
     }
     if count != N {
-        return Err(line_error(
+        return Err(SchemaError::text_line(
             line,
             &format!("{N} numbers ({what})"),
             text,
@@ -351,16 +344,26 @@ pub fn parse_pose_txt(text: &str, path: &Path) -> Result<Pose> {
             continue;
         }
         if count == 4 {
-            return Err(line_error(index + 1, "only 4 lines", line, path));
+            return Err(SchemaError::text_line(
+                index + 1,
+                "only 4 lines",
+                line,
+                path,
+            ));
         }
         rows[count] = numbers::<4>(line, index + 1, "a row of the 4x4 pose", path)?;
         count += 1;
         if count == 4 && rows[3] != [0.0, 0.0, 0.0, 1.0] {
-            return Err(line_error(index + 1, "the last row `0 0 0 1`", line, path));
+            return Err(SchemaError::text_line(
+                index + 1,
+                "the last row `0 0 0 1`",
+                line,
+                path,
+            ));
         }
     }
     if count != 4 {
-        return Err(line_error(
+        return Err(SchemaError::text_line(
             text.lines().count() + 1,
             "4 lines of 4 numbers",
             "end of file",
@@ -479,7 +482,7 @@ pub fn parse_boxes(text: &str, path: &Path) -> Result<Vec<InstanceBox>> {
         let mut count = 0;
         for word in line.split_ascii_whitespace() {
             let value: u32 = word.parse().map_err(|_| {
-                line_error(
+                SchemaError::text_line(
                     index + 1,
                     "a non-negative integer in `id x1 y1 x2 y2`",
                     word,
@@ -493,7 +496,7 @@ pub fn parse_boxes(text: &str, path: &Path) -> Result<Vec<InstanceBox>> {
         }
         let [id, x1, y1, x2, y2] = values;
         if count != 5 {
-            return Err(line_error(
+            return Err(SchemaError::text_line(
                 index + 1,
                 "5 integers `id x1 y1 x2 y2`",
                 line,
@@ -501,7 +504,12 @@ pub fn parse_boxes(text: &str, path: &Path) -> Result<Vec<InstanceBox>> {
             ));
         }
         if x1 > x2 || y1 > y2 {
-            return Err(line_error(index + 1, "x1 <= x2 and y1 <= y2", line, path));
+            return Err(SchemaError::text_line(
+                index + 1,
+                "x1 <= x2 and y1 <= y2",
+                line,
+                path,
+            ));
         }
         boxes.push(InstanceBox {
             id: InstanceId(id),

@@ -20,19 +20,10 @@ use crate::camera::Pose;
 use crate::error::{Result, SchemaError};
 use crate::io::{self, JsonNode, JsonStyle};
 
-fn line_error(line: usize, expected: &str, found: &str, path: &Path) -> SchemaError {
-    SchemaError::TextLine {
-        line,
-        expected: expected.to_owned(),
-        found: found.to_owned(),
-        path: path.to_path_buf(),
-    }
-}
-
 fn parse_number(word: &str, line: usize, what: &str, path: &Path) -> Result<f64> {
     match word.parse::<f64>() {
         Ok(value) if value.is_finite() => Ok(value),
-        _ => Err(line_error(
+        _ => Err(SchemaError::text_line(
             line,
             &format!("a finite number ({what})"),
             word,
@@ -96,7 +87,7 @@ impl Association {
         for (line, raw) in data_lines(text) {
             let words: Vec<&str> = raw.split_ascii_whitespace().collect();
             let [t_rgb, rgb, t_depth, depth] = words[..] else {
-                return Err(line_error(
+                return Err(SchemaError::text_line(
                     line,
                     "4 fields `t_rgb rgb_path t_depth depth_path`",
                     raw,
@@ -195,7 +186,7 @@ impl TumTrajectory {
                 count += 1;
             }
             if count != 8 {
-                return Err(line_error(
+                return Err(SchemaError::text_line(
                     line,
                     "8 numbers `timestamp tx ty tz qx qy qz qw`",
                     raw,
@@ -205,7 +196,12 @@ impl TumTrajectory {
             let [t, tx, ty, tz, qx, qy, qz, qw] = values;
             let rotation = DQuat::from_xyzw(qx, qy, qz, qw);
             if rotation.length_squared() == 0.0 {
-                return Err(line_error(line, "a non-zero quaternion", raw, path));
+                return Err(SchemaError::text_line(
+                    line,
+                    "a non-zero quaternion",
+                    raw,
+                    path,
+                ));
             }
             poses.push(TumPose {
                 timestamp: t,
@@ -420,7 +416,7 @@ impl OrbSlamSettings {
             };
             if let Some(slot) = KEYS.iter().position(|k| *k == key.trim()) {
                 if values[slot].is_some() {
-                    return Err(line_error(
+                    return Err(SchemaError::text_line(
                         index + 1,
                         &format!("{key} only once"),
                         raw,
@@ -430,14 +426,8 @@ impl OrbSlamSettings {
                 values[slot] = Some((index + 1, value.trim()));
             }
         }
-        let get = |slot: usize| {
-            values[slot].ok_or_else(|| SchemaError::Invalid {
-                place: "end of file".to_owned(),
-                line_column: None,
-                message: format!("missing key {}", KEYS[slot]),
-                path: path.to_path_buf(),
-            })
-        };
+        let get =
+            |slot: usize| values[slot].ok_or_else(|| SchemaError::missing_key(KEYS[slot], path));
         let float = |slot: usize| -> Result<f64> {
             let (line, value) = get(slot)?;
             parse_number(value, line, KEYS[slot], path)
@@ -445,7 +435,7 @@ impl OrbSlamSettings {
         let integer = |slot: usize| -> Result<u32> {
             let (line, value) = get(slot)?;
             value.parse().map_err(|_| {
-                line_error(
+                SchemaError::text_line(
                     line,
                     &format!("a non-negative integer ({})", KEYS[slot]),
                     value,

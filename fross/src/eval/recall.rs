@@ -77,6 +77,17 @@ pub struct ClassRecall {
     pub total: usize,
 }
 
+/// Counts one ground-truth instance of `class` in `classes`, a hit when `hit`.
+fn count_class(classes: &mut BTreeMap<u32, ClassRecall>, class: u32, hit: bool) {
+    let entry = classes.entry(class).or_insert(ClassRecall {
+        class,
+        hits: 0,
+        total: 0,
+    });
+    entry.total += 1;
+    entry.hits += usize::from(hit);
+}
+
 impl ClassRecall {
     /// `hits / total`.
     #[must_use]
@@ -204,13 +215,7 @@ pub fn evaluate(
                 }
                 None => UNMATCHED_RANK,
             };
-            let entry = object_classes.entry(object.class).or_insert(ClassRecall {
-                class: object.class,
-                hits: 0,
-                total: 0,
-            });
-            entry.total += 1;
-            entry.hits += usize::from(rank == 0);
+            count_class(&mut object_classes, object.class, rank == 0);
             report.objects.push(ObjectResult {
                 scene: scene_index,
                 id: object.id,
@@ -242,15 +247,11 @@ pub fn evaluate(
                 }
                 _ => (UNMATCHED_RANK, false),
             };
-            let entry = predicate_classes
-                .entry(triplet.predicate)
-                .or_insert(ClassRecall {
-                    class: triplet.predicate,
-                    hits: 0,
-                    total: 0,
-                });
-            entry.total += 1;
-            entry.hits += usize::from(predicate_rank == 0);
+            count_class(
+                &mut predicate_classes,
+                triplet.predicate,
+                predicate_rank == 0,
+            );
             report.triplets.push(TripletResult {
                 scene: scene_index,
                 subject_id: triplet.subject_id,

@@ -112,11 +112,8 @@ impl LabelMesh {
     /// property or out of its type's range, a face that is not a triangle or indexes a missing
     /// vertex, or fewer lines than the header announces.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let error = |line: usize, expected: &str, found: &str| SchemaError::TextLine {
-            line,
-            expected: expected.to_owned(),
-            found: found.to_owned(),
-            path: path.to_path_buf(),
+        let error = |line: usize, expected: &str, found: &str| {
+            SchemaError::text_line(line, expected, found, path)
         };
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
         let mut next = |expected: &str| {
