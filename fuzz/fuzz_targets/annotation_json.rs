@@ -1,13 +1,13 @@
 //! Every JSON annotation file of `ReplicaSSG/` and Replica's `info_semantic.json`, and the split
 //! lists: the first byte picks the reader. Never a panic.
 #![no_main]
+#[path = "common.rs"]
+mod common;
+
 use std::path::Path;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    let Some((&which, rest)) = data.split_first() else {
-        return;
-    };
-    let Ok(text) = std::str::from_utf8(rest) else {
+    let Some((which, text)) = common::selector_and_text(data) else {
         return;
     };
     let path = Path::new("f.json");

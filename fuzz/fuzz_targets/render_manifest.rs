@@ -1,15 +1,15 @@
 //! The render manifest `_render.json` and the frame log `_frames.jsonl` (the first byte
 //! picks). Never a panic; an accepted manifest writes back and reads back equal.
 #![no_main]
+#[path = "common.rs"]
+mod common;
+
 use std::path::Path;
 
 use schema::render_manifest::{FrameLog, RenderSettings};
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    let Some((&which, rest)) = data.split_first() else {
-        return;
-    };
-    let Ok(text) = std::str::from_utf8(rest) else {
+    let Some((which, text)) = common::selector_and_text(data) else {
         return;
     };
     if which % 2 == 0 {

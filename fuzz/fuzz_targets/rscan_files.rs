@@ -2,15 +2,15 @@
 //! `3dssg_to_scannet.json`, `semseg.v2.json` and rio's `visibility.txt` (the first byte picks).
 //! Never a panic.
 #![no_main]
+#[path = "common.rs"]
+mod common;
+
 use std::path::Path;
 
 use schema::rscan::{LabelMesh, ScanNetMapping, SemsegFile, SsgObjectsFile};
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    let Some((&which, rest)) = data.split_first() else {
-        return;
-    };
-    let Ok(text) = std::str::from_utf8(rest) else {
+    let Some((which, text)) = common::selector_and_text(data) else {
         return;
     };
     let path = Path::new("f");

@@ -2,15 +2,15 @@
 //! `CameraTrajectory.txt`), `orbslam3_settings.yaml` and `slam_import.json` (the first byte
 //! picks). Never a panic; an accepted file writes back and reads back equal.
 #![no_main]
+#[path = "common.rs"]
+mod common;
+
 use std::path::Path;
 
 use schema::slam::{Association, OrbSlamSettings, SlamImportRecord, TumStyle, TumTrajectory};
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    let Some((&which, rest)) = data.split_first() else {
-        return;
-    };
-    let Ok(text) = std::str::from_utf8(rest) else {
+    let Some((which, text)) = common::selector_and_text(data) else {
         return;
     };
     let path = Path::new("f");
