@@ -98,3 +98,42 @@ pub fn assert_scene_matches(scene: &ScenePredictions, expected: &Value) {
     assert!(!theirs.is_empty(), "{}: the fixture has edges", scene.scene);
     assert_eq!(ours, theirs, "{}: edges and counts", scene.scene);
 }
+
+/// Asserts that the ranks of our `eval --json` report `ours` are those of the published
+/// `evaluate.py` output `theirs`: per ground-truth object its scan, id, class and rank, per
+/// triplet its scan, ids, predicate and predicate rank, and a relationship hit exactly where
+/// the published relationship rank is 0.
+///
+/// # Panics
+/// At the first difference, naming the object or triplet.
+pub fn assert_ranks_match(ours: &Value, theirs: &Value) {
+    let ranks = |report: &Value, kind: &str| -> Vec<Value> {
+        report["ranks"][kind].as_array().expect("ranks").clone()
+    };
+    let (our_objects, their_objects) = (ranks(ours, "objects"), ranks(theirs, "objects"));
+    assert_eq!(our_objects.len(), their_objects.len(), "ranked objects");
+    for (o, t) in our_objects.iter().zip(&their_objects) {
+        for field in ["scan", "id", "class", "rank"] {
+            assert_eq!(o[field], t[field], "object {t}: {field}");
+        }
+    }
+    let (our_triplets, their_triplets) =
+        (ranks(ours, "relationships"), ranks(theirs, "relationships"));
+    assert_eq!(our_triplets.len(), their_triplets.len(), "ranked triplets");
+    for (o, t) in our_triplets.iter().zip(&their_triplets) {
+        for field in [
+            "scan",
+            "subject_id",
+            "object_id",
+            "predicate",
+            "predicate_rank",
+        ] {
+            assert_eq!(o[field], t[field], "triplet {t}: {field}");
+        }
+        assert_eq!(
+            o["relationship_hit"].as_bool(),
+            Some(t["relationship_rank"].as_u64() == Some(0)),
+            "triplet {t}: relationship hit"
+        );
+    }
+}

@@ -9,7 +9,7 @@ use ::fross::keyframe::KeyframeStrategy;
 use replica_ssg::commands::eval::{self, EvalConfig};
 use replica_ssg::commands::fross::{self, FrossConfig};
 use serde_json::Value;
-use workspace_tests::golden::assert_scene_matches;
+use workspace_tests::golden::{assert_ranks_match, assert_scene_matches};
 
 fn fixture() -> PathBuf {
     workspace_tests::fross_fixture()
@@ -87,33 +87,7 @@ fn check_eval(predictions: PathBuf, reference_name: &str) {
         }
     }
     assert_eq!(ours["gt_counts"], theirs["gt_counts"]);
-    let our_objects = ours["ranks"]["objects"].as_array().expect("ranks");
-    let their_objects = theirs["ranks"]["objects"].as_array().expect("ranks");
-    assert_eq!(our_objects.len(), their_objects.len());
-    for (o, t) in our_objects.iter().zip(their_objects) {
-        for field in ["scan", "id", "class", "rank"] {
-            assert_eq!(o[field], t[field], "object {t}: {field}");
-        }
-    }
-    let our_triplets = ours["ranks"]["relationships"].as_array().expect("ranks");
-    let their_triplets = theirs["ranks"]["relationships"].as_array().expect("ranks");
-    assert_eq!(our_triplets.len(), their_triplets.len());
-    for (o, t) in our_triplets.iter().zip(their_triplets) {
-        for field in [
-            "scan",
-            "subject_id",
-            "object_id",
-            "predicate",
-            "predicate_rank",
-        ] {
-            assert_eq!(o[field], t[field], "triplet {t}: {field}");
-        }
-        assert_eq!(
-            o["relationship_hit"].as_bool(),
-            Some(t["relationship_rank"].as_u64() == Some(0)),
-            "triplet {t}: relationship hit"
-        );
-    }
+    assert_ranks_match(&ours, &theirs);
     // The published figures quoted in the fixture README, at 0.85.
     if reference_name == "eval_hell0.85.json" {
         assert_eq!(f(&ours["object_recall_at_1"]), 29.0 / 34.0);

@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use clap::Parser as _;
 use replica_ssg::commands::eval::{self, EvalConfig};
 use schema::LabelCategories;
-use workspace_tests::golden::assert_scene_matches;
+use workspace_tests::golden::{assert_ranks_match, assert_scene_matches};
 
 fn fixture() -> PathBuf {
     workspace_tests::tests_dir().join("fixtures/3rscan")
@@ -174,36 +174,7 @@ fn check_against_published(hellinger: &str) {
             assert_eq!(number(&o[name]), number(value), "{key}.{name}");
         }
     }
-    let (o, t) = (&ours["ranks"]["objects"], &theirs["ranks"]["objects"]);
-    let (o, t) = (o.as_array().expect("ranks"), t.as_array().expect("ranks"));
-    assert_eq!(o.len(), t.len());
-    for (o, t) in o.iter().zip(t) {
-        for field in ["scan", "id", "class", "rank"] {
-            assert_eq!(o[field], t[field], "object {t}: {field}");
-        }
-    }
-    let (o, t) = (
-        &ours["ranks"]["relationships"],
-        &theirs["ranks"]["relationships"],
-    );
-    let (o, t) = (o.as_array().expect("ranks"), t.as_array().expect("ranks"));
-    assert_eq!(o.len(), t.len());
-    for (o, t) in o.iter().zip(t) {
-        for field in [
-            "scan",
-            "subject_id",
-            "object_id",
-            "predicate",
-            "predicate_rank",
-        ] {
-            assert_eq!(o[field], t[field], "triplet {t}: {field}");
-        }
-        assert_eq!(
-            o["relationship_hit"].as_bool(),
-            Some(t["relationship_rank"].as_u64() == Some(0)),
-            "triplet {t}: relationship hit"
-        );
-    }
+    assert_ranks_match(&ours, &theirs);
 }
 
 #[test]

@@ -417,14 +417,8 @@ mod tests {
 
     #[test]
     fn mirrored_principal_point_and_doubled_field_of_view() {
-        let k = Intrinsics {
-            width: 960,
-            height: 540,
-            fx: 877.5,
-            fy: 877.5,
-            cx: 479.75,
-            cy: 269.75,
-        };
+        // 3RScan's colour camera: 960 x 540, f = 877.5, principal point (479.75, 269.75).
+        let k = crate::commands::rscan::synth::COLOR_INTRINSICS;
         let r = render_intrinsics(&k);
         assert_eq!((r.cx, r.cy), (479.75, 270.25));
         let t = truncation_intrinsics(&k);
