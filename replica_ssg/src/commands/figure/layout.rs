@@ -100,6 +100,45 @@ fn name(names: &[String], index: u32) -> String {
         .unwrap_or_else(|| format!("#{index}"))
 }
 
+/// How a relationship is drawn: an arrow in its predicate's colour along a curve, shortened by
+/// `gap` at its ends, with the predicate's name (`label_size` points) at the curve's middle.
+struct PredicateArrow {
+    label_size: f64,
+    gap: f64,
+}
+
+impl PredicateArrow {
+    /// The label and the arrow of `predicate` from `from` to `to`, the curve bent by `bend`.
+    fn shapes(
+        &self,
+        from: DVec2,
+        to: DVec2,
+        bend: f64,
+        predicate: u32,
+        predicates: &[String],
+        style: &Style,
+    ) -> (Shape, Shape) {
+        let color = predicate_color(predicate);
+        let mut points = curve(from, to, bend);
+        let label = Shape::Label {
+            anchor: points[CURVE_POINTS / 2],
+            align: Align::Center,
+            text: name(predicates, predicate),
+            background: color,
+            color: text_color_on(color),
+            size: self.label_size,
+        };
+        shorten(&mut points, self.gap);
+        let arrow = Shape::Arrow {
+            points,
+            color,
+            width: style.line_width * 0.75,
+            head: style.line_width * 5.0,
+        };
+        (label, arrow)
+    }
+}
+
 /// The shapes of a projected 3D scene graph: each node's ellipse (class colour) and a dot at its
 /// projected mean, each edge as an arrow between the means (predicate colour) labelled with its
 /// predicate at its middle, and the class labels on top. Nodes whose ellipse misses the image and
@@ -140,23 +179,14 @@ pub fn graph_shapes(
     let pairs: Vec<(usize, usize)> = edges.iter().map(|e| (e.subject, e.object)).collect();
     let mut labels = Vec::new();
     for (edge, bend) in edges.iter().zip(curvatures(&pairs)) {
-        let color = predicate_color(edge.predicate);
-        let mut points = curve(edge.from, edge.to, bend);
-        labels.push(Shape::Label {
-            anchor: points[CURVE_POINTS / 2],
-            align: Align::Center,
-            text: name(predicates, edge.predicate),
-            background: color,
-            color: text_color_on(color),
-            size: style.font_size * 0.85,
-        });
-        shorten(&mut points, style.line_width * 3.0);
-        shapes.push(Shape::Arrow {
-            points,
-            color,
-            width: style.line_width * 0.75,
-            head: style.line_width * 5.0,
-        });
+        let arrow = PredicateArrow {
+            label_size: style.font_size * 0.85,
+            gap: style.line_width * 3.0,
+        };
+        let (label, shape) =
+            arrow.shapes(edge.from, edge.to, bend, edge.predicate, predicates, style);
+        labels.push(label);
+        shapes.push(shape);
     }
     for (node, _) in view.nodes.iter().zip(&visible).filter(|(_, v)| **v) {
         if let Some(mean) = node.mean {
@@ -240,23 +270,20 @@ pub fn frame_shapes(
             let (min, max) = corners(b);
             (min + max) * 0.5
         };
-        let color = predicate_color(predicate);
-        let mut points = curve(center(subject), center(object), bend);
-        labels.push(Shape::Label {
-            anchor: points[CURVE_POINTS / 2],
-            align: Align::Center,
-            text: name(predicates, predicate),
-            background: color,
-            color: text_color_on(color),
-            size: style.font_size * 0.8,
-        });
-        shorten(&mut points, style.line_width * 2.0);
-        shapes.push(Shape::Arrow {
-            points,
-            color,
-            width: style.line_width * 0.75,
-            head: style.line_width * 5.0,
-        });
+        let arrow = PredicateArrow {
+            label_size: style.font_size * 0.8,
+            gap: style.line_width * 2.0,
+        };
+        let (label, shape) = arrow.shapes(
+            center(subject),
+            center(object),
+            bend,
+            predicate,
+            predicates,
+            style,
+        );
+        labels.push(label);
+        shapes.push(shape);
     }
     shapes.extend(labels);
     shapes
