@@ -15,6 +15,24 @@ pub const VERTEX_PROPERTIES: &str = "property float x\nproperty float y\npropert
 property float nx\nproperty float ny\nproperty float nz\n\
 property uchar red\nproperty uchar green\nproperty uchar blue\n";
 
+/// Relationships (subject class, predicate, object class) that the furnished room of `synth`
+/// has for every seed: its structure is fixed, only sizes and positions vary (the objects of
+/// `synth/layout.rs` and the rules of `synth/relations.rs`).
+pub const ROOM_FACTS: [(&str, &str, &str); 12] = [
+    ("cup", "on", "table"),
+    ("bowl", "on", "table"),
+    ("vase", "on", "table"),
+    ("cushion", "on", "sofa"),
+    ("book", "in", "shelf"),
+    ("indoor-plant", "in", "pot"),
+    ("lamp", "above", "table"),
+    ("table", "under", "lamp"),
+    ("table", "with", "chair"),
+    ("chair", "near", "chair"),
+    ("cup", "near", "cup"),
+    ("cushion", "near", "cushion"),
+];
+
 /// Runs `synth` (small scale) into `root`.
 pub fn synth(root: &Path, scene: &str, seed: u64) {
     let args = SynthConfig::new(root, scene, seed);

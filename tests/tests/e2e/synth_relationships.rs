@@ -6,7 +6,7 @@ use crate::synth_common;
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use synth_common::{instance_bounds, published_mapping, read_json, read_ply, synth};
+use synth_common::{ROOM_FACTS, instance_bounds, published_mapping, read_json, read_ply, synth};
 
 type Bounds = ([f64; 3], [f64; 3]);
 
@@ -138,20 +138,7 @@ fn relationships_are_true_of_the_geometry() {
                 .iter()
                 .any(|(s, o, q)| q == p && class_of[s] == sc && class_of[o] == oc)
         };
-        for (s, p, o) in [
-            ("cup", "on", "table"),
-            ("bowl", "on", "table"),
-            ("vase", "on", "table"),
-            ("cushion", "on", "sofa"),
-            ("book", "in", "shelf"),
-            ("indoor-plant", "in", "pot"),
-            ("lamp", "above", "table"),
-            ("table", "under", "lamp"),
-            ("table", "with", "chair"),
-            ("chair", "near", "chair"),
-            ("cup", "near", "cup"),
-            ("cushion", "near", "cushion"),
-        ] {
+        for &(s, p, o) in &ROOM_FACTS {
             assert!(has(s, p, o), "seed {seed}: no {s} {p} {o}");
         }
     }

@@ -8,6 +8,8 @@ use std::collections::BTreeSet;
 use glam::DVec3;
 use replica_ssg::commands::synth::{Scale, generate};
 
+use crate::synth_common::ROOM_FACTS;
+
 #[test]
 fn every_seed_gives_a_complete_room() {
     let mapping: serde_json::Value = serde_json::from_str(
@@ -26,20 +28,7 @@ fn every_seed_gives_a_complete_room() {
             .iter()
             .map(|r| (class_of(r.subject), r.predicate, class_of(r.object)))
             .collect();
-        for fact in [
-            ("cup", "on", "table"),
-            ("bowl", "on", "table"),
-            ("vase", "on", "table"),
-            ("cushion", "on", "sofa"),
-            ("book", "in", "shelf"),
-            ("indoor-plant", "in", "pot"),
-            ("lamp", "above", "table"),
-            ("table", "under", "lamp"),
-            ("table", "with", "chair"),
-            ("chair", "near", "chair"),
-            ("cup", "near", "cup"),
-            ("cushion", "near", "cushion"),
-        ] {
+        for fact in ROOM_FACTS {
             if !triplets.contains(&fact) {
                 failures.push(format!("seed {seed}: no {fact:?}"));
             }
