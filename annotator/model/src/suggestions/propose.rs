@@ -222,6 +222,15 @@ fn height_words(gap_m: f64) -> String {
     }
 }
 
+/// The shapes of the `eligible` objects' boxes, by id.
+fn eligible_shapes(boxes: &BTreeMap<u32, WorldBox>, eligible: &BTreeSet<u32>) -> Vec<Shape> {
+    boxes
+        .iter()
+        .filter(|(id, _)| eligible.contains(id))
+        .map(|(id, b)| Shape::new(*id, *b))
+        .collect()
+}
+
 /// Pairs of objects whose boxes are closer than `max_gap_m`, smaller id first, sorted.
 #[must_use]
 pub fn nearby_pairs(
@@ -229,11 +238,7 @@ pub fn nearby_pairs(
     eligible: &BTreeSet<u32>,
     max_gap_m: f64,
 ) -> Vec<[u32; 2]> {
-    let shapes: Vec<Shape> = boxes
-        .iter()
-        .filter(|(id, _)| eligible.contains(id))
-        .map(|(id, b)| Shape::new(*id, *b))
-        .collect();
+    let shapes = eligible_shapes(boxes, eligible);
     let mut out = Vec::new();
     for (i, a) in shapes.iter().enumerate() {
         for b in &shapes[i + 1..] {
@@ -255,11 +260,7 @@ pub fn suggest(
     name: &dyn Fn(u32) -> String,
     th: &Thresholds,
 ) -> Vec<Suggestion> {
-    let shapes: Vec<Shape> = boxes
-        .iter()
-        .filter(|(id, _)| eligible.contains(id))
-        .map(|(id, b)| Shape::new(*id, *b))
-        .collect();
+    let shapes = eligible_shapes(boxes, eligible);
     let mut out = Vec::new();
     // Unordered pairs already related by a vertical or containment rule (no `near` for them).
     let mut related: BTreeSet<[u32; 2]> = BTreeSet::new();
