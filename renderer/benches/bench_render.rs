@@ -150,14 +150,7 @@ fn bench_render(c: &mut Criterion) {
         ctx.adapter_name(),
         scene.name
     );
-    let intrinsics = Intrinsics {
-        width: 960,
-        height: 540,
-        fx: 480.0,
-        fy: 480.0,
-        cx: 480.0,
-        cy: 270.0,
-    };
+    let intrinsics = Intrinsics::from_hfov(960, 540, 90.0);
     let view = CameraView::with_habitat_clip(intrinsics, scene.world_from_camera);
     let start = std::time::Instant::now();
     let vertex_scene = SceneGpu::upload(

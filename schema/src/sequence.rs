@@ -763,14 +763,7 @@ mod tests {
             m_calibrationDepthIntrinsic = 480.0 0 480.0 0 0 480.0 270.0 0 0 0 1 0 0 0 0 1\n\
             m_calibrationDepthExtrinsic = 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n\
             m_frames.size = 3599\n";
-        let intrinsics = Intrinsics {
-            width: 960,
-            height: 540,
-            fx: 480.0,
-            fy: 480.0,
-            cx: 480.0,
-            cy: 270.0,
-        };
+        let intrinsics = Intrinsics::from_hfov(960, 540, 90.0);
         let info = SequenceInfo::new(intrinsics, 3599);
         assert_eq!(info.to_text(), expected);
         assert_eq!(
