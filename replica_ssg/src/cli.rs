@@ -77,7 +77,7 @@ impl Command {
         match self {
             Self::Validate(args) => validate::run(&args.try_into()?),
             Self::Synth(args) => synth::run(&args.try_into()?).map(done),
-            Self::Render(args) => render::run(&args.try_into()?).map(done),
+            Self::Render(args) => render::run_command(&args.try_into()?).map(done),
             Self::Objects(args) => objects::run(&args.try_into()?).map(done),
             Self::InstanceCloud(args) => instance_cloud::run(&args.try_into()?).map(done),
             Self::Export2dsg(args) => export_2dsg::run(&args.try_into()?).map(done),

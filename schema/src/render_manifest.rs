@@ -10,13 +10,19 @@
 //! {"format": "replica-ssg-render-manifest", "version": 1, "toolkit_version": "0.1.0",
 //!  "width": 960, "height": 540, "hfov": 90.0, "fps": 60.0, "seconds": 60.0,
 //!  "num_frames": 3599, "color": "ptex", "jitter": true,
-//!  "trajectory_hash": "fnv1a64:0123456789abcdef"}
+//!  "trajectory_hash": "fnv1a64:0123456789abcdef", "renderer": "cpu"}
 //! ```
 //!
+//! `renderer` ([`RENDERER_CPU`] or [`RENDERER_GPU`]) names who drew the frames: the two differ on
+//! a few silhouette pixels, so it is a byte-changing setting like the others. It is absent in
+//! manifests written before it was recorded and in those of `--poses-only` runs (no image drawn):
+//! [`RenderSettings::renderer`] is then `None`, "unknown".
+//!
 //! `_frames.jsonl`: lines `{"frame": 12, "files": {"color.jpg": 81234, ...}}` appended as frames
-//! complete (one `write` of a whole line, so concurrent shards of one sequence never interleave
-//! inside a line); a later line for the same frame replaces an earlier one, and a last line cut
-//! short by a kill is ignored.
+//! complete (one `write` of a whole line under the file's advisory lock, so concurrent shards
+//! of one sequence never interleave inside a line, also on NFS, where `O_APPEND` alone is not
+//! atomic across hosts); a later line for the same frame replaces an earlier one, and a last
+//! line cut short by a kill is ignored.
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -60,7 +66,16 @@ pub struct RenderSettings {
     pub jitter: bool,
     /// A hash of the keyframes the path was built from ([`trajectory_hash`]).
     pub trajectory_hash: String,
+    /// Who drew the frames: [`RENDERER_CPU`] or [`RENDERER_GPU`]; `None` when unknown (a
+    /// manifest of an older toolkit, or of a `--poses-only` run, which draws nothing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub renderer: Option<String>,
 }
+
+/// [`RenderSettings::renderer`] of frames drawn by the CPU rasteriser (`renderer::raster`).
+pub const RENDERER_CPU: &str = "cpu";
+/// [`RenderSettings::renderer`] of frames drawn by the GPU path (wgpu).
+pub const RENDERER_GPU: &str = "gpu";
 
 impl RenderSettings {
     /// File name inside `sequence/`.
@@ -91,6 +106,7 @@ impl RenderSettings {
             "trajectory_hash",
             self.trajectory_hash == other.trajectory_hash,
         );
+        check("renderer", self.renderer == other.renderer);
         out
     }
 
@@ -124,6 +140,15 @@ impl RenderSettings {
             return Err(invalid(
                 "$.version",
                 format!("expected version {VERSION}, found {}", self.version),
+            ));
+        }
+        if let Some(renderer) = &self.renderer
+            && renderer != RENDERER_CPU
+            && renderer != RENDERER_GPU
+        {
+            return Err(invalid(
+                "$.renderer",
+                format!("expected {RENDERER_CPU:?} or {RENDERER_GPU:?}, found {renderer:?}"),
             ));
         }
         for (place, value) in [
@@ -236,10 +261,13 @@ impl FrameLog {
         Ok(Self::parse(&String::from_utf8_lossy(&bytes)))
     }
 
-    /// Appends one record as one whole line (`O_APPEND`, one `write` call).
+    /// Appends one record as one whole line (`O_APPEND`, one `write` call), holding the file's
+    /// exclusive advisory lock meanwhile: `O_APPEND` alone is atomic on a local file system but
+    /// not across the hosts of an NFS mount, whose client appends at the end it last saw; taking
+    /// the lock makes it revalidate the size first, and releasing it flushes the line.
     ///
     /// # Errors
-    /// [`SchemaError::Write`].
+    /// [`SchemaError::Write`] (also when the file system refuses the lock).
     pub fn append(path: &Path, record: &FrameRecord) -> Result<()> {
         let write_error = |source| SchemaError::Write {
             path: path.to_path_buf(),
@@ -252,7 +280,9 @@ impl FrameLog {
             .append(true)
             .open(path)
             .map_err(write_error)?;
-        file.write_all(line.as_bytes()).map_err(write_error)
+        file.lock().map_err(write_error)?;
+        file.write_all(line.as_bytes()).map_err(write_error)?;
+        file.flush().map_err(write_error)
     }
 
     /// Whether `frame` has a record whose every file exists in `dir` with the recorded size.
@@ -285,6 +315,7 @@ mod tests {
             color: "ptex".into(),
             jitter: true,
             trajectory_hash: trajectory_hash(&[([0.0, 1.5, 0.0], [1.0, 0.0, 0.0, 0.0])]),
+            renderer: Some(RENDERER_CPU.into()),
         }
     }
 
@@ -301,7 +332,8 @@ mod tests {
         let mut other = s.clone();
         other.width = 480;
         other.jitter = false;
-        assert_eq!(s.differences(&other), ["width", "jitter"]);
+        other.renderer = Some(RENDERER_GPU.into());
+        assert_eq!(s.differences(&other), ["width", "jitter", "renderer"]);
         other.hfov = f64::NAN;
         assert!(
             other.write(&path).is_err(),
@@ -312,6 +344,26 @@ mod tests {
             .expect_err("bad")
             .to_string();
         assert!(message.contains("_render.json"), "{message}");
+    }
+
+    #[test]
+    fn a_manifest_without_the_renderer_reads_as_unknown() {
+        // The text an older toolkit wrote: every field but `renderer`.
+        let mut old = settings();
+        old.renderer = None;
+        let text = old.to_text();
+        assert!(!text.contains("renderer"), "{text}");
+        let path = Path::new("_render.json");
+        assert_eq!(RenderSettings::parse(&text, path).expect("parses"), old);
+        assert_eq!(
+            RenderSettings::parse(&settings().to_text(), path).expect("parses"),
+            settings()
+        );
+        let other = text.replace("}\n", ",\"renderer\":\"vulkan\"}\n");
+        let message = RenderSettings::parse(&other, path)
+            .expect_err("unknown renderer")
+            .to_string();
+        assert!(message.contains("renderer"), "{message}");
     }
 
     #[test]

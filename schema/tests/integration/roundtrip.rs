@@ -441,6 +441,7 @@ proptest! {
         num_frames in any::<usize>(),
         jitter in any::<bool>(),
         color in prop_oneof![Just("ptex"), Just("vertex")],
+        renderer in prop_oneof![Just(None), Just(Some("cpu".to_owned())), Just(Some("gpu".to_owned()))],
         keyframes in prop::collection::vec((prop::array::uniform3(finite()), prop::array::uniform4(finite())), 0..4),
     ) {
         let settings = RenderSettings {
@@ -456,6 +457,7 @@ proptest! {
             color: color.into(),
             jitter,
             trajectory_hash: schema::render_manifest::trajectory_hash(&keyframes),
+            renderer,
         };
         let (_dir, path) = temp_file("_render.json");
         settings.write(&path).expect("write");

@@ -27,6 +27,7 @@ mod fross_trace;
 mod reliability;
 mod render_poses_only;
 mod render_sequence;
+mod render_shards;
 mod rscan_labels_export;
 mod rscan_render;
 mod silent_drops;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clap::Parser as _;
-use replica_ssg::commands::render::RenderConfig;
+use replica_ssg::commands::render::RenderCommandConfig;
 use replica_ssg::commands::synth::SynthConfig;
 
 const SCENE: &str = "render_synth";
@@ -187,7 +187,9 @@ fn interrupted_and_resumed_equals_uninterrupted() {
     let replica_ssg::cli::Command::Render(args) = args.command else {
         panic!("render command");
     };
-    let args = RenderConfig::try_from(args).expect("validates");
+    let args = RenderCommandConfig::try_from(args)
+        .expect("validates")
+        .render;
     let summary = replica_ssg::commands::render::render(&args).expect("resume");
     assert_eq!(summary.skipped, 1, "only frame 0 was complete");
     assert_eq!(summary.rendered, 5);

@@ -52,17 +52,78 @@ pub fn frame_file_name(frame: usize, suffix: &str) -> String {
 /// the log) is not complete and is rendered again, to the same bytes.
 #[must_use]
 pub fn is_complete(dir: &Path, frame: usize, pose_text: &str, log: &FrameLog) -> bool {
-    let recorded = log.frames.get(&frame).is_some_and(|record| {
+    frame_problem(dir, frame, pose_text, log).is_none()
+}
+
+/// Why a frame is not complete ([`frame_problem`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FrameProblem {
+    /// `_frames.jsonl` has no whole record of the frame (never finished, or cut by a kill).
+    NoRecord,
+    /// A file of the frame is missing.
+    Missing(&'static str),
+    /// A file has another size than its record.
+    Size {
+        /// The file's suffix.
+        suffix: &'static str,
+        /// The size in the frame log.
+        recorded: u64,
+        /// The size on disk.
+        found: u64,
+    },
+    /// `pose.txt` is not the pose of the camera path for these settings.
+    Pose,
+}
+
+impl std::fmt::Display for FrameProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NoRecord => write!(f, "no record in {}", FrameLog::FILE_NAME),
+            Self::Missing(suffix) => write!(f, "{suffix} missing"),
+            Self::Size {
+                suffix,
+                recorded,
+                found,
+            } => write!(f, "{suffix} has {found} bytes, {recorded} recorded"),
+            Self::Pose => write!(f, "pose.txt is not the camera path's pose"),
+        }
+    }
+}
+
+/// The first reason `frame` is not complete in `dir` (see [`is_complete`]), checked in the order
+/// record, files (in [`FRAME_SUFFIXES`] order) and pose; `None` when complete.
+#[must_use]
+pub fn frame_problem(
+    dir: &Path,
+    frame: usize,
+    pose_text: &str,
+    log: &FrameLog,
+) -> Option<FrameProblem> {
+    let record = log.frames.get(&frame);
+    let Some(record) = record.filter(|record| {
         FRAME_SUFFIXES
             .iter()
             .all(|suffix| record.files.contains_key(*suffix))
-    });
-    recorded
-        && log.is_whole(dir, frame, |suffix| {
-            PathBuf::from(frame_file_name(frame, suffix))
-        })
-        && std::fs::read(dir.join(frame_file_name(frame, "pose.txt")))
-            .is_ok_and(|bytes| bytes == pose_text.as_bytes())
+    }) else {
+        return Some(FrameProblem::NoRecord);
+    };
+    for suffix in FRAME_SUFFIXES {
+        let recorded = record.files[suffix];
+        match std::fs::metadata(dir.join(frame_file_name(frame, suffix))) {
+            Err(_) => return Some(FrameProblem::Missing(suffix)),
+            Ok(meta) if meta.len() != recorded => {
+                return Some(FrameProblem::Size {
+                    suffix,
+                    recorded,
+                    found: meta.len(),
+                });
+            }
+            Ok(_) => {}
+        }
+    }
+    let pose_ok = std::fs::read(dir.join(frame_file_name(frame, "pose.txt")))
+        .is_ok_and(|bytes| bytes == pose_text.as_bytes());
+    (!pose_ok).then_some(FrameProblem::Pose)
 }
 
 /// Writes `bytes` to `dir/name` through a temporary file in `dir`, renamed into place.

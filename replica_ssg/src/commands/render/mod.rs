@@ -7,17 +7,24 @@
 //! Rendering runs on the GPU thread while a pool of workers encodes and writes (fed by a bounded
 //! channel); every file is written under a temporary name and renamed; a run started again skips
 //! the frames already complete ([`encode::is_complete`]) and never leaves a truncated file.
+//!
+//! Over a whole dataset (`--all-scenes`) or a job array's share of it (`--shard I/N`,
+//! [`shard`]), the command runs [`render`] scene after scene ([`batch`]); `--verify` checks a
+//! rendered dataset without rendering ([`verify`]).
 
+pub mod batch;
 pub mod encode;
 pub mod frames;
 pub mod guard;
 pub(crate) mod pipeline;
+pub mod shard;
+pub mod verify;
 
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use renderer::backend::RendererChoice;
+use renderer::backend::{Device, RendererChoice};
 use renderer::trajectory::{Keyframe, Trajectory, TrajectoryOptions, published_seconds};
 use schema::Intrinsics;
 use schema::layout::DatasetLayout;
@@ -25,7 +32,9 @@ use schema::render_manifest::{FrameLog, RenderSettings};
 use schema::sequence::{SequenceInfo, pose_txt};
 use schema::trajectories::Trajectories;
 
+pub use batch::{RenderCommandConfig, run_command};
 pub use frames::FrameRange;
+pub use shard::{DEFAULT_SHARD_CHUNK, ShardSpec};
 
 use crate::config::ConfigError;
 
@@ -104,14 +113,39 @@ pub const MAX_IMAGE_SIDE: u32 = schema::sequence::MAX_IMAGE_SIDE;
 
 /// Arguments of `replica-ssg render`.
 #[derive(Clone, Debug, clap::Args)]
+#[command(group(
+    clap::ArgGroup::new("which_scenes")
+        .args(["scene", "all_scenes", "shard", "verify"])
+        .required(true)
+        .multiple(true)
+))]
 pub struct RenderArgs {
     /// Dataset root (holding `ReplicaSSG/` and `data/`), or a folder holding the annotation files
     /// directly such as `replica_ssg/data`.
     #[arg(long)]
     pub dataset: PathBuf,
-    /// Scene name (`data/<scene>/`, a key of `trajectories.json`).
+    /// Scene name (`data/<scene>/`, a key of `trajectories.json`). Without it, `--shard` and
+    /// `--verify` cover every scene of the dataset (as `--all-scenes`).
     #[arg(long)]
-    pub scene: String,
+    pub scene: Option<String>,
+    /// Every scene of the dataset (the folders of `data/`, in name order), one after another.
+    #[arg(long, conflicts_with = "scene")]
+    pub all_scenes: bool,
+    /// Render task I of a job array of N (0-based): a deterministic share of every (scene,
+    /// frame chunk) pair of the dataset, or of `--scene`. `auto/N` takes I from
+    /// SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX or AWS_BATCH_JOB_ARRAY_INDEX, the first one set
+    /// (docs/cluster.md).
+    #[arg(long, value_name = "I/N", conflicts_with = "frames")]
+    pub shard: Option<ShardSpec>,
+    /// Frames per chunk of `--shard`: shares start and end on multiples of it within a scene,
+    /// and each share is within one chunk of an equal split.
+    #[arg(long, default_value_t = DEFAULT_SHARD_CHUNK)]
+    pub shard_chunk: usize,
+    /// Render nothing: check that every frame of the scene(s) (or of the `--shard` share) is
+    /// complete and consistent with the given settings, `_info.txt` and `_render.json`; exits
+    /// non-zero with what is missing. No GPU needed.
+    #[arg(long, conflicts_with_all = ["poses_only", "discard", "overwrite"])]
+    pub verify: bool,
     /// Image width in pixels.
     #[arg(long, default_value_t = DEFAULT_WIDTH)]
     pub width: u32,
@@ -127,9 +161,9 @@ pub struct RenderArgs {
     /// Sequence length in seconds [default: 60, 150 for apartment_0, as published].
     #[arg(long)]
     pub seconds: Option<f64>,
-    /// Render only these frames: `A..B` (half-open), `A..`, `..B`, `A..=B` or `N`; the end is
-    /// clamped to the sequence. For sharding a scene over a job array.
-    #[arg(long)]
+    /// Render only these frames of `--scene`: `A..B` (half-open), `A..`, `..B`, `A..=B` or `N`;
+    /// the end is clamped to the sequence.
+    #[arg(long, conflicts_with = "all_scenes")]
     pub frames: Option<FrameRange>,
     /// Write `_info.txt` and every `pose.txt` only: no rendering, no GPU.
     #[arg(long)]
@@ -232,6 +266,15 @@ impl RenderConfig {
                 format!("a valid scene name ({rule})"),
             ));
         }
+        self.check_settings()
+    }
+
+    /// Checks the image size and the field of view (everything [`RenderConfig::check`] checks
+    /// but the scene name).
+    ///
+    /// # Errors
+    /// The first argument that is out of range.
+    pub fn check_settings(&self) -> Result<(), ConfigError> {
         let side = 1..=MAX_IMAGE_SIDE;
         if !side.contains(&self.width) || !side.contains(&self.height) {
             return Err(ConfigError::new(
@@ -256,29 +299,36 @@ impl RenderConfig {
     }
 }
 
-impl TryFrom<RenderArgs> for RenderConfig {
-    type Error = ConfigError;
-
-    fn try_from(args: RenderArgs) -> Result<Self, ConfigError> {
-        let config = Self {
-            dataset: args.dataset,
-            scene: args.scene,
-            width: args.width,
-            height: args.height,
-            hfov: args.hfov,
-            fps: args.fps,
-            seconds: args.seconds,
-            frames: args.frames.unwrap_or(FrameRange::ALL),
-            poses_only: args.poses_only,
-            jitter: !args.no_jitter,
-            overwrite: args.overwrite,
-            color: args.color.into(),
-            renderer: args.renderer.into(),
-            jobs: args.jobs,
-            discard: args.discard,
-            trajectories: args.trajectories,
+impl RenderArgs {
+    /// The per-scene settings of these arguments for `scene` (checked); for no scene (every
+    /// scene of the dataset), with an empty `scene`.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an argument out of range.
+    pub(crate) fn settings_for(&self, scene: Option<&str>) -> Result<RenderConfig, ConfigError> {
+        let config = RenderConfig {
+            dataset: self.dataset.clone(),
+            scene: scene.unwrap_or_default().to_owned(),
+            width: self.width,
+            height: self.height,
+            hfov: self.hfov,
+            fps: self.fps,
+            seconds: self.seconds,
+            frames: self.frames.unwrap_or(FrameRange::ALL),
+            poses_only: self.poses_only,
+            jitter: !self.no_jitter,
+            overwrite: self.overwrite,
+            color: self.color.into(),
+            renderer: self.renderer.into(),
+            jobs: self.jobs,
+            discard: self.discard,
+            trajectories: self.trajectories.clone(),
         };
-        config.check()?;
+        if scene.is_some() {
+            config.check()?;
+        } else {
+            config.check_settings()?;
+        }
         Ok(config)
     }
 }
@@ -387,6 +437,15 @@ pub enum RenderCommandError {
     /// A writer thread stopped unexpectedly.
     #[error("a writer thread stopped unexpectedly: {0}")]
     Worker(String),
+    /// The dataset has no scene folder (`--all-scenes`, `--shard`, `--verify`).
+    #[error("{path:?} holds no scene folder to render")]
+    NoScenes {
+        /// The dataset's `data/` folder.
+        path: PathBuf,
+    },
+    /// `--verify` found frames missing or inconsistent (the list went to stdout).
+    #[error("{0}")]
+    Incomplete(String),
 }
 
 /// What a run did, with its timings.
@@ -498,31 +557,16 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         path: dir.clone(),
         source,
     })?;
-    let color = match args.color {
-        ColorMode::Auto
-            if renderer::ptex::PtexScene::is_available(&layout.scene_dir(&args.scene)) =>
-        {
-            "ptex"
-        }
-        ColorMode::Auto | ColorMode::Vertex => "vertex",
-        ColorMode::Ptex => "ptex",
+    // Opened before the manifest is written: it records who draws (`auto` resolved).
+    let device = if args.poses_only {
+        None
+    } else {
+        Some(Device::open(args.renderer).map_err(Box::new)?)
     };
-    let settings = RenderSettings {
-        format: schema::render_manifest::FORMAT.to_owned(),
-        version: schema::render_manifest::VERSION,
-        toolkit_version: env!("CARGO_PKG_VERSION").to_owned(),
-        width: intrinsics.width,
-        height: intrinsics.height,
-        hfov: args.hfov,
-        fps: args.fps,
-        seconds: args
-            .seconds
-            .unwrap_or_else(|| published_seconds(&args.scene)),
-        num_frames,
-        color: color.to_owned(),
-        jitter: args.jitter,
-        trajectory_hash,
-    };
+    let mut settings = expected_settings(args, &layout, num_frames, trajectory_hash);
+    settings.renderer = device
+        .as_ref()
+        .map(|device| renderer_name(device).to_owned());
     // Held until the run ends: one set of settings per sequence folder (guard.rs).
     let _lock = if args.discard {
         None
@@ -622,14 +666,17 @@ pub fn render(args: &RenderConfig) -> Result<RenderSummary, RenderCommandError> 
         intrinsics,
         depth_shift: info.depth_shift,
         color: args.color,
-        renderer: args.renderer,
         jobs: args.jobs,
         discard: args.discard,
         frames: &todo,
         first_frame: range.start,
         poses: &poses,
     };
-    let timing = pipeline::run(&job)?;
+    let device = match device {
+        Some(device) => device,
+        None => Device::open(args.renderer).map_err(Box::new)?,
+    };
+    let timing = pipeline::run(&job, device)?;
     Ok(RenderSummary {
         num_frames,
         selected: range,
@@ -658,20 +705,69 @@ pub(crate) fn run_frames(
     let layout = DatasetLayout::detect(&args.dataset);
     let intrinsics = args.intrinsics();
     let info = SequenceInfo::new(intrinsics, first_frame + poses.len());
-    pipeline::run(&pipeline::Job {
-        layout: &layout,
-        scene: &args.scene,
-        dir,
-        intrinsics,
-        depth_shift: info.depth_shift,
-        color: args.color,
-        renderer: args.renderer,
-        jobs: args.jobs,
-        discard: false,
-        frames,
-        first_frame,
-        poses,
-    })
+    let device = Device::open(args.renderer).map_err(Box::new)?;
+    pipeline::run(
+        &pipeline::Job {
+            layout: &layout,
+            scene: &args.scene,
+            dir,
+            intrinsics,
+            depth_shift: info.depth_shift,
+            color: args.color,
+            jobs: args.jobs,
+            discard: false,
+            frames,
+            first_frame,
+            poses,
+        },
+        device,
+    )
+}
+
+/// `RenderSettings::renderer` of frames drawn on `device`.
+fn renderer_name(device: &Device) -> &'static str {
+    if device.is_cpu() {
+        schema::render_manifest::RENDERER_CPU
+    } else {
+        schema::render_manifest::RENDERER_GPU
+    }
+}
+
+/// The manifest a render of `args` records, but for the renderer (`None`): the colour source
+/// resolved (`auto` is PTex when the scene has its textures).
+fn expected_settings(
+    args: &RenderConfig,
+    layout: &DatasetLayout,
+    num_frames: usize,
+    trajectory_hash: String,
+) -> RenderSettings {
+    let intrinsics = args.intrinsics();
+    let color = match args.color {
+        ColorMode::Auto
+            if renderer::ptex::PtexScene::is_available(&layout.scene_dir(&args.scene)) =>
+        {
+            "ptex"
+        }
+        ColorMode::Auto | ColorMode::Vertex => "vertex",
+        ColorMode::Ptex => "ptex",
+    };
+    RenderSettings {
+        format: schema::render_manifest::FORMAT.to_owned(),
+        version: schema::render_manifest::VERSION,
+        toolkit_version: env!("CARGO_PKG_VERSION").to_owned(),
+        width: intrinsics.width,
+        height: intrinsics.height,
+        hfov: args.hfov,
+        fps: args.fps,
+        seconds: args
+            .seconds
+            .unwrap_or_else(|| published_seconds(&args.scene)),
+        num_frames,
+        color: color.to_owned(),
+        jitter: args.jitter,
+        trajectory_hash,
+        renderer: None,
+    }
 }
 
 /// Runs the command and prints what it did.
@@ -680,6 +776,11 @@ pub(crate) fn run_frames(
 /// Any [`RenderCommandError`].
 pub fn run(args: &RenderConfig) -> anyhow::Result<()> {
     let summary = render(args)?;
+    print_summary(args, &summary)
+}
+
+/// Prints the line of one scene's run.
+fn print_summary(args: &RenderConfig, summary: &RenderSummary) -> anyhow::Result<()> {
     let mut out = crate::config::stdout();
     let layout = DatasetLayout::detect(&args.dataset);
     let dir = layout.sequence_dir(&args.scene);

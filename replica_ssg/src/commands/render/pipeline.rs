@@ -29,8 +29,6 @@ pub(super) struct Job<'a> {
     /// Depth units per metre, from the `_info.txt` written.
     pub depth_shift: u32,
     pub color: ColorMode,
-    /// Which renderer draws the frames.
-    pub renderer: RendererChoice,
     pub jobs: Option<usize>,
     pub discard: bool,
     /// Frames to render with the `pose.txt` text of each.
@@ -170,8 +168,20 @@ pub(crate) fn prepare_renderer(
     semantic: &CpuMesh,
     intrinsics: &Intrinsics,
 ) -> Result<(SceneRenderer, bool), RenderCommandError> {
-    let data = ColorData::load(layout, scene, color)?;
     let device = Device::open(choice).map_err(Box::new)?;
+    prepare_renderer_on(layout, scene, color, device, semantic, intrinsics)
+}
+
+/// The scene prepared on `device` for `intrinsics`-sized frames, and whether its colour is PTex.
+pub(crate) fn prepare_renderer_on(
+    layout: &DatasetLayout,
+    scene: &str,
+    color: ColorMode,
+    device: Device,
+    semantic: &CpuMesh,
+    intrinsics: &Intrinsics,
+) -> Result<(SceneRenderer, bool), RenderCommandError> {
+    let data = ColorData::load(layout, scene, color)?;
     let renderer = SceneRenderer::new(
         device,
         semantic,
@@ -184,14 +194,14 @@ pub(crate) fn prepare_renderer(
     Ok((renderer, data.ptex.is_some()))
 }
 
-/// Loads the scene, renders `job.frames` and writes them.
-pub(super) fn run(job: &Job<'_>) -> Result<Timing, RenderCommandError> {
+/// Loads the scene, renders `job.frames` on `device` and writes them.
+pub(super) fn run(job: &Job<'_>, device: Device) -> Result<Timing, RenderCommandError> {
     let semantic = load_semantic_mesh(job.layout, job.scene)?;
-    let (mut renderer, ptex) = prepare_renderer(
+    let (mut renderer, ptex) = prepare_renderer_on(
         job.layout,
         job.scene,
         job.color,
-        job.renderer,
+        device,
         &semantic,
         &job.intrinsics,
     )?;
