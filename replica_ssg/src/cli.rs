@@ -24,7 +24,8 @@ pub enum Command {
     Validate(commands::validate::ValidateArgs),
     /// Generate a furnished room in Replica's exact file format, with its annotations.
     Synth(commands::synth::SynthArgs),
-    /// Render a scene's sequence (RGB, depth, instance ids, poses, boxes) along its trajectory.
+    /// Render a scene's sequence (RGB, depth, instance ids, poses, boxes) along its trajectory,
+    /// or every scene's, or a job array task's share (`--shard`); `--verify` checks the result.
     Render(commands::render::RenderArgs),
     /// Write `ReplicaSSG/objects.json` from every scene's `habitat/info_semantic.json`.
     Objects(commands::objects::ObjectsArgs),

@@ -41,7 +41,9 @@ impl FrameRange {
         }
         if end - self.start > MAX_FRAMES_PER_RUN {
             return Err(format!(
-                "frames {self} select {} frames of the sequence's {num_frames}: one run renders                  at most {MAX_FRAMES_PER_RUN} frames (the limit); pass --frames A..B to render                  a slice",
+                "frames {self} select {} frames of the sequence's {num_frames}: one run renders \
+                 at most {MAX_FRAMES_PER_RUN} frames (the limit); pass --frames A..B to render \
+                 a slice",
                 end - self.start
             ));
         }

@@ -172,14 +172,15 @@ pub struct RenderArgs {
     #[arg(long)]
     pub no_jitter: bool,
     /// Render frames again even when complete, and accept a sequence folder whose `_info.txt`
-    /// has other settings.
+    /// or `_render.json` records other settings (the renderer included).
     #[arg(long)]
     pub overwrite: bool,
     /// Colour source.
     #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
     pub color: ColorArg,
     /// Renderer: `auto` (the CPU rasteriser when the only Vulkan device is a CPU driver or there
-    /// is none, else the GPU), `cpu` or `gpu`. Depth and ids agree between them (see README).
+    /// is none, else the GPU), `cpu` or `gpu`. Depth and ids agree between them (see README);
+    /// `_render.json` records which one drew, and a sequence is not mixed.
     #[arg(long, value_enum, default_value_t = RendererArg::Auto)]
     pub renderer: RendererArg,
     /// Encoding and writing threads [default: number of cores].
