@@ -278,6 +278,64 @@ mod tests {
     }
 
     #[test]
+    fn the_published_dataset_on_32_tasks_as_docs_cluster_md_says() {
+        // docs/cluster.md section 2: the 18 scenes in name order (docs/replica-format.md
+        // section 6.2), 70,198 frames; 2,193.7 per task, each share within 2,100..=2,203.
+        let names = [
+            "apartment_0",
+            "apartment_1",
+            "apartment_2",
+            "frl_apartment_0",
+            "frl_apartment_1",
+            "frl_apartment_2",
+            "frl_apartment_3",
+            "frl_apartment_4",
+            "frl_apartment_5",
+            "hotel_0",
+            "office_0",
+            "office_1",
+            "office_2",
+            "office_3",
+            "office_4",
+            "room_0",
+            "room_1",
+            "room_2",
+        ];
+        let counts = [
+            8997, 3600, 3600, 3599, 3601, 3603, 3596, 3599, 3598, 3600, 3601, 3598, 3602, 3602,
+            3600, 3601, 3599, 3602,
+        ];
+        let scenes: Vec<(String, usize)> = names
+            .iter()
+            .zip(counts)
+            .map(|(name, n)| ((*name).to_owned(), n))
+            .collect();
+        let share = |index| assign(&scenes, Shard { index, count: 32 }, DEFAULT_SHARD_CHUNK);
+        let named = |parts: &[(&str, Range<usize>)]| -> Vec<(String, Range<usize>)> {
+            parts
+                .iter()
+                .map(|(name, range)| ((*name).to_owned(), range.clone()))
+                .collect()
+        };
+        assert_eq!(
+            share(4),
+            named(&[("apartment_0", 8800..8997), ("apartment_1", 0..2000)])
+        );
+        assert_eq!(
+            share(5),
+            named(&[("apartment_1", 2000..3600), ("apartment_2", 0..600)])
+        );
+        let sizes: Vec<usize> = (0..32)
+            .map(|i| share(i).iter().map(|(_, r)| r.len()).sum())
+            .collect();
+        assert_eq!(sizes.iter().sum::<usize>(), 70_198);
+        assert_eq!(
+            (sizes.iter().min(), sizes.iter().max()),
+            (Some(&2100), Some(&2203))
+        );
+    }
+
+    #[test]
     fn the_assignment_is_a_function_of_its_inputs_alone() {
         let scenes = scenes(&[250, 130, 401]);
         let shard = Shard { index: 2, count: 5 };

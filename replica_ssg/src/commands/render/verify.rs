@@ -101,6 +101,16 @@ pub fn verify(config: &RenderCommandConfig) -> Result<VerifyReport, RenderComman
                 format!("{scene}: {} is held", guard::LOCK_FILE_NAME),
             );
         }
+        let log = match FrameLog::read(&dir.join(FrameLog::FILE_NAME)) {
+            Ok((log, _cut)) => log,
+            Err(error) => {
+                report.problem(
+                    "scenes with an unreadable _frames.jsonl",
+                    format!("{scene}: {}", schema::error::display_chain(&error)),
+                );
+                FrameLog::default()
+            }
+        };
         let manifest_path = dir.join(RenderSettings::FILE_NAME);
         let expected = expected_settings(settings, &layout, num_frames, trajectory_hash);
         match RenderSettings::read_if_exists(&manifest_path) {
@@ -130,11 +140,13 @@ pub fn verify(config: &RenderCommandConfig) -> Result<VerifyReport, RenderComman
                     RendererChoice::Gpu => Some(RENDERER_GPU),
                 };
                 match (manifest.renderer.as_deref(), wanted) {
+                    // Nothing drawn yet (a `--poses-only` folder): its frames are reported.
+                    (None, _) if log.frames.is_empty() => {}
                     (None, _) => report.problem(
                         "scenes whose _render.json does not record the renderer",
                         format!(
-                            "{scene}: written by an older toolkit or by --poses-only; render it \
-                             again with --overwrite"
+                            "{scene}: written by an older toolkit, the renderer of its frames is \
+                             unknown; render it again with --overwrite"
                         ),
                     ),
                     (Some(found), Some(wanted)) if found != wanted => report.problem(
@@ -160,16 +172,6 @@ pub fn verify(config: &RenderCommandConfig) -> Result<VerifyReport, RenderComman
             ),
             Ok(_) => {}
         }
-        let log = match FrameLog::read(&dir.join(FrameLog::FILE_NAME)) {
-            Ok((log, _cut)) => log,
-            Err(error) => {
-                report.problem(
-                    "scenes with an unreadable _frames.jsonl",
-                    format!("{scene}: {}", schema::error::display_chain(&error)),
-                );
-                FrameLog::default()
-            }
-        };
         for frame in range {
             let pose_text = pose_txt(&trajectory.published_pose_of_frame(frame));
             match encode::frame_problem(&dir, frame, &pose_text, &log) {
