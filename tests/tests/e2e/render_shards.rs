@@ -345,6 +345,17 @@ fn verify_finds_a_deleted_and_a_truncated_file_and_passes_when_complete() {
         sequence_dir(root.path(), SCENES[0].0),
         sequence_dir(root.path(), SCENES[1].0),
     );
+    // While a render holds a sequence's lock (shared, as shards do), it is still being written.
+    let lock = std::fs::File::open(a.join(".render.lock")).expect("lock file");
+    lock.lock_shared().expect("lock");
+    let writing = output(root.path(), &["--verify"], &[]);
+    assert!(!writing.status.success());
+    assert!(
+        stdout(&writing).contains("1 scenes a render is still writing: shard_a"),
+        "{}",
+        stdout(&writing)
+    );
+    drop(lock);
     std::fs::remove_file(a.join("frame-000003.instance.png")).expect("delete");
     let color = b.join("frame-000005.color.jpg");
     let size = std::fs::metadata(&color).expect("colour").len();
