@@ -18,7 +18,8 @@
 //! manifests written before it was recorded and in those of `--poses-only` runs (no image drawn):
 //! [`RenderSettings::renderer`] is then `None`, "unknown".
 //!
-//! `_frames.jsonl`: lines `{"frame": 12, "files": {"color.jpg": 81234, ...}}` appended as frames
+//! `_frames.jsonl`: lines `{"frame": 12, "files": {"color.jpg": 81234, ...}, "crc32":
+//! {"color.jpg": 3735928559, ...}}` (sizes in bytes, CRC-32 checksums) appended as frames
 //! complete (one `write` of a whole line under the file's advisory lock, so concurrent shards
 //! of one sequence never interleave inside a line, also on NFS, where `O_APPEND` alone is not
 //! atomic across hosts); a later line for the same frame replaces an earlier one, and a last
@@ -210,13 +211,18 @@ pub fn trajectory_hash(keyframes: &[([f64; 3], [f64; 4])]) -> String {
     format!("fnv1a64:{hash:016x}")
 }
 
-/// One completed frame: the size in bytes of each of its files, by suffix (`color.jpg`, ...).
+/// One completed frame: the size in bytes of each of its files, by suffix (`color.jpg`, ...),
+/// and their CRC-32 checksums.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FrameRecord {
     /// Frame index.
     pub frame: usize,
     /// File suffix (after `frame-XXXXXX.`) to size in bytes.
     pub files: BTreeMap<String, u64>,
+    /// File suffix to the CRC-32 (IEEE, as zlib's `crc32`) of the file's bytes; empty in the
+    /// records of toolkits that did not write it (the field is then left out of the line).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub crc32: BTreeMap<String, u32>,
 }
 
 /// The records of `_frames.jsonl`.
@@ -373,6 +379,7 @@ mod tests {
         let record = |frame, size| FrameRecord {
             frame,
             files: [("pose.txt".to_owned(), size)].into_iter().collect(),
+            crc32: BTreeMap::new(),
         };
         FrameLog::append(&path, &record(3, 10)).expect("append");
         FrameLog::append(&path, &record(4, 11)).expect("append");

@@ -467,12 +467,14 @@ proptest! {
     #[test]
     fn frame_log(records in prop::collection::btree_map(
         any::<usize>(),
-        prop::collection::btree_map("[a-z]{1,6}\\.[a-z]{3}", any::<u64>(), 0..4),
+        prop::collection::btree_map("[a-z]{1,6}\\.[a-z]{3}", (any::<u64>(), any::<u32>()), 0..4),
         0..6)) {
         let (_dir, path) = temp_file("_frames.jsonl");
         let mut expected = FrameLog::default();
         for (frame, files) in records {
-            let record = FrameRecord { frame, files };
+            let crc32 = files.iter().map(|(name, &(_, crc))| (name.clone(), crc)).collect();
+            let files = files.into_iter().map(|(name, (size, _))| (name, size)).collect();
+            let record = FrameRecord { frame, files, crc32 };
             FrameLog::append(&path, &record).expect("append");
             expected.frames.insert(frame, record);
         }

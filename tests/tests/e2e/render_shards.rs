@@ -390,8 +390,30 @@ fn verify_finds_a_deleted_and_a_truncated_file_and_passes_when_complete() {
     assert!(!stdout(&one).contains("shard_a"), "{}", stdout(&one));
     // A resumed render repairs exactly those frames.
     render(root.path(), &["--all-scenes"]).expect("resume");
-    let repaired = output(root.path(), &["--verify"], &[]);
+    let repaired = output(root.path(), &["--verify", "--checksums"], &[]);
     assert!(repaired.status.success(), "{}", stdout(&repaired));
+    assert!(
+        stdout(&repaired).contains("every file has its recorded CRC-32"),
+        "{}",
+        stdout(&repaired)
+    );
+    // A byte changed in place: the sizes agree, the CRC-32 does not.
+    let depth = a.join("frame-000001.depth.pgm");
+    let mut bytes = std::fs::read(&depth).expect("depth");
+    let last = bytes.len() - 1;
+    bytes[last] ^= 1;
+    std::fs::write(&depth, bytes).expect("write");
+    assert!(output(root.path(), &["--verify"], &[]).status.success());
+    let changed = output(root.path(), &["--verify", "--checksums"], &[]);
+    assert!(!changed.status.success());
+    assert!(
+        stdout(&changed).contains(
+            "1 frames with a file of another CRC-32 than recorded: shard_a frame 1: depth.pgm"
+        ),
+        "{}",
+        stdout(&changed)
+    );
+    render(root.path(), &["--all-scenes", "--overwrite"]).expect("render again");
     // Settings other than the rendering command line's are named.
     let mut other = command(root.path(), &["--verify"], &[]);
     other.args(["--hfov", "80"]);

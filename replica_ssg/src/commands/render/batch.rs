@@ -30,6 +30,8 @@ pub struct RenderCommandConfig {
     pub shard_chunk: usize,
     /// Check the rendered frames instead of rendering.
     pub verify: bool,
+    /// With `verify`: compare every file's CRC-32 with the frame log's.
+    pub checksums: bool,
 }
 
 impl RenderCommandConfig {
@@ -42,6 +44,7 @@ impl RenderCommandConfig {
             shard: None,
             shard_chunk: shard::DEFAULT_SHARD_CHUNK,
             verify: false,
+            checksums: false,
         }
     }
 }
@@ -67,6 +70,7 @@ impl TryFrom<RenderArgs> for RenderCommandConfig {
             shard,
             shard_chunk: args.shard_chunk,
             verify: args.verify,
+            checksums: args.checksums,
         })
     }
 }

@@ -73,6 +73,8 @@ pub enum FrameProblem {
     },
     /// `pose.txt` is not the pose of the camera path for these settings.
     Pose,
+    /// A file's bytes do not have the CRC-32 of its record ([`checksum_problem`]).
+    Checksum(&'static str),
 }
 
 impl std::fmt::Display for FrameProblem {
@@ -86,6 +88,7 @@ impl std::fmt::Display for FrameProblem {
                 found,
             } => write!(f, "{suffix} has {found} bytes, {recorded} recorded"),
             Self::Pose => write!(f, "pose.txt is not the camera path's pose"),
+            Self::Checksum(suffix) => write!(f, "{suffix} does not have its recorded CRC-32"),
         }
     }
 }
@@ -124,6 +127,21 @@ pub fn frame_problem(
     let pose_ok = std::fs::read(dir.join(frame_file_name(frame, "pose.txt")))
         .is_ok_and(|bytes| bytes == pose_text.as_bytes());
     (!pose_ok).then_some(FrameProblem::Pose)
+}
+
+/// The first file of `frame` in `dir` whose bytes do not have the CRC-32 its record in `log`
+/// gives (files without a recorded checksum, as written by older toolkits, are not read);
+/// `None` when all match. Reads every file: for `render --verify --checksums`, after
+/// [`frame_problem`] found the frame complete.
+#[must_use]
+pub fn checksum_problem(dir: &Path, frame: usize, log: &FrameLog) -> Option<FrameProblem> {
+    let record = log.frames.get(&frame)?;
+    FRAME_SUFFIXES.into_iter().find_map(|suffix| {
+        let recorded = *record.crc32.get(suffix)?;
+        let same = std::fs::read(dir.join(frame_file_name(frame, suffix)))
+            .is_ok_and(|bytes| crc32fast::hash(&bytes) == recorded);
+        (!same).then_some(FrameProblem::Checksum(suffix))
+    })
 }
 
 /// Writes `bytes` to `dir/name` through a temporary file in `dir`, renamed into place.
@@ -350,7 +368,6 @@ pub fn write_frame(
     write_atomic(dir, &frame_file_name(frame, "color.jpg"), &color)?;
     let depth = DepthImage::from_meters(w, h, &rendered.depth_meters, depth_shift);
     let depth_pgm = depth.to_pgm();
-    let depth_bytes = depth_pgm.len();
     write_atomic(dir, &frame_file_name(frame, "depth.pgm"), &depth_pgm)?;
     let depth_jpg = encode_jpeg(
         &depth_visualisation(&rendered.depth_meters),
@@ -362,27 +379,31 @@ pub fn write_frame(
     let instance = encode_instance_png(&rendered.instance_ids, w, h, &path_of("instance.png"))?;
     write_atomic(dir, &frame_file_name(frame, "instance.png"), &instance)?;
     let boxes = boxes_text(&rendered.instance_boxes());
-    let boxes_len = boxes.len();
     write_atomic(dir, &frame_file_name(frame, "bb.txt"), boxes.as_bytes())?;
     write_atomic(
         dir,
         &frame_file_name(frame, "pose.txt"),
         pose_text.as_bytes(),
     )?;
-    let sizes = [
-        color.len(),
-        depth_bytes,
-        depth_jpg.len(),
-        instance.len(),
-        boxes_len,
-        pose_text.len(),
+    let contents: [&[u8]; 6] = [
+        &color,
+        &depth_pgm,
+        &depth_jpg,
+        &instance,
+        boxes.as_bytes(),
+        pose_text.as_bytes(),
     ];
     let record = FrameRecord {
         frame,
         files: FRAME_SUFFIXES
             .iter()
-            .zip(sizes)
-            .map(|(suffix, size)| ((*suffix).to_owned(), size as u64))
+            .zip(contents)
+            .map(|(suffix, bytes)| ((*suffix).to_owned(), bytes.len() as u64))
+            .collect(),
+        crc32: FRAME_SUFFIXES
+            .iter()
+            .zip(contents)
+            .map(|(suffix, bytes)| ((*suffix).to_owned(), crc32fast::hash(bytes)))
             .collect(),
     };
     FrameLog::append(&dir.join(FrameLog::FILE_NAME), &record).map_err(Box::new)?;

@@ -146,6 +146,10 @@ pub struct RenderArgs {
     /// non-zero with what is missing. No GPU needed.
     #[arg(long, conflicts_with_all = ["poses_only", "discard", "overwrite"])]
     pub verify: bool,
+    /// With `--verify`: also read every file and compare its CRC-32 with the frame log's
+    /// (finds a file changed in place to the same size; reads the whole dataset).
+    #[arg(long, requires = "verify")]
+    pub checksums: bool,
     /// Image width in pixels.
     #[arg(long, default_value_t = DEFAULT_WIDTH)]
     pub width: u32,

@@ -3,8 +3,8 @@
 //! holds its lock, `_render.json` records the settings of the command line (and, with
 //! `--renderer cpu|gpu`, that renderer), `_info.txt` is the one those settings write, and every
 //! frame has its whole record in `_frames.jsonl`, its six files with the recorded sizes, and
-//! the camera path's `pose.txt` ([`encode::frame_problem`]). The frame log records sizes, not
-//! checksums: a file changed in place to the same size is not seen.
+//! the camera path's `pose.txt` ([`encode::frame_problem`]); with `--checksums`, also that every
+//! file has the CRC-32 its record gives ([`encode::checksum_problem`]: reads every byte).
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -62,6 +62,7 @@ fn frame_kind(problem: &FrameProblem) -> &'static str {
         FrameProblem::Missing(_) => "frames with a file missing",
         FrameProblem::Size { .. } => "frames with a file of another size than recorded",
         FrameProblem::Pose => "frames whose pose.txt is not the camera path's",
+        FrameProblem::Checksum(_) => "frames with a file of another CRC-32 than recorded",
     }
 }
 
@@ -174,7 +175,13 @@ pub fn verify(config: &RenderCommandConfig) -> Result<VerifyReport, RenderComman
         }
         for frame in range {
             let pose_text = pose_txt(&trajectory.published_pose_of_frame(frame));
-            match encode::frame_problem(&dir, frame, &pose_text, &log) {
+            let problem = encode::frame_problem(&dir, frame, &pose_text, &log).or_else(|| {
+                config
+                    .checksums
+                    .then(|| encode::checksum_problem(&dir, frame, &log))
+                    .flatten()
+            });
+            match problem {
                 Some(problem) => {
                     report.problem(
                         frame_kind(&problem),
@@ -213,12 +220,17 @@ pub fn run(config: &RenderCommandConfig) -> anyhow::Result<()> {
         writeln!(
             out,
             "verified {} scenes, {} frames{share} ({} files, {:.1} MB): complete and consistent; \
-             drawn by {}",
+             drawn by {}{}",
             report.scenes,
             report.frames,
             report.complete_frames * encode::FRAME_SUFFIXES.len(),
             report.bytes as f64 / 1e6,
-            renderers.join(", ")
+            renderers.join(", "),
+            if config.checksums {
+                "; every file has its recorded CRC-32"
+            } else {
+                ""
+            }
         )?;
         out.flush()?;
         return Ok(());
