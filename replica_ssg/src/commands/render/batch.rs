@@ -1,6 +1,6 @@
 //! The `render` command over a dataset: one scene (`--scene`), every scene (`--all-scenes`), a
-//! job array task's share of them (`--shard I/N`, [`super::shard`]), or the check of what is
-//! rendered (`--verify`, [`super::verify`]). Each scene's part is an ordinary [`render`] of a
+//! job array task's share of them (`--shard I/N`, [`super::shard`]); the plan of the scenes and
+//! frames is also what `--verify` checks ([`super::verify`]). Each scene's part is an ordinary [`render`] of a
 //! frame range, with its lock and manifest (`guard.rs`), so shards of one sequence write it side
 //! by side exactly as `--frames` slices do.
 
@@ -11,7 +11,7 @@ use schema::layout::DatasetLayout;
 use super::shard::{self, Shard};
 use super::{
     FrameRange, RenderArgs, RenderCommandError, RenderConfig, plan_trajectory, print_summary,
-    render, verify,
+    render,
 };
 use crate::config::ConfigError;
 
@@ -137,16 +137,11 @@ pub fn plan_work(config: &RenderCommandConfig) -> Result<Vec<RenderConfig>, Rend
         .collect())
 }
 
-/// Runs the command: renders each scene's part in turn (printing a line per scene, and one
-/// for the whole share), or verifies.
+/// Renders each scene's part in turn, printing a line per scene and one for the whole share.
 ///
 /// # Errors
-/// Any [`RenderCommandError`]; for `--verify`, [`RenderCommandError::Incomplete`] when a frame
-/// is missing or inconsistent.
-pub fn run_command(config: &RenderCommandConfig) -> anyhow::Result<()> {
-    if config.verify {
-        return verify::run(config);
-    }
+/// Any [`RenderCommandError`].
+pub fn run(config: &RenderCommandConfig) -> anyhow::Result<()> {
     let work = plan_work(config)?;
     let mut out = crate::config::stdout();
     if let Some(shard) = config.shard {

@@ -32,7 +32,7 @@ use schema::render_manifest::{FrameLog, RenderSettings};
 use schema::sequence::{SequenceInfo, pose_txt};
 use schema::trajectories::Trajectories;
 
-pub use batch::{RenderCommandConfig, run_command};
+pub use batch::RenderCommandConfig;
 pub use frames::FrameRange;
 pub use shard::{DEFAULT_SHARD_CHUNK, ShardSpec};
 
@@ -775,7 +775,21 @@ fn expected_settings(
     }
 }
 
-/// Runs the command and prints what it did.
+/// Runs `replica-ssg render`: renders the scenes and frames `config` asks for
+/// ([`batch::run`]), or with `--verify` checks them ([`verify::run`]).
+///
+/// # Errors
+/// Any [`RenderCommandError`]; for `--verify`, [`RenderCommandError::Incomplete`] when a frame
+/// is missing or inconsistent.
+pub fn run_command(config: &RenderCommandConfig) -> anyhow::Result<()> {
+    if config.verify {
+        verify::run(config)
+    } else {
+        batch::run(config)
+    }
+}
+
+/// Renders one scene as `args` says and prints what it did.
 ///
 /// # Errors
 /// Any [`RenderCommandError`].
