@@ -17,13 +17,7 @@ const LONG_FILES: &[(&str, &str)] = &[];
 
 /// Circles still allowed, each with its reason: (crate, module path prefix of every module of the
 /// circle, reason). [`allowed_circles_are_still_there`] fails once one is gone.
-const ALLOWED_CIRCLES: &[(&str, &str, &str)] = &[(
-    "replica_ssg",
-    "commands::render",
-    "render/mod.rs defines `RenderCommandError` and `ColorMode`, which its children use, and \
-     calls them; they move to their own file once the `render --shard` work in that folder has \
-     landed",
-)];
+const ALLOWED_CIRCLES: &[(&str, &str, &str)] = &[];
 
 fn allowed(member: &str, circle: &[String]) -> bool {
     ALLOWED_CIRCLES.iter().any(|(krate, prefix, _)| {
