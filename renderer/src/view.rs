@@ -55,6 +55,24 @@ impl CameraView {
         )
     }
 
+    /// Checks that the view's image is `width x height` (a renderer's size) and that it can be
+    /// rendered ([`CameraView::validate`]).
+    ///
+    /// # Errors
+    /// [`RenderError::SizeMismatch`] or [`RenderError::InvalidView`].
+    pub fn check_for(&self, width: u32, height: u32) -> Result<(), RenderError> {
+        let k = &self.intrinsics;
+        if (k.width, k.height) != (width, height) {
+            return Err(RenderError::SizeMismatch {
+                width: k.width,
+                height: k.height,
+                renderer_width: width,
+                renderer_height: height,
+            });
+        }
+        self.validate()
+    }
+
     /// Checks that the view can be rendered.
     ///
     /// # Errors

@@ -172,16 +172,7 @@ impl FrameRenderer {
         view: &CameraView,
         outputs: Outputs,
     ) -> Result<(), RenderError> {
-        let k = &view.intrinsics;
-        if (k.width, k.height) != (self.width, self.height) {
-            return Err(RenderError::SizeMismatch {
-                width: k.width,
-                height: k.height,
-                renderer_width: self.width,
-                renderer_height: self.height,
-            });
-        }
-        view.validate()?;
+        view.check_for(self.width, self.height)?;
         if outputs.rgb && !scene.has_color() {
             return Err(RenderError::NoColorSource);
         }

@@ -494,19 +494,7 @@ fn upload_ptex(
                 usage: wgpu::BufferUsages::STORAGE,
             });
         // Quads in spatial order; each corner carries its face id j (position in the block).
-        let centroids: Vec<glam::Vec3> = sub
-            .faces
-            .iter()
-            .map(|&f| {
-                ptex.quads[f as usize]
-                    .iter()
-                    .map(|&v| ptex.positions[v as usize])
-                    .sum::<glam::Vec3>()
-                    / 4.0
-            })
-            .collect();
-        let order = spatial_order(&centroids);
-        drop(centroids);
+        let order = ptex.drawing_order(sub);
         let vertices =
             build_vertex_buffers(ctx, "ptex vertices", &order, 4, max_buffer, |j, words| {
                 for &v in &ptex.quads[sub.faces[j as usize] as usize] {

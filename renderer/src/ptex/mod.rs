@@ -285,6 +285,25 @@ impl PtexScene {
     pub fn num_quads(&self) -> usize {
         self.quads.len()
     }
+
+    /// The order both renderers draw the faces of sub-mesh `sub` in: face ids `j` (positions
+    /// in [`PtexSubMesh::faces`]) in Morton order of the quad centroids
+    /// ([`crate::spatial::spatial_order`]).
+    #[must_use]
+    pub fn drawing_order(&self, sub: &PtexSubMesh) -> Vec<u32> {
+        let centroids: Vec<Vec3> = sub
+            .faces
+            .iter()
+            .map(|&f| {
+                self.quads[f as usize]
+                    .iter()
+                    .map(|&v| self.positions[v as usize])
+                    .sum::<Vec3>()
+                    / 4.0
+            })
+            .collect();
+        crate::spatial::spatial_order(&centroids)
+    }
 }
 
 /// Recovers the quads of a mesh loaded from a quad PLY: triangles `2k` = (v0, v1, v2) and

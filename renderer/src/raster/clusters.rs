@@ -4,6 +4,7 @@
 use std::ops::Range;
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::spatial::spatial_order;
 
@@ -121,5 +122,61 @@ impl ClusterMesh {
             |t| triangles[t as usize],
             payload,
         )
+    }
+}
+
+/// Two meshes made of the same triangles in different drawing orders: every triangle of one
+/// has a twin in the other with the same corner positions (bit for bit) in the same order, so
+/// both set up into the same fragments, and one pass can render both.
+#[derive(Clone, Debug)]
+pub(crate) struct TwinOrder {
+    /// Per triangle of the first mesh, its twin's index (drawing order) in the second.
+    pub color_of_semantic: Vec<u32>,
+    /// Per triangle of the second mesh, its twin's index in the first.
+    pub semantic_of_color: Vec<u32>,
+}
+
+impl TwinOrder {
+    /// The twins of `first`'s triangles in `second`, when every triangle of each has exactly
+    /// one (equal triangle counts, no triangle repeated); `None` otherwise.
+    pub(crate) fn find(first: &ClusterMesh, second: &ClusterMesh) -> Option<Self> {
+        if first.triangles.len() != second.triangles.len() || first.triangles.is_empty() {
+            return None;
+        }
+        // Both meshes' triangles sorted by their corner bits: twins meet at the same rank.
+        let keyed = |mesh: &ClusterMesh| -> Vec<([u32; 9], u32)> {
+            let mut keys: Vec<([u32; 9], u32)> = mesh
+                .triangles
+                .par_iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    let p = t.map(|v| mesh.positions[v as usize]);
+                    let key = [
+                        p[0].x, p[0].y, p[0].z, p[1].x, p[1].y, p[1].z, p[2].x, p[2].y, p[2].z,
+                    ]
+                    .map(f32::to_bits);
+                    (key, i as u32)
+                })
+                .collect();
+            keys.par_sort_unstable();
+            keys
+        };
+        let (a, b) = rayon::join(|| keyed(first), || keyed(second));
+        if a.windows(2).any(|w| w[0].0 == w[1].0) {
+            return None;
+        }
+        let mut color_of_semantic = vec![0; a.len()];
+        let mut semantic_of_color = vec![0; b.len()];
+        for ((key_a, i), (key_b, j)) in a.iter().zip(&b) {
+            if key_a != key_b {
+                return None;
+            }
+            color_of_semantic[*i as usize] = *j;
+            semantic_of_color[*j as usize] = *i;
+        }
+        Some(Self {
+            color_of_semantic,
+            semantic_of_color,
+        })
     }
 }

@@ -43,10 +43,10 @@ use rayon::prelude::*;
 
 use crate::error::check_mesh;
 use crate::ptex::ToneMapping;
-use crate::spatial::spatial_order;
 use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFrame};
-use clusters::ClusterMesh;
-use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex};
+use clusters::{ClusterMesh, TwinOrder};
+use rasterize::{Single, Twins, rasterize_band};
+use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
 use shade::{PtexTexels, barycentrics};
 
 /// The name the CPU renderer reports where the GPU path names its adapter.
@@ -72,6 +72,10 @@ enum CpuColor {
 pub struct CpuScene {
     semantic: ClusterMesh,
     color: CpuColor,
+    /// When the colour mesh is made of the semantic mesh's triangles (the same corner
+    /// positions in the same order, as in scenes whose `mesh.ply` and `mesh_semantic.ply` hold
+    /// one geometry): one pass renders both.
+    twins: Option<TwinOrder>,
     num_semantic_triangles: usize,
 }
 
@@ -113,18 +117,7 @@ impl CpuScene {
                 // Quads by sub-mesh, each in Morton order of the centroids: the GPU's order.
                 let mut order = Vec::with_capacity(2 * ptex.quads.len());
                 for sub in &ptex.sub_meshes {
-                    let centroids: Vec<glam::Vec3> = sub
-                        .faces
-                        .iter()
-                        .map(|&f| {
-                            ptex.quads[f as usize]
-                                .iter()
-                                .map(|&v| ptex.positions[v as usize])
-                                .sum::<glam::Vec3>()
-                                / 4.0
-                        })
-                        .collect();
-                    for j in spatial_order(&centroids) {
+                    for j in ptex.drawing_order(sub) {
                         let quad = sub.faces[j as usize];
                         order.extend([2 * quad, 2 * quad + 1]);
                     }
@@ -142,9 +135,16 @@ impl CpuScene {
                 CpuColor::Ptex(mesh, Box::new(PtexTexels::new(ptex, tone)))
             }
         };
+        let twins = match &color {
+            CpuColor::None => None,
+            CpuColor::Vertex(mesh) | CpuColor::Ptex(mesh, _) => {
+                TwinOrder::find(&semantic_clusters, mesh)
+            }
+        };
         Ok(Self {
             semantic: semantic_clusters,
             color,
+            twins,
             num_semantic_triangles: semantic.triangles.len(),
         })
     }
@@ -161,10 +161,24 @@ impl CpuScene {
         self.num_semantic_triangles
     }
 
+    /// Whether the colour mesh has the semantic mesh's triangles, so that RGB, depth and ids
+    /// render in one pass.
+    #[must_use]
+    pub fn has_twin_meshes(&self) -> bool {
+        self.twins.is_some()
+    }
+
     /// Number of culling clusters of the semantic mesh.
     #[must_use]
     pub fn num_semantic_clusters(&self) -> usize {
         self.semantic.clusters.len()
+    }
+
+    /// The same scene rendered without the one-pass path for twin meshes (to compare both).
+    #[cfg(test)]
+    pub(crate) fn without_twins(mut self) -> Self {
+        self.twins = None;
+        self
     }
 
     fn color_mesh(&self) -> Option<&ClusterMesh> {
@@ -191,7 +205,7 @@ impl PassState {
         view: &CameraView,
         projection: &Projection,
         num_bands: usize,
-        store_triangle_index: bool,
+        twins: Option<&[u32]>,
     ) {
         let planes = view.frustum_planes();
         self.visible.clear();
@@ -210,7 +224,11 @@ impl PassState {
             slices.push(slice);
             rest = tail;
         }
-        let (width, height) = (view.intrinsics.width, view.intrinsics.height);
+        let target = Target {
+            width: view.intrinsics.width,
+            height: view.intrinsics.height,
+            inv_far: projection.inv_far,
+        };
         let visible = &self.visible;
         slices
             .into_par_iter()
@@ -219,15 +237,7 @@ impl PassState {
             .for_each(|(job, (screen, bins))| {
                 bins.clear(num_bands);
                 setup::bin_job(
-                    mesh,
-                    job,
-                    visible,
-                    screen,
-                    bins,
-                    projection,
-                    width,
-                    height,
-                    store_triangle_index,
+                    mesh, job, visible, screen, bins, projection, target, twins,
                 );
             });
     }
@@ -307,16 +317,7 @@ impl CpuRenderer {
         outputs: Outputs,
         frame: &mut RenderedFrame,
     ) -> Result<(), RenderError> {
-        let k = &view.intrinsics;
-        if (k.width, k.height) != (self.width, self.height) {
-            return Err(RenderError::SizeMismatch {
-                width: k.width,
-                height: k.height,
-                renderer_width: self.width,
-                renderer_height: self.height,
-            });
-        }
-        view.validate()?;
+        view.check_for(self.width, self.height)?;
         let color_mesh = if outputs.rgb {
             Some(scene.color_mesh().ok_or(RenderError::NoColorSource)?)
         } else {
@@ -333,10 +334,17 @@ impl CpuRenderer {
             near: view.near_meters,
             inv_far: 1.0 / view.far_meters,
         };
-        self.semantic
-            .bin(&scene.semantic, view, &projection, num_bands, false);
-        if let Some(mesh) = color_mesh {
-            self.color.bin(mesh, view, &projection, num_bands, true);
+        // Twin meshes render in one pass (RGB only: depth and ids need the semantic mesh alone).
+        let twins = scene.twins.as_ref().filter(|_| color_mesh.is_some());
+        self.semantic.bin(
+            &scene.semantic,
+            view,
+            &projection,
+            num_bands,
+            twins.map(|t| &t.color_of_semantic[..]),
+        );
+        if let (Some(mesh), None) = (color_mesh, twins) {
+            self.color.bin(mesh, view, &projection, num_bands, None);
         }
 
         frame.width = self.width;
@@ -351,8 +359,7 @@ impl CpuRenderer {
 
         let band_len = BAND_ROWS * width;
         let semantic_bins = &self.semantic.bins;
-        let color_bins = &self.color.bins;
-        let color_screen = &self.color.screen;
+        let semantic_payload = &scene.semantic.payload[..];
         let inv_far = projection.inv_far;
         let semantic_bands = frame
             .depth_meters
@@ -361,10 +368,25 @@ impl CpuRenderer {
             .enumerate();
         if !with_rgb {
             semantic_bands.for_each(|(band, (depth, ids))| {
-                semantic_band(semantic_bins, band, width, inv_far, depth, ids);
+                let first_row = band * BAND_ROWS;
+                let size = (width, depth.len() / width);
+                let mut pixels = Single {
+                    inv_w: &mut *depth,
+                    ids: &mut *ids,
+                };
+                rasterize_band(semantic_bins, band, first_row, size, inv_far, &mut pixels);
+                finish_semantic(semantic_payload, depth, ids);
             });
             return Ok(());
         }
+        let color_bins = &self.color.bins;
+        let shading = Shading {
+            color: &scene.color,
+            width,
+            semantic_screen: &self.semantic.screen,
+            color_screen: &self.color.screen,
+            semantic_triangles: &scene.semantic.triangles,
+        };
         let color_bands = frame
             .rgb
             .par_chunks_mut(3 * band_len)
@@ -372,68 +394,107 @@ impl CpuRenderer {
             .zip(self.color_triangle.par_chunks_mut(band_len));
         semantic_bands.zip(color_bands).for_each(
             |((band, (depth, ids)), ((rgb, inv_w), triangles))| {
-                semantic_band(semantic_bins, band, width, inv_far, depth, ids);
                 let first_row = band * BAND_ROWS;
-                rasterize::rasterize_band(
-                    color_bins, band, first_row, width, inv_far, inv_w, triangles,
-                );
-                let Some(mesh) = color_mesh else {
-                    return;
-                };
-                let color = &scene.color;
-                for (i, (&iw, &t)) in inv_w.iter().zip(triangles.iter()).enumerate() {
-                    if iw <= 0.0 {
-                        continue;
-                    }
-                    let (px, py) = (i % width, first_row + i / width);
-                    let corners = mesh.triangles[t as usize];
-                    let v = corners.map(|c| color_screen[c as usize]);
-                    let b = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
-                    let out = &mut rgb[3 * i..3 * i + 3];
-                    match color {
-                        CpuColor::None => {}
-                        CpuColor::Vertex(mesh) => {
-                            let c = corners.map(|c| mesh.colors[c as usize]);
-                            for (channel, o) in out.iter_mut().enumerate() {
-                                let value = b[0] * f32::from(c[0][channel])
-                                    + b[1] * f32::from(c[1][channel])
-                                    + b[2] * f32::from(c[2][channel]);
-                                *o = value.round().clamp(0.0, 255.0) as u8;
-                            }
-                        }
-                        CpuColor::Ptex(mesh, texels) => {
-                            let source = mesh.payload[t as usize];
-                            // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
-                            let uv: [[f32; 2]; 3] = if source % 2 == 0 {
-                                [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
-                            } else {
-                                [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-                            };
-                            let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
-                            let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
-                            out.copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
-                        }
-                    }
+                let size = (width, depth.len() / width);
+                if let Some(twins) = twins {
+                    let mut pixels = Twins {
+                        inv_w: &mut *depth,
+                        ids: &mut *ids,
+                        seconds: &mut *triangles,
+                    };
+                    rasterize_band(semantic_bins, band, first_row, size, inv_far, &mut pixels);
+                    shading.band(first_row, depth, triangles, Some(twins), rgb);
+                } else {
+                    let mut pixels = Single {
+                        inv_w: &mut *depth,
+                        ids: &mut *ids,
+                    };
+                    rasterize_band(semantic_bins, band, first_row, size, inv_far, &mut pixels);
+                    let mut pixels = Single {
+                        inv_w: &mut *inv_w,
+                        ids: &mut *triangles,
+                    };
+                    rasterize_band(color_bins, band, first_row, size, inv_far, &mut pixels);
+                    shading.band(first_row, inv_w, triangles, None, rgb);
                 }
+                finish_semantic(semantic_payload, depth, ids);
             },
         );
         Ok(())
     }
 }
 
-/// The semantic pass of one band: nearest triangle's instance id and z-depth.
-fn semantic_band(
-    bins: &[JobBins],
-    band: usize,
+/// What the colour shading of a band reads.
+struct Shading<'a> {
+    color: &'a CpuColor,
     width: usize,
-    inv_far: f32,
-    depth: &mut [f32],
-    ids: &mut [u32],
-) {
-    rasterize::rasterize_band(bins, band, band * BAND_ROWS, width, inv_far, depth, ids);
-    for d in depth.iter_mut() {
+    semantic_screen: &'a [ScreenVertex],
+    color_screen: &'a [ScreenVertex],
+    semantic_triangles: &'a [[u32; 3]],
+}
+
+impl Shading<'_> {
+    /// Shades the pixels of one band hit by the colour mesh (`inv_w > 0`) from their nearest
+    /// colour triangle `triangles[i]`; with `twins`, the corners on screen are those of its twin
+    /// in the semantic mesh (the same positions, so the same values).
+    fn band(
+        &self,
+        first_row: usize,
+        inv_w: &[f32],
+        triangles: &[u32],
+        twins: Option<&TwinOrder>,
+        rgb: &mut [u8],
+    ) {
+        let (mesh, texels, colors) = match self.color {
+            CpuColor::None => return,
+            CpuColor::Vertex(mesh) => (mesh, None, Some(&mesh.colors)),
+            CpuColor::Ptex(mesh, texels) => (mesh, Some(texels), None),
+        };
+        let width = self.width;
+        for (i, (&iw, &t)) in inv_w.iter().zip(triangles.iter()).enumerate() {
+            if iw <= 0.0 {
+                continue;
+            }
+            let (px, py) = (i % width, first_row + i / width);
+            let v = match twins {
+                Some(twins) => self.semantic_triangles
+                    [twins.semantic_of_color[t as usize] as usize]
+                    .map(|c| self.semantic_screen[c as usize]),
+                None => mesh.triangles[t as usize].map(|c| self.color_screen[c as usize]),
+            };
+            let b = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
+            let out = &mut rgb[3 * i..3 * i + 3];
+            if let Some(colors) = colors {
+                let c = mesh.triangles[t as usize].map(|c| colors[c as usize]);
+                for (channel, o) in out.iter_mut().enumerate() {
+                    let value = b[0] * f32::from(c[0][channel])
+                        + b[1] * f32::from(c[1][channel])
+                        + b[2] * f32::from(c[2][channel]);
+                    *o = value.round().clamp(0.0, 255.0) as u8;
+                }
+            } else if let Some(texels) = texels {
+                let source = mesh.payload[t as usize];
+                // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
+                let uv: [[f32; 2]; 3] = if source % 2 == 0 {
+                    [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+                } else {
+                    [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+                };
+                let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
+                let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
+                out.copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
+            }
+        }
+    }
+}
+
+/// Turns the semantic pass's winners into outputs: 1 / w into z-depth and the drawing order
+/// into the triangle's `payload` (instance id) where a triangle was hit.
+fn finish_semantic(payload: &[u32], depth: &mut [f32], ids: &mut [u32]) {
+    for (d, id) in depth.iter_mut().zip(ids.iter_mut()) {
         if *d > 0.0 {
             *d = 1.0 / *d;
+            *id = payload[*id as usize];
         }
     }
 }

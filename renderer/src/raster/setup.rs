@@ -88,6 +88,10 @@ impl Projection {
     }
 }
 
+/// What a triangle carries to the pixels it covers: its drawing order in its mesh and, when
+/// one pass renders two meshes of the same triangles, its twin's drawing order in the other.
+pub(crate) type Payload = [u32; 2];
+
 /// A set-up triangle: fixed-point corners with positive area, the pixel box of the pixel
 /// centres it may cover, the plane of 1 / w (at the centre of the box's first pixel) and its
 /// payload.
@@ -105,64 +109,65 @@ pub(crate) struct Triangle {
     pub inv_w_dx: f32,
     pub inv_w_dy: f32,
     pub payload: u32,
+    /// The drawing order of the twin colour triangle when one pass renders both meshes (0
+    /// otherwise).
+    pub second: u32,
 }
 
-/// Bins of one job: per band, the triangles overlapping it, in drawing order.
+/// One covered pixel centre of a triangle whose pixel box is at most 2 x 2 pixels, resolved at
+/// setup (most triangles of a finely tessellated mesh): the pixel's index in its band, the
+/// fragment's 1 / w and the triangle's payload.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Fragment {
+    pub pixel: u32,
+    pub inv_w: f32,
+    pub payload: u32,
+    /// As [`Triangle::second`].
+    pub second: u32,
+}
+
+/// Bins of one job: per band, the triangles overlapping it and the fragments of small
+/// triangles in it. The depth test orders fragments by (1 / w, then the lower payload = the
+/// earlier drawn), so the order within and between the lists does not matter.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct JobBins {
     pub bands: Vec<Vec<Triangle>>,
+    pub fragments: Vec<Vec<Fragment>>,
 }
 
 impl JobBins {
     pub(crate) fn clear(&mut self, num_bands: usize) {
         self.bands.resize_with(num_bands, Vec::new);
+        self.fragments.resize_with(num_bands, Vec::new);
         for band in &mut self.bands {
+            band.clear();
+        }
+        for band in &mut self.fragments {
             band.clear();
         }
     }
 }
 
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the hot path of binning: plain values, no struct to build per triangle"
-)]
-/// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the image
-/// `width x height`, and pushes it into the bands it overlaps.
+/// Edge function of edge a -> b: `(dx, dy, bias)` with the value at point p
+/// `dx (p.y - a.y) - dy (p.x - a.x) + bias`, positive inside (corners with positive area), the
+/// bias minus one when the edge is neither a top nor a left edge, so that `>= 0` is coverage.
 #[inline]
-fn push_triangle(
-    bins: &mut JobBins,
-    mut x: [i32; 3],
-    mut y: [i32; 3],
-    mut inv_w: [f32; 3],
-    mut exact: [(f32, f32); 3],
-    payload: u32,
-    width: u32,
-    height: u32,
-) {
-    let area = i64::from(x[1] - x[0]) * i64::from(y[2] - y[0])
-        - i64::from(x[2] - x[0]) * i64::from(y[1] - y[0]);
-    if area == 0 {
-        return;
-    }
-    if area < 0 {
-        x.swap(1, 2);
-        y.swap(1, 2);
-        inv_w.swap(1, 2);
-        exact.swap(1, 2);
-    }
-    // Pixel centres (i + 1/2) * 256 inside [min, max].
-    let first = |lo: i32| (i64::from(lo) - HALF_PIXEL + 255).div_euclid(256);
-    let last = |hi: i32| (i64::from(hi) - HALF_PIXEL).div_euclid(256);
-    let px0 = first(x[0].min(x[1]).min(x[2])).max(0);
-    let px1 = last(x[0].max(x[1]).max(x[2])).min(i64::from(width) - 1);
-    let py0 = first(y[0].min(y[1]).min(y[2])).max(0);
-    let py1 = last(y[0].max(y[1]).max(y[2])).min(i64::from(height) - 1);
-    if px0 > px1 || py0 > py1 {
-        return;
-    }
-    // Plane of 1/w in pixel units from the unsnapped corners (as attributes are interpolated on
-    // the GPU: snapping moves a corner by up to 1/512 pixel, which at grazing angles would move
-    // the depth by far more than the f32 precision of the GPU's interpolated depth).
+pub(crate) fn edge(ax: i32, ay: i32, bx: i32, by: i32) -> (i64, i64, i64) {
+    let dx = i64::from(bx) - i64::from(ax);
+    let dy = i64::from(by) - i64::from(ay);
+    // Top-left rule in framebuffer coordinates (y down): a left edge goes up (dy < 0), a top edge
+    // is horizontal going right.
+    let top_left = dy < 0 || (dy == 0 && dx > 0);
+    (dx, dy, if top_left { 0 } else { -1 })
+}
+
+/// The plane of 1 / w in pixel units from the unsnapped corners `exact`: its value at the centre
+/// of pixel (px0, py0) and its steps per pixel in x and y.
+#[inline]
+fn inv_w_plane(inv_w: [f32; 3], exact: [(f32, f32); 3], px0: i64, py0: i64) -> (f32, f32, f32) {
+    // From the unsnapped corners, as attributes are interpolated on the GPU: snapping moves a
+    // corner by up to 1/512 pixel, which at grazing angles would move the depth by far more than
+    // the f32 precision of the GPU's interpolated depth.
     let (x0, y0) = (f64::from(exact[0].0), f64::from(exact[0].1));
     let (dx1, dy1) = (f64::from(exact[1].0) - x0, f64::from(exact[1].1) - y0);
     let (dx2, dy2) = (f64::from(exact[2].0) - x0, f64::from(exact[2].1) - y0);
@@ -181,6 +186,57 @@ fn push_triangle(
     };
     let at_origin =
         f64::from(inv_w[0]) + gx * (px0 as f64 + 0.5 - x0) + gy * (py0 as f64 + 0.5 - y0);
+    (at_origin as f32, gx as f32, gy as f32)
+}
+
+/// The image being binned into: its size, the far plane's 1 / w (fragments below it are
+/// dropped).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Target {
+    pub width: u32,
+    pub height: u32,
+    pub inv_far: f32,
+}
+
+/// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the
+/// image, and pushes it into the bands it overlaps; a triangle whose pixel box is at most 2 x 2
+/// pixels is resolved here into the fragments of the centres it covers.
+#[inline]
+fn push_triangle(
+    bins: &mut JobBins,
+    mut x: [i32; 3],
+    mut y: [i32; 3],
+    mut inv_w: [f32; 3],
+    mut exact: [(f32, f32); 3],
+    [payload, second]: Payload,
+    target: Target,
+) {
+    let area = i64::from(x[1] - x[0]) * i64::from(y[2] - y[0])
+        - i64::from(x[2] - x[0]) * i64::from(y[1] - y[0]);
+    if area == 0 {
+        return;
+    }
+    if area < 0 {
+        x.swap(1, 2);
+        y.swap(1, 2);
+        inv_w.swap(1, 2);
+        exact.swap(1, 2);
+    }
+    // Pixel centres (i + 1/2) * 256 inside [min, max].
+    let first = |lo: i32| (i64::from(lo) - HALF_PIXEL + 255).div_euclid(256);
+    let last = |hi: i32| (i64::from(hi) - HALF_PIXEL).div_euclid(256);
+    let px0 = first(x[0].min(x[1]).min(x[2])).max(0);
+    let px1 = last(x[0].max(x[1]).max(x[2])).min(i64::from(target.width) - 1);
+    let py0 = first(y[0].min(y[1]).min(y[2])).max(0);
+    let py1 = last(y[0].max(y[1]).max(y[2])).min(i64::from(target.height) - 1);
+    if px0 > px1 || py0 > py1 {
+        return;
+    }
+    if px1 - px0 <= 1 && py1 - py0 <= 1 {
+        push_fragments(bins, x, y, inv_w, exact, [payload, second], target, [px0, px1, py0, py1]);
+        return;
+    }
+    let (at_origin, gx, gy) = inv_w_plane(inv_w, exact, px0, py0);
     let triangle = Triangle {
         x,
         y,
@@ -188,14 +244,72 @@ fn push_triangle(
         px1: px1 as u16,
         py0: py0 as u16,
         py1: py1 as u16,
-        inv_w: at_origin as f32,
-        inv_w_dx: gx as f32,
-        inv_w_dy: gy as f32,
+        inv_w: at_origin,
+        inv_w_dx: gx,
+        inv_w_dy: gy,
         payload,
+        second,
     };
-    let rows = super::setup::BAND_ROWS as i64;
+    let rows = BAND_ROWS as i64;
     for band in py0 / rows..=py1 / rows {
         bins.bands[band as usize].push(triangle);
+    }
+}
+
+/// The fragments of a triangle (corners with positive area) whose pixel box `[px0, px1, py0,
+/// py1]` is at most 2 x 2 pixels: the same coverage and 1 / w as the band rasteriser computes
+/// (`rasterize.rs`), evaluated per centre.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the hot path of binning: plain values, no struct to build per triangle"
+)]
+#[inline]
+fn push_fragments(
+    bins: &mut JobBins,
+    x: [i32; 3],
+    y: [i32; 3],
+    inv_w: [f32; 3],
+    exact: [(f32, f32); 3],
+    [payload, second]: Payload,
+    target: Target,
+    [px0, px1, py0, py1]: [i64; 4],
+) {
+    let one = 1i64 << SUBPIXEL_BITS;
+    let edges: [(i64, i64, i64); 3] =
+        std::array::from_fn(|i| edge(x[i], y[i], x[(i + 1) % 3], y[(i + 1) % 3]));
+    let mut covered = [(0i64, 0i64); 4];
+    let mut n = 0;
+    for py in py0..=py1 {
+        let cy = py * one + one / 2;
+        for px in px0..=px1 {
+            let cx = px * one + one / 2;
+            let inside = edges.iter().enumerate().all(|(i, &(dx, dy, bias))| {
+                dx * (cy - i64::from(y[i])) - dy * (cx - i64::from(x[i])) + bias >= 0
+            });
+            if inside {
+                covered[n] = (px, py);
+                n += 1;
+            }
+        }
+    }
+    if n == 0 {
+        return;
+    }
+    let (at_origin, gx, gy) = inv_w_plane(inv_w, exact, px0, py0);
+    let rows = BAND_ROWS as i64;
+    let width = i64::from(target.width);
+    for &(px, py) in &covered[..n] {
+        // As the band rasteriser: the row's value first, then the step along the row.
+        let row_inv_w = at_origin + gy * (py - py0) as f32;
+        let z = row_inv_w + gx * (px - px0) as f32;
+        if z >= target.inv_far {
+            bins.fragments[(py / rows) as usize].push(Fragment {
+                pixel: ((py % rows) * width + px) as u32,
+                inv_w: z,
+                payload,
+                second,
+            });
+        }
     }
 }
 
@@ -215,10 +329,9 @@ type ClipPlane = fn(&ClipVertex, f32, f32, f32) -> f32;
 fn push_clipped(
     bins: &mut JobBins,
     corners: [ScreenVertex; 3],
-    payload: u32,
+    payload: Payload,
     projection: &Projection,
-    width: u32,
-    height: u32,
+    target: Target,
 ) {
     let (wd, hd) = (projection.width, projection.height);
     // Inside when >= 0: w >= near, hx >= -G w, hx <= (W + G) w, likewise for hy.
@@ -282,18 +395,17 @@ fn push_clipped(
             [iw0, iw1, iw2],
             [e0, e1, e2],
             payload,
-            width,
-            height,
+            target,
         );
     }
 }
 
 /// Transforms the vertices of the visible clusters of one job into `screen` (the job's vertex
-/// range) and bins their triangles. `payload_of` maps a triangle's index in the cluster mesh and
-/// its payload to the value stored per pixel.
+/// range) and bins their triangles, each with its index in the cluster mesh (its drawing order)
+/// as payload and `twins[index]` (the twin's drawing order in another mesh) when given.
 #[expect(
     clippy::too_many_arguments,
-    reason = "one call site per pass, all plain values"
+    reason = "one call site, all plain values"
 )]
 pub(crate) fn bin_job(
     mesh: &ClusterMesh,
@@ -302,9 +414,8 @@ pub(crate) fn bin_job(
     screen: &mut [ScreenVertex],
     bins: &mut JobBins,
     projection: &Projection,
-    width: u32,
-    height: u32,
-    store_triangle_index: bool,
+    target: Target,
+    twins: Option<&[u32]>,
 ) {
     let (clusters, vertices) = &mesh.jobs[job];
     let base = vertices.start;
@@ -318,11 +429,7 @@ pub(crate) fn bin_job(
         }
         for t in cluster.triangles.clone() {
             let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
-            let payload = if store_triangle_index {
-                t as u32
-            } else {
-                mesh.payload[t]
-            };
+            let payload = [t as u32, twins.map_or(0, |twins| twins[t])];
             if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
                 push_triangle(
                     bins,
@@ -331,11 +438,10 @@ pub(crate) fn bin_job(
                     [1.0 / a.w, 1.0 / b.w, 1.0 / c.w],
                     [a.screen(), b.screen(), c.screen()],
                     payload,
-                    width,
-                    height,
+                    target,
                 );
             } else if a.w >= projection.near || b.w >= projection.near || c.w >= projection.near {
-                push_clipped(bins, [a, b, c], payload, projection, width, height);
+                push_clipped(bins, [a, b, c], payload, projection, target);
             }
         }
     }

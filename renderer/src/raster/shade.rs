@@ -191,12 +191,18 @@ impl PtexTexels {
                     [f(bottom[3]), f(bottom[4]), f(bottom[5])],
                 ]
             }
-            _ => [
-                self.fetch(sub, face, px, py),
-                self.fetch(sub, face, px + 1, py),
-                self.fetch(sub, face, px, py + 1),
-                self.fetch(sub, face, px + 1, py + 1),
-            ],
+            _ => {
+                // Texels inside the tile directly, the others through the adjacency (fetch
+                // resolves an inside texel to itself).
+                let at = |x: i32, y: i32| {
+                    if (0..s).contains(&x) && (0..s).contains(&y) {
+                        self.texel(tiles, face as usize, x as usize, y as usize)
+                    } else {
+                        self.fetch(sub, face, x, y)
+                    }
+                };
+                [at(px, py), at(px + 1, py), at(px, py + 1), at(px + 1, py + 1)]
+            }
         };
         // WGSL mix(a, b, t) = a (1 - t) + b t.
         let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;

@@ -172,3 +172,81 @@ fn errors_for_bad_requests() {
     let err = CpuScene::new(&bad, ColorSource::None).expect_err("bad index");
     assert!(err.to_string().contains("triangle 1"), "{err}");
 }
+
+/// A deterministic jumble of tilted, overlapping quads in front of the camera (z from 1 to 3),
+/// every third one repeated with its corners rotated and another id (the same surface: ties in
+/// depth), for comparing rendering paths pixel for pixel.
+fn jumble(num_quads: usize) -> CpuMesh {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut mesh = CpuMesh::default();
+    for q in 0..num_quads {
+        let centre = DVec3::new(next() * 3.0 - 1.5, next() * 2.0 - 1.0, 1.0 + 2.0 * next());
+        let du = DVec3::new(next() * 0.8, next() * 0.3, next() * 0.6 - 0.3);
+        let dv = DVec3::new(next() * 0.3, next() * 0.8, next() * 0.6 - 0.3);
+        let corners = [centre - du - dv, centre + du - dv, centre + du + dv, centre - du + dv];
+        let color = [(q * 37 % 256) as u8, (q * 91 % 256) as u8, 128];
+        quad(&mut mesh, corners, color, 1 + q as u32);
+        if q % 3 == 0 {
+            let [a, b, c, d] = corners;
+            quad(&mut mesh, [b, c, d, a], [color[1], color[0], 7], 1000 + q as u32);
+        }
+    }
+    mesh
+}
+
+fn assert_same_frames(a: &crate::RenderedFrame, b: &crate::RenderedFrame, what: &str) {
+    let bits = |f: &crate::RenderedFrame| f.depth_meters.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    assert!(bits(a) == bits(b), "{what}: depth differs");
+    assert!(a.instance_ids == b.instance_ids, "{what}: ids differ");
+    assert!(a.rgb == b.rgb, "{what}: rgb differs");
+}
+
+#[test]
+fn twin_meshes_render_in_one_pass_as_in_two() {
+    // The one-pass path for a colour mesh made of the semantic mesh's triangles must give the
+    // two-pass result pixel for pixel, with the PTex quads drawn in another order (two
+    // sub-meshes of interleaved faces) so that ties between the overlapping surfaces break
+    // differently in the two meshes.
+    let mesh = jumble(120);
+    let quads = crate::ptex::quads_from_mesh(&mesh).expect("quads");
+    let tile = 2u32;
+    let blocks: Vec<Vec<u32>> = (0..2)
+        .map(|b| (0..quads.len() as u32).rev().filter(|q| q % 2 == b).collect())
+        .collect();
+    let atlases = blocks
+        .iter()
+        .map(|block| {
+            let dim = tile * (block.len() as f64).sqrt().ceil() as u32;
+            let halves = (0..3 * dim * dim)
+                .map(|i| half::f16::from_f32(f32::from((i * 7919 % 97) as u8) / 50.0).to_bits())
+                .collect();
+            crate::ptex::PtexAtlas::from_halves(dim, halves).expect("atlas")
+        })
+        .collect();
+    let ptex = crate::ptex::PtexScene::new(mesh.positions.clone(), quads, tile, blocks, atlases)
+        .expect("ptex scene");
+    let k = hfov_90(96, 64);
+    let mut renderer = CpuRenderer::new(k.width, k.height).expect("valid size");
+    for color in [ColorSource::VertexColors(&mesh), ColorSource::Ptex(&ptex)] {
+        let twins = CpuScene::new(&mesh, color).expect("valid mesh");
+        assert!(twins.has_twin_meshes());
+        let two_pass = CpuScene::new(&mesh, color).expect("valid mesh").without_twins();
+        for step in 0..4 {
+            let pose = Pose {
+                rotation: glam::DMat3::from_rotation_y(0.15 * f64::from(step)),
+                translation: DVec3::new(0.2 * f64::from(step), 0.0, -0.5 * f64::from(step)),
+            };
+            let view = CameraView::with_habitat_clip(k, pose);
+            let a = renderer.render(&twins, &view, Outputs::ALL).expect("render");
+            let b = renderer.render(&two_pass, &view, Outputs::ALL).expect("render");
+            assert!(a.depth_meters.iter().filter(|&&d| d > 0.0).count() > 1000);
+            assert_same_frames(&a, &b, &format!("step {step}"));
+        }
+    }
+}
