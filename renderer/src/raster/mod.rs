@@ -15,22 +15,28 @@
 //! ```
 //!
 //! # How it works, and how it matches the GPU path
+//! (`docs/cpu-renderer.md` has the details and where the time goes.)
 //! - At load, every mesh is cut into clusters of 512 triangles in the GPU path's Morton order
 //!   ([`crate::spatial::spatial_order`]), each with its own vertices and bounding box; PTex
 //!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`.
+//!   When the colour mesh is made of the semantic mesh's triangles (twins: the same corner
+//!   positions in the same order), one pass renders both.
 //! - Per frame, clusters outside the view frustum are skipped; the vertices of the others are
 //!   transformed with the same f32 `clip_from_world` as the vertex shader, snapped to 1/256
-//!   pixel (as lavapipe does) and their triangles set up (fixed-point edge functions, the plane of
-//!   1 / z) and binned into bands of 16 rows, in parallel jobs of consecutive clusters.
-//!   Triangles reaching behind the near plane or far outside the image are clipped first.
+//!   pixel (as lavapipe does) and their triangles set up (fixed-point edges, the plane of 1 / z),
+//!   in parallel jobs of consecutive clusters. Triangles reaching behind the near plane or far
+//!   outside the image are clipped first. A triangle whose pixel box is at most 2 x 2 pixels is
+//!   resolved into the fragments of the centres it covers; larger ones are binned into bands of
+//!   16 rows.
 //! - Per band, in parallel: coverage at pixel centres `(i + 1/2, j + 1/2)` with Vulkan's top-left
-//!   rule (both faces, no culling), a strict "greater" test on 1 / z (the order of the GPU's
-//!   reverse-z buffer; the first triangle drawn wins ties, in the GPU's drawing order), pixels
-//!   beyond the far plane dropped. The semantic mesh gives depth (`1 / (1 / z)`, the camera z;
-//!   0 where nothing is hit) and the instance id of the nearest triangle; the colour mesh has
-//!   its own pass and depth test, then each pixel is shaded once from its nearest triangle
-//!   (perspective-correct barycentrics): vertex colours, or the PTex fetch and tone mapping of
-//!   `ptex.wgsl`. The background is black, depth 0, id 0.
+//!   rule (both faces, no culling), and a depth test that keeps the greatest 1 / z and of those
+//!   the earliest drawn triangle: what the GPU's strict "greater" test on its reverse-z buffer
+//!   keeps when it draws in its order, whatever order the fragments come in. Pixels beyond the
+//!   far plane are dropped. The semantic mesh gives depth (`1 / (1 / z)`, the camera z; 0 where
+//!   nothing is hit) and the instance id of the nearest triangle; the colour mesh has its own
+//!   pass and depth test (or shares the semantic pass as a twin), then each pixel is shaded once
+//!   from its nearest triangle (perspective-correct barycentrics): vertex colours, or the PTex
+//!   fetch and tone mapping of `ptex.wgsl`. The background is black, depth 0, id 0.
 
 mod clusters;
 mod rasterize;
@@ -47,7 +53,7 @@ use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFram
 use clusters::{ClusterMesh, TwinOrder};
 use rasterize::{Single, Twins, rasterize_band};
 use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
-use shade::{PtexTexels, barycentrics};
+use shade::{PtexTexels, Shading};
 
 /// The name the CPU renderer reports where the GPU path names its adapter.
 pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
@@ -421,70 +427,6 @@ impl CpuRenderer {
             },
         );
         Ok(())
-    }
-}
-
-/// What the colour shading of a band reads.
-struct Shading<'a> {
-    color: &'a CpuColor,
-    width: usize,
-    semantic_screen: &'a [ScreenVertex],
-    color_screen: &'a [ScreenVertex],
-    semantic_triangles: &'a [[u32; 3]],
-}
-
-impl Shading<'_> {
-    /// Shades the pixels of one band hit by the colour mesh (`inv_w > 0`) from their nearest
-    /// colour triangle `triangles[i]`; with `twins`, the corners on screen are those of its twin
-    /// in the semantic mesh (the same positions, so the same values).
-    fn band(
-        &self,
-        first_row: usize,
-        inv_w: &[f32],
-        triangles: &[u32],
-        twins: Option<&TwinOrder>,
-        rgb: &mut [u8],
-    ) {
-        let (mesh, texels, colors) = match self.color {
-            CpuColor::None => return,
-            CpuColor::Vertex(mesh) => (mesh, None, Some(&mesh.colors)),
-            CpuColor::Ptex(mesh, texels) => (mesh, Some(texels), None),
-        };
-        let width = self.width;
-        for (i, (&iw, &t)) in inv_w.iter().zip(triangles.iter()).enumerate() {
-            if iw <= 0.0 {
-                continue;
-            }
-            let (px, py) = (i % width, first_row + i / width);
-            let v = match twins {
-                Some(twins) => self.semantic_triangles
-                    [twins.semantic_of_color[t as usize] as usize]
-                    .map(|c| self.semantic_screen[c as usize]),
-                None => mesh.triangles[t as usize].map(|c| self.color_screen[c as usize]),
-            };
-            let b = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
-            let out = &mut rgb[3 * i..3 * i + 3];
-            if let Some(colors) = colors {
-                let c = mesh.triangles[t as usize].map(|c| colors[c as usize]);
-                for (channel, o) in out.iter_mut().enumerate() {
-                    let value = b[0] * f32::from(c[0][channel])
-                        + b[1] * f32::from(c[1][channel])
-                        + b[2] * f32::from(c[2][channel]);
-                    *o = value.round().clamp(0.0, 255.0) as u8;
-                }
-            } else if let Some(texels) = texels {
-                let source = mesh.payload[t as usize];
-                // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
-                let uv: [[f32; 2]; 3] = if source % 2 == 0 {
-                    [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
-                } else {
-                    [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-                };
-                let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
-                let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
-                out.copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
-            }
-        }
     }
 }
 

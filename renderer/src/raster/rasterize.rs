@@ -3,7 +3,7 @@
 //! greatest 1 / w (the order of reverse-z depth) and of those the earliest drawn (the lowest
 //! payload, which is the triangle's drawing order): what the GPU's strict "greater" test keeps
 //! when it draws in that order, whatever order the CPU visits the fragments in. When one pass
-//! renders two meshes made of the same triangles (`Pixels::Twins`), each pixel also keeps the
+//! renders two meshes made of the same triangles ([`Twins`]), each pixel also keeps the
 //! earliest drawn of the nearest fragments in the second mesh's order.
 
 use std::ops::{Add, AddAssign, BitOr, Mul, Sub};

@@ -4,6 +4,8 @@
 
 use half::f16;
 
+use super::CpuColor;
+use super::clusters::TwinOrder;
 use super::setup::ScreenVertex;
 use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
 
@@ -22,6 +24,123 @@ pub(crate) fn barycentrics(v: &[ScreenVertex; 3], sx: f32, sy: f32) -> [f32; 3] 
         return [1.0 / 3.0; 3];
     }
     [b0 / sum, b1 / sum, b2 / sum]
+}
+
+/// Pixels shaded together: their memory reads (triangle, corners, texels) are issued phase by
+/// phase over the chunk, so that the cache misses of its pixels overlap instead of chaining.
+const CHUNK: usize = 32;
+
+/// What the colour shading of a band reads.
+pub(crate) struct Shading<'a> {
+    pub color: &'a CpuColor,
+    pub width: usize,
+    pub semantic_screen: &'a [ScreenVertex],
+    pub color_screen: &'a [ScreenVertex],
+    pub semantic_triangles: &'a [[u32; 3]],
+}
+
+impl Shading<'_> {
+    /// Shades the pixels of one band hit by the colour mesh (`inv_w > 0`) from their nearest
+    /// colour triangle `triangles[i]`; with `twins`, the corners on screen are those of its twin
+    /// in the semantic mesh (the same positions, so the same values).
+    pub(crate) fn band(
+        &self,
+        first_row: usize,
+        inv_w: &[f32],
+        triangles: &[u32],
+        twins: Option<&TwinOrder>,
+        rgb: &mut [u8],
+    ) {
+        let (mesh, texels) = match self.color {
+            CpuColor::None => return,
+            CpuColor::Vertex(mesh) => (mesh, None),
+            CpuColor::Ptex(mesh, texels) => (mesh, Some(&**texels)),
+        };
+        let screen = if twins.is_some() {
+            self.semantic_screen
+        } else {
+            self.color_screen
+        };
+        let width = self.width;
+        let mut pixel = [0usize; CHUNK];
+        let mut triangle = [0u32; CHUNK];
+        let mut corners = [[0u32; 3]; CHUNK];
+        let mut weights = [[0f32; 3]; CHUNK];
+        let mut next = 0;
+        loop {
+            let mut n = 0;
+            while next < inv_w.len() && n < CHUNK {
+                if inv_w[next] > 0.0 {
+                    pixel[n] = next;
+                    triangle[n] = triangles[next];
+                    n += 1;
+                }
+                next += 1;
+            }
+            if n == 0 {
+                return;
+            }
+            match twins {
+                Some(twins) => {
+                    for k in 0..n {
+                        corners[k][0] = twins.semantic_of_color[triangle[k] as usize];
+                    }
+                    for c in &mut corners[..n] {
+                        *c = self.semantic_triangles[c[0] as usize];
+                    }
+                }
+                None => {
+                    for k in 0..n {
+                        corners[k] = mesh.triangles[triangle[k] as usize];
+                    }
+                }
+            }
+            for k in 0..n {
+                let (px, py) = (pixel[k] % width, first_row + pixel[k] / width);
+                let v = corners[k].map(|c| screen[c as usize]);
+                weights[k] = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
+            }
+            match texels {
+                None => {
+                    for k in 0..n {
+                        let c = mesh.triangles[triangle[k] as usize].map(|c| mesh.colors[c as usize]);
+                        let b = weights[k];
+                        let out = &mut rgb[3 * pixel[k]..3 * pixel[k] + 3];
+                        for (channel, o) in out.iter_mut().enumerate() {
+                            let value = b[0] * f32::from(c[0][channel])
+                                + b[1] * f32::from(c[1][channel])
+                                + b[2] * f32::from(c[2][channel]);
+                            *o = value.round().clamp(0.0, 255.0) as u8;
+                        }
+                    }
+                }
+                Some(texels) => {
+                    // The source triangle of each, then its tile (loaded ahead of the fetch).
+                    for t in &mut triangle[..n] {
+                        *t = mesh.payload[*t as usize];
+                    }
+                    let mut touched = 0;
+                    for &source in &triangle[..n] {
+                        touched ^= texels.touch((source / 2) as usize);
+                    }
+                    std::hint::black_box(touched);
+                    for k in 0..n {
+                        let (source, b) = (triangle[k], weights[k]);
+                        // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
+                        let uv: [[f32; 2]; 3] = if source % 2 == 0 {
+                            [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+                        } else {
+                            [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+                        };
+                        let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
+                        let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
+                        rgb[3 * pixel[k]..3 * pixel[k] + 3]
+                            .copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Buckets of the tone curve's lookup table.
@@ -151,6 +270,17 @@ impl PtexTexels {
             r.x.clamp(0, s - 1) as usize,
             r.y.clamp(0, s - 1) as usize,
         )
+    }
+
+    /// Reads the first texel of quad `quad`'s tile (to bring it into the cache early).
+    #[inline]
+    pub(crate) fn touch(&self, quad: usize) -> u16 {
+        let Some(&(sub, face)) = self.quad_faces.get(quad) else {
+            return 0;
+        };
+        let (tiles, _) = &self.sub_meshes[sub as usize];
+        let first = 3 * face as usize * self.tile_size * self.tile_size;
+        tiles.get(first).copied().unwrap_or(0)
     }
 
     /// The 8-bit colour of quad `quad` at `uv` (`fs_main` of `ptex.wgsl`).
