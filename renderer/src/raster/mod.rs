@@ -242,9 +242,7 @@ impl PassState {
             .enumerate()
             .for_each(|(job, (screen, bins))| {
                 bins.clear(num_bands);
-                setup::bin_job(
-                    mesh, job, visible, screen, bins, projection, target, twins,
-                );
+                setup::bin_job(mesh, job, visible, screen, bins, projection, target, twins);
             });
     }
 }

@@ -90,8 +90,14 @@ pub(crate) fn rasterize_band<P: Pixels>(
 /// The integer type of the edge functions: `i64` in general, `i32` for small triangles
 /// ([`is_small`]).
 trait EdgeInt:
-    Copy + From<i32> + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self>
-    + BitOr<Output = Self> + AddAssign + Ord
+    Copy
+    + From<i32>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + BitOr<Output = Self>
+    + AddAssign
+    + Ord
 {
     /// From the `i64` of [`edge`], whose values fit (checked by [`is_small`] for `i32`).
     fn narrow(v: i64) -> Self;

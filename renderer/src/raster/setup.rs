@@ -233,7 +233,16 @@ fn push_triangle(
         return;
     }
     if px1 - px0 <= 1 && py1 - py0 <= 1 {
-        push_fragments(bins, x, y, inv_w, exact, [payload, second], target, [px0, px1, py0, py1]);
+        push_fragments(
+            bins,
+            x,
+            y,
+            inv_w,
+            exact,
+            [payload, second],
+            target,
+            [px0, px1, py0, py1],
+        );
         return;
     }
     let (at_origin, gx, gy) = inv_w_plane(inv_w, exact, px0, py0);
@@ -403,10 +412,7 @@ fn push_clipped(
 /// Transforms the vertices of the visible clusters of one job into `screen` (the job's vertex
 /// range) and bins their triangles, each with its index in the cluster mesh (its drawing order)
 /// as payload and `twins[index]` (the twin's drawing order in another mesh) when given.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "one call site, all plain values"
-)]
+#[expect(clippy::too_many_arguments, reason = "one call site, all plain values")]
 pub(crate) fn bin_job(
     mesh: &ClusterMesh,
     job: usize,

@@ -82,30 +82,29 @@ impl Shading<'_> {
             }
             match twins {
                 Some(twins) => {
-                    for k in 0..n {
-                        corners[k][0] = twins.semantic_of_color[triangle[k] as usize];
+                    for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
+                        c[0] = twins.semantic_of_color[t as usize];
                     }
                     for c in &mut corners[..n] {
                         *c = self.semantic_triangles[c[0] as usize];
                     }
                 }
                 None => {
-                    for k in 0..n {
-                        corners[k] = mesh.triangles[triangle[k] as usize];
+                    for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
+                        *c = mesh.triangles[t as usize];
                     }
                 }
             }
-            for k in 0..n {
-                let (px, py) = (pixel[k] % width, first_row + pixel[k] / width);
-                let v = corners[k].map(|c| screen[c as usize]);
-                weights[k] = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
+            for ((b, &i), c) in weights.iter_mut().zip(&pixel[..n]).zip(&corners) {
+                let (px, py) = (i % width, first_row + i / width);
+                let v = c.map(|c| screen[c as usize]);
+                *b = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
             }
             match texels {
                 None => {
-                    for k in 0..n {
-                        let c = mesh.triangles[triangle[k] as usize].map(|c| mesh.colors[c as usize]);
-                        let b = weights[k];
-                        let out = &mut rgb[3 * pixel[k]..3 * pixel[k] + 3];
+                    for ((&i, &t), b) in pixel[..n].iter().zip(&triangle).zip(&weights) {
+                        let c = mesh.triangles[t as usize].map(|c| mesh.colors[c as usize]);
+                        let out = &mut rgb[3 * i..3 * i + 3];
                         for (channel, o) in out.iter_mut().enumerate() {
                             let value = b[0] * f32::from(c[0][channel])
                                 + b[1] * f32::from(c[1][channel])
@@ -124,8 +123,7 @@ impl Shading<'_> {
                         touched ^= texels.touch((source / 2) as usize);
                     }
                     std::hint::black_box(touched);
-                    for k in 0..n {
-                        let (source, b) = (triangle[k], weights[k]);
+                    for ((&i, &source), b) in pixel[..n].iter().zip(&triangle).zip(&weights) {
                         // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
                         let uv: [[f32; 2]; 3] = if source % 2 == 0 {
                             [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
@@ -134,7 +132,7 @@ impl Shading<'_> {
                         };
                         let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
                         let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
-                        rgb[3 * pixel[k]..3 * pixel[k] + 3]
+                        rgb[3 * i..3 * i + 3]
                             .copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
                     }
                 }
@@ -331,7 +329,12 @@ impl PtexTexels {
                         self.fetch(sub, face, x, y)
                     }
                 };
-                [at(px, py), at(px + 1, py), at(px, py + 1), at(px + 1, py + 1)]
+                [
+                    at(px, py),
+                    at(px + 1, py),
+                    at(px, py + 1),
+                    at(px + 1, py + 1),
+                ]
             }
         };
         // WGSL mix(a, b, t) = a (1 - t) + b t.

@@ -189,19 +189,34 @@ fn jumble(num_quads: usize) -> CpuMesh {
         let centre = DVec3::new(next() * 3.0 - 1.5, next() * 2.0 - 1.0, 1.0 + 2.0 * next());
         let du = DVec3::new(next() * 0.8, next() * 0.3, next() * 0.6 - 0.3);
         let dv = DVec3::new(next() * 0.3, next() * 0.8, next() * 0.6 - 0.3);
-        let corners = [centre - du - dv, centre + du - dv, centre + du + dv, centre - du + dv];
+        let corners = [
+            centre - du - dv,
+            centre + du - dv,
+            centre + du + dv,
+            centre - du + dv,
+        ];
         let color = [(q * 37 % 256) as u8, (q * 91 % 256) as u8, 128];
         quad(&mut mesh, corners, color, 1 + q as u32);
         if q % 3 == 0 {
             let [a, b, c, d] = corners;
-            quad(&mut mesh, [b, c, d, a], [color[1], color[0], 7], 1000 + q as u32);
+            quad(
+                &mut mesh,
+                [b, c, d, a],
+                [color[1], color[0], 7],
+                1000 + q as u32,
+            );
         }
     }
     mesh
 }
 
 fn assert_same_frames(a: &crate::RenderedFrame, b: &crate::RenderedFrame, what: &str) {
-    let bits = |f: &crate::RenderedFrame| f.depth_meters.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    let bits = |f: &crate::RenderedFrame| {
+        f.depth_meters
+            .iter()
+            .map(|d| d.to_bits())
+            .collect::<Vec<_>>()
+    };
     assert!(bits(a) == bits(b), "{what}: depth differs");
     assert!(a.instance_ids == b.instance_ids, "{what}: ids differ");
     assert!(a.rgb == b.rgb, "{what}: rgb differs");
@@ -217,7 +232,12 @@ fn twin_meshes_render_in_one_pass_as_in_two() {
     let quads = crate::ptex::quads_from_mesh(&mesh).expect("quads");
     let tile = 2u32;
     let blocks: Vec<Vec<u32>> = (0..2)
-        .map(|b| (0..quads.len() as u32).rev().filter(|q| q % 2 == b).collect())
+        .map(|b| {
+            (0..quads.len() as u32)
+                .rev()
+                .filter(|q| q % 2 == b)
+                .collect()
+        })
         .collect();
     let atlases = blocks
         .iter()
@@ -236,15 +256,21 @@ fn twin_meshes_render_in_one_pass_as_in_two() {
     for color in [ColorSource::VertexColors(&mesh), ColorSource::Ptex(&ptex)] {
         let twins = CpuScene::new(&mesh, color).expect("valid mesh");
         assert!(twins.has_twin_meshes());
-        let two_pass = CpuScene::new(&mesh, color).expect("valid mesh").without_twins();
+        let two_pass = CpuScene::new(&mesh, color)
+            .expect("valid mesh")
+            .without_twins();
         for step in 0..4 {
             let pose = Pose {
                 rotation: glam::DMat3::from_rotation_y(0.15 * f64::from(step)),
                 translation: DVec3::new(0.2 * f64::from(step), 0.0, -0.5 * f64::from(step)),
             };
             let view = CameraView::with_habitat_clip(k, pose);
-            let a = renderer.render(&twins, &view, Outputs::ALL).expect("render");
-            let b = renderer.render(&two_pass, &view, Outputs::ALL).expect("render");
+            let a = renderer
+                .render(&twins, &view, Outputs::ALL)
+                .expect("render");
+            let b = renderer
+                .render(&two_pass, &view, Outputs::ALL)
+                .expect("render");
             assert!(a.depth_meters.iter().filter(|&&d| d > 0.0).count() > 1000);
             assert_same_frames(&a, &b, &format!("step {step}"));
         }
