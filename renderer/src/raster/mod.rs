@@ -53,7 +53,7 @@ use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFram
 use clusters::{ClusterMesh, TwinOrder};
 use rasterize::{Single, Twins, rasterize_band};
 use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
-use shade::{PtexTexels, Shading};
+use shade::{CpuColor, PtexTexels, Shading};
 
 /// The name the CPU renderer reports where the GPU path names its adapter.
 pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
@@ -63,14 +63,6 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 
 /// Padding of cluster boxes for the f32 rounding of vertices, metres (as the GPU path).
 const CULL_PADDING: f64 = 1e-3;
-
-/// The colour source prepared for the CPU.
-#[derive(Debug)]
-enum CpuColor {
-    None,
-    Vertex(ClusterMesh),
-    Ptex(ClusterMesh, Box<PtexTexels>),
-}
 
 /// A scene prepared for the CPU renderer: the semantic mesh (depth, instance ids) and a colour
 /// source, cut into clusters.

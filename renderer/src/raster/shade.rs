@@ -4,8 +4,7 @@
 
 use half::f16;
 
-use super::CpuColor;
-use super::clusters::TwinOrder;
+use super::clusters::{ClusterMesh, TwinOrder};
 use super::setup::ScreenVertex;
 use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
 
@@ -24,6 +23,14 @@ pub(crate) fn barycentrics(v: &[ScreenVertex; 3], sx: f32, sy: f32) -> [f32; 3] 
         return [1.0 / 3.0; 3];
     }
     [b0 / sum, b1 / sum, b2 / sum]
+}
+
+/// The colour source prepared for the CPU.
+#[derive(Debug)]
+pub(crate) enum CpuColor {
+    None,
+    Vertex(ClusterMesh),
+    Ptex(ClusterMesh, Box<PtexTexels>),
 }
 
 /// Pixels shaded together: their memory reads (triangle, corners, texels) are issued phase by
