@@ -50,10 +50,8 @@
 //! and removals cost one trace; the grid is built from the class's nodes by the first query
 //! after the class outgrows that.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
 use crate::gaussian::Gaussian;
+use crate::hashing::KeyMap;
 
 /// Relative safety margin on the squared pruning radius (see the module documentation).
 const MARGIN: f64 = 0.01;
@@ -74,39 +72,6 @@ const MIN_CELL: f64 = 1e-6;
 const SCAN_CLASS_SIZE: usize = 24;
 
 type Cell = [i64; 3];
-
-/// A fast multiplicative hash for the index's integer keys (cells and classes): the keys are not
-/// attacker-chosen in a way that matters (a bad input only slows the index down).
-#[derive(Clone, Copy, Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u64(&mut self, value: u64) {
-        self.0 = (self.0.rotate_left(5) ^ value).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-
-    fn write_u32(&mut self, value: u32) {
-        self.write_u64(u64::from(value));
-    }
-
-    fn write_usize(&mut self, value: usize) {
-        self.write_u64(value as u64);
-    }
-}
-
-type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
 
 #[derive(Clone, Copy, Debug, Default)]
 enum Place {

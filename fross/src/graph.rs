@@ -14,12 +14,13 @@
 
 use std::cmp::Reverse;
 use std::collections::hash_map::Entry;
-use std::collections::{BinaryHeap, HashMap, VecDeque};
+use std::collections::{BinaryHeap, VecDeque};
 
 use glam::DVec3;
 
 use crate::candidates::CandidateIndex;
 use crate::gaussian::Gaussian;
+use crate::hashing::KeyMap;
 use crate::hellinger::{determinant, hellinger_with_determinants};
 use crate::lift::{self, Frame, JacobianMode, LiftedFrame, SampleCountMode};
 
@@ -210,7 +211,7 @@ pub fn majority_vote(counts: &[u32]) -> Option<u32> {
 
 /// The votes of a global graph's edges: per ordered pair of node slots, one count per predicate
 /// (only pairs with a vote are kept).
-pub type EdgeVotes = HashMap<(u32, u32), Box<[u32]>>;
+pub type EdgeVotes = KeyMap<(u32, u32), Box<[u32]>>;
 
 /// What both online global graphs answer once frames are merged in: FROSS's [`SceneGraph`] and
 /// Kim et al.'s baseline [`crate::kim::KimGraph`]. Each keeps its own nodes; the edges (votes
@@ -311,10 +312,12 @@ pub struct SceneGraph {
     determinants: Vec<f64>,
     slots: Vec<Slot>,
     free_slots: BinaryHeap<Reverse<u32>>,
-    by_class: HashMap<u32, Vec<u32>>,
+    by_class: KeyMap<u32, Vec<u32>>,
     /// Same-class nodes by mean, for the candidate search.
     candidates: Box<CandidateIndex>,
     edges: EdgeVotes,
+    /// Zeroed count vectors of edges merged away, reused by the next new edges.
+    spare_counts: Vec<Box<[u32]>>,
     next_id: u64,
     live: usize,
     frames: u64,
@@ -334,9 +337,10 @@ impl SceneGraph {
             determinants: Vec::new(),
             slots: Vec::new(),
             free_slots: BinaryHeap::new(),
-            by_class: HashMap::new(),
+            by_class: KeyMap::default(),
             candidates: Box::new(CandidateIndex::new(options.hellinger_threshold)),
-            edges: HashMap::new(),
+            edges: KeyMap::default(),
+            spare_counts: Vec::new(),
             next_id: 0,
             live: 0,
             frames: 0,
@@ -453,7 +457,29 @@ impl SceneGraph {
             Entry::Vacant(entry) => {
                 self.slots[s as usize].out.push(o);
                 self.slots[o as usize].inc.push(s);
-                entry.insert(vec![0; self.options.num_predicates].into_boxed_slice())
+                let counts = self
+                    .spare_counts
+                    .pop()
+                    .unwrap_or_else(|| vec![0; self.options.num_predicates].into_boxed_slice());
+                entry.insert(counts)
+            }
+        }
+    }
+
+    /// Adds `counts` to edge `s -> o`; an absent edge takes the vector itself (the same votes
+    /// as adding them to zeros, without allocating).
+    fn add_edge_counts(&mut self, s: u32, o: u32, counts: Box<[u32]>) {
+        match self.edges.entry((s, o)) {
+            Entry::Occupied(entry) => {
+                add_counts(entry.into_mut(), &counts);
+                let mut spare = counts;
+                spare.fill(0);
+                self.spare_counts.push(spare);
+            }
+            Entry::Vacant(entry) => {
+                self.slots[s as usize].out.push(o);
+                self.slots[o as usize].inc.push(s);
+                entry.insert(counts);
             }
         }
     }
@@ -591,7 +617,7 @@ impl SceneGraph {
                 remove_value(&mut self.slots[o as usize].inc, i);
             }
             let o2 = if o == i { k } else { o };
-            add_counts(self.counts_mut(k, o2), &counts);
+            self.add_edge_counts(k, o2, counts);
         }
         let inc = std::mem::take(&mut self.slots[iu].inc);
         for &s in &inc {
@@ -602,7 +628,7 @@ impl SceneGraph {
                 continue;
             };
             remove_value(&mut self.slots[s as usize].out, i);
-            add_counts(self.counts_mut(s, k), &counts);
+            self.add_edge_counts(s, k, counts);
         }
         // Keep the adjacency buffers' capacity for the slot's next node.
         let slot = &mut self.slots[iu];
@@ -640,7 +666,10 @@ impl SceneGraph {
             .sum();
         let edge_entry = size_of::<(u32, u32)>() + size_of::<Box<[u32]>>() + 8;
         let edges = self.edges.capacity() * edge_entry
-            + self.edges.len() * self.options.num_predicates * size_of::<u32>();
+            + (self.edges.len() + self.spare_counts.len())
+                * self.options.num_predicates
+                * size_of::<u32>()
+            + self.spare_counts.capacity() * size_of::<Box<[u32]>>();
         let classes: usize = self
             .by_class
             .values()

@@ -24,6 +24,7 @@ mod candidates;
 pub mod eval;
 pub mod gaussian;
 pub mod graph;
+pub mod hashing;
 pub mod hellinger;
 pub mod keyframe;
 pub mod kim;

@@ -457,12 +457,20 @@ pub fn lift_frame(
         let gaussian = lift_gaussian(object, z, &frame.intrinsics, &frame.pose, jacobian);
         let mut points = Vec::new();
         let target = match sample_count {
-            SampleCountMode::Real => &mut points,
+            SampleCountMode::Real => {
+                // The exact count, so that the node's point list is allocated once.
+                let (u_low, u_high) = central_half(object.center_u, object.width);
+                let (v_low, v_high) = central_half(object.center_v, object.height);
+                points.reserve_exact(real_count(u_low, u_high) * real_count(v_low, v_high));
+                &mut points
+            }
             SampleCountMode::Published => &mut all_points,
         };
         let (_, predicted) =
             sample_points(object, &frame.depth, &frame.intrinsics, &frame.pose, target);
-        predicted_counts.push(predicted);
+        if sample_count == SampleCountMode::Published {
+            predicted_counts.push(predicted);
+        }
         objects.push(LiftedObject {
             class: object.class,
             gaussian,

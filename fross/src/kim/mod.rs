@@ -16,7 +16,7 @@ pub mod points;
 pub mod similarity;
 
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::BinaryHeap;
 
 use glam::{DMat3, DVec3};
 use schema::{Intrinsics, Pose};
@@ -240,7 +240,7 @@ impl KimGraph {
             options,
             slots: Vec::new(),
             free: BinaryHeap::new(),
-            edges: HashMap::new(),
+            edges: EdgeVotes::default(),
             next_id: 0,
             live: 0,
             frames: 0,

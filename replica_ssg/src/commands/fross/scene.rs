@@ -41,7 +41,7 @@ pub enum FrameInput<'a> {
 #[derive(Clone, Debug)]
 pub enum Merger {
     /// FROSS's Gaussian merging.
-    Gaussian(SceneGraph),
+    Gaussian(Box<SceneGraph>),
     /// Kim et al. 2019.
     Kim(KimGraph),
 }
@@ -122,7 +122,7 @@ pub fn run_scene(
 ) -> Result<Merger> {
     let mut merger = match run.kim {
         Some(k) => Merger::Kim(KimGraph::new(k)),
-        None => Merger::Gaussian(SceneGraph::new(run.options)),
+        None => Merger::Gaussian(Box::new(SceneGraph::new(run.options))),
     };
     let (strategy, mode) = run.keyframes;
     if frames.is_empty() {
