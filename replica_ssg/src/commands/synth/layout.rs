@@ -41,6 +41,11 @@ impl Part {
             half_extents: DVec3::new(radius, radius, height * 0.5),
         }
     }
+
+    /// A cylinder standing on the object origin (its base at z = 0).
+    pub(super) fn standing_cylinder(radius: f64, height: f64) -> Self {
+        Self::cylinder(DVec3::new(0.0, 0.0, height / 2.0), radius, height)
+    }
 }
 
 /// One object instance of the scene.

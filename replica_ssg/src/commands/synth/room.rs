@@ -300,11 +300,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
             table_pos + table_rot * local,
             table_yaw,
             cup_color,
-            vec![Part::cylinder(
-                DVec3::new(0.0, 0.0, cup_height / 2.0),
-                cup_radius,
-                cup_height,
-            )],
+            vec![Part::standing_cylinder(cup_radius, cup_height)],
         );
     }
     let bowl_radius = uniform(rng, 0.08, 0.1);
@@ -320,11 +316,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
                 ),
         table_yaw,
         tint(rng, [190, 60, 50], 15),
-        vec![Part::cylinder(
-            DVec3::new(0.0, 0.0, bowl_height / 2.0),
-            bowl_radius,
-            bowl_height,
-        )],
+        vec![Part::standing_cylinder(bowl_radius, bowl_height)],
     );
     let vase_radius = uniform(rng, 0.05, 0.07);
     let vase_height = uniform(rng, 0.2, 0.28);
@@ -364,11 +356,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
         0.0,
         tint(rng, [240, 220, 150], 10),
         vec![
-            Part::cylinder(
-                DVec3::new(0.0, 0.0, shade_height / 2.0),
-                shade_radius,
-                shade_height,
-            ),
+            Part::standing_cylinder(shade_radius, shade_height),
             Part::cylinder(
                 DVec3::new(0.0, 0.0, shade_height + cord_length / 2.0),
                 0.012,
@@ -456,11 +444,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
         pot_pos,
         0.0,
         tint(rng, [170, 90, 60], 12),
-        vec![Part::cylinder(
-            DVec3::new(0.0, 0.0, pot_height / 2.0),
-            pot_radius,
-            pot_height,
-        )],
+        vec![Part::standing_cylinder(pot_radius, pot_height)],
     );
     let stem_bottom = pot_height - 0.08;
     let stem_height = uniform(rng, 0.35, 0.45);
@@ -471,7 +455,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
         uniform(rng, 0.0, 1.5),
         tint(rng, [60, 140, 60], 15),
         vec![
-            Part::cylinder(DVec3::new(0.0, 0.0, stem_height / 2.0), 0.025, stem_height),
+            Part::standing_cylinder(0.025, stem_height),
             Part::cuboid(
                 DVec3::new(0.0, 0.0, stem_height + foliage / 2.0 - 0.05),
                 DVec3::new(foliage, foliage * 0.9, foliage),
