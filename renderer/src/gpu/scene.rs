@@ -193,6 +193,21 @@ impl SceneGpu {
     }
 }
 
+/// A buffer of `usage` filled with `contents`.
+fn init_buffer<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    label: &str,
+    contents: &[T],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    ctx.device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(contents),
+            usage,
+        })
+}
+
 /// Primitives of `vertices_per_primitive` 16-byte vertices per vertex buffer: as many as fit in
 /// `max_buffer` bytes, rounded down to whole culling ranges.
 fn primitives_per_buffer(max_buffer: u64, vertices_per_primitive: usize) -> usize {
@@ -249,14 +264,7 @@ fn build_vertex_buffers(
                 max,
             });
         }
-        buffers.push(
-            ctx.device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: bytemuck::cast_slice(&words),
-                    usage: wgpu::BufferUsages::VERTEX,
-                }),
-        );
+        buffers.push(init_buffer(ctx, label, &words, wgpu::BufferUsages::VERTEX));
     }
     VertexBuffers {
         buffers,
@@ -335,22 +343,8 @@ fn build_indexed_triangle_buffers(
                 max: hi,
             });
         }
-        buffers.push(
-            ctx.device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: bytemuck::cast_slice(&words),
-                    usage: wgpu::BufferUsages::VERTEX,
-                }),
-        );
-        index_buffers.push(
-            ctx.device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: bytemuck::cast_slice(&indices),
-                    usage: wgpu::BufferUsages::INDEX,
-                }),
-        );
+        buffers.push(init_buffer(ctx, label, &words, wgpu::BufferUsages::VERTEX));
+        index_buffers.push(init_buffer(ctx, label, &indices, wgpu::BufferUsages::INDEX));
     }
     VertexBuffers {
         buffers,
@@ -436,13 +430,12 @@ fn upload_ptex(
             [v, v + 1, v + 2, v, v + 2, v + 3]
         })
         .collect();
-    let quad_indices = ctx
-        .device
-        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("ptex quad indices"),
-            contents: bytemuck::cast_slice(&indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+    let quad_indices = init_buffer(
+        ctx,
+        "ptex quad indices",
+        &indices,
+        wgpu::BufferUsages::INDEX,
+    );
     drop(indices);
     let mut sub_meshes = Vec::new();
     for (index, sub) in ptex.sub_meshes.iter().enumerate() {
@@ -486,13 +479,12 @@ fn upload_ptex(
             ));
         }
         let atlas_view = upload_atlas(ctx, sub, tile_size, layout);
-        let adjacency = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ptex adjacency"),
-                contents: bytemuck::cast_slice(&sub.adjacency),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
+        let adjacency = init_buffer(
+            ctx,
+            "ptex adjacency",
+            &sub.adjacency,
+            wgpu::BufferUsages::STORAGE,
+        );
         // Quads in spatial order; each corner carries its face id j (position in the block).
         let order = ptex.drawing_order(sub);
         let vertices =
@@ -514,13 +506,7 @@ fn upload_ptex(
             0,
         ];
         debug_assert_eq!(std::mem::size_of_val(&params) as u64, PTEX_PARAMS_BYTES);
-        let params = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ptex params"),
-                contents: bytemuck::cast_slice(&params),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
+        let params = init_buffer(ctx, "ptex params", &params, wgpu::BufferUsages::UNIFORM);
         let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ptex sub-mesh"),
             layout: &ctx.pipelines.ptex_layout,
