@@ -5,7 +5,6 @@
 
 use std::collections::HashMap;
 
-use schema::objects::InstanceId;
 use schema::sequence::InstanceBox;
 
 /// Ids up to this bound (or up to the pixel count) use a dense table; larger ids a hash map.
@@ -30,13 +29,7 @@ pub fn instance_boxes(ids: &[u32], width: u32) -> Vec<InstanceBox> {
             b[3] = y; // rows are visited in increasing order
         }
     };
-    let to_box = |id: u32, b: &[u32; 4]| InstanceBox {
-        id: InstanceId(id),
-        x1: b[0],
-        y1: b[1],
-        x2: b[2],
-        y2: b[3],
-    };
+    let to_box = |id: u32, b: &[u32; 4]| InstanceBox::new(id, b[0], b[1], b[2], b[3]);
     if max_id <= DENSE_LIMIT.max(ids.len()) {
         let mut table = vec![empty; max_id + 1];
         for (y, row) in ids.chunks(width).enumerate() {
@@ -68,13 +61,7 @@ mod tests {
     use super::*;
 
     fn b(id: u32, x1: u32, y1: u32, x2: u32, y2: u32) -> InstanceBox {
-        InstanceBox {
-            id: InstanceId(id),
-            x1,
-            y1,
-            x2,
-            y2,
-        }
+        InstanceBox::new(id, x1, y1, x2, y2)
     }
 
     #[test]

@@ -467,6 +467,20 @@ pub struct InstanceBox {
     pub y2: u32,
 }
 
+impl InstanceBox {
+    /// The box of instance `id` from column `x1` to `x2` and row `y1` to `y2`, inclusive.
+    #[must_use]
+    pub const fn new(id: u32, x1: u32, y1: u32, x2: u32, y2: u32) -> Self {
+        Self {
+            id: InstanceId(id),
+            x1,
+            y1,
+            x2,
+            y2,
+        }
+    }
+}
+
 /// Parses `frame-XXXXXX.bb.txt`: lines `id x1 y1 x2 y2`; `path` is used in messages.
 ///
 /// # Errors
@@ -511,13 +525,7 @@ pub fn parse_boxes(text: &str, path: &Path) -> Result<Vec<InstanceBox>> {
                 path,
             ));
         }
-        boxes.push(InstanceBox {
-            id: InstanceId(id),
-            x1,
-            y1,
-            x2,
-            y2,
-        });
+        boxes.push(InstanceBox::new(id, x1, y1, x2, y2));
     }
     Ok(boxes)
 }

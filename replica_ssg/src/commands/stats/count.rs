@@ -216,13 +216,7 @@ mod tests {
     }
 
     fn bb(id: u32, x1: u32, y1: u32, x2: u32, y2: u32) -> InstanceBox {
-        InstanceBox {
-            id: InstanceId(id),
-            x1,
-            y1,
-            x2,
-            y2,
-        }
+        InstanceBox::new(id, x1, y1, x2, y2)
     }
 
     #[test]
