@@ -18,7 +18,9 @@ const GUARD_PIXELS: f32 = 4096.0;
 
 /// A vertex on screen: homogeneous pixel coordinates (`px w`, `py w`, `w` with `w` the camera
 /// z) and, when usable directly (`w >= near`, inside the guard band), the snapped fixed-point
-/// position; otherwise `fx == i32::MIN`.
+/// position, `1 / w` and the unsnapped pixel position (`hx / w`, `hy / w`), computed once per
+/// vertex rather than once per triangle corner (a vertex is a corner of about six triangles:
+/// nine divisions per triangle saved); otherwise `fx == i32::MIN`.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct ScreenVertex {
     pub hx: f32,
@@ -26,6 +28,9 @@ pub(crate) struct ScreenVertex {
     pub w: f32,
     pub fx: i32,
     pub fy: i32,
+    pub inv_w: f32,
+    pub sx: f32,
+    pub sy: f32,
 }
 
 /// Rounds a framebuffer coordinate (pixels) to 1/256 pixel, to nearest (ties to even), without a
@@ -34,14 +39,6 @@ pub(crate) struct ScreenVertex {
 fn snap(pixels: f32) -> i32 {
     const MAGIC: f64 = 6_755_399_441_055_744.0;
     ((f64::from(pixels) * f64::from(SUBPIXEL) + MAGIC) - MAGIC) as i32
-}
-
-impl ScreenVertex {
-    /// Framebuffer position in pixels (unsnapped).
-    #[inline]
-    fn screen(&self) -> (f32, f32) {
-        (self.hx / self.w, self.hy / self.w)
-    }
 }
 
 /// The per-frame camera transform, as the vertex shader computes it (f32 `clip_from_world`),
@@ -68,7 +65,7 @@ impl Projection {
             hy,
             w,
             fx: i32::MIN,
-            fy: 0,
+            ..ScreenVertex::default()
         };
         if w >= self.near {
             let ndc_x = c.x / w;
@@ -82,6 +79,9 @@ impl Projection {
             {
                 v.fx = snap(sx);
                 v.fy = snap(sy);
+                v.inv_w = 1.0 / w;
+                v.sx = hx / w;
+                v.sy = hy / w;
             }
         }
         v
@@ -441,8 +441,8 @@ pub(crate) fn bin_job(
                     bins,
                     [a.fx, b.fx, c.fx],
                     [a.fy, b.fy, c.fy],
-                    [1.0 / a.w, 1.0 / b.w, 1.0 / c.w],
-                    [a.screen(), b.screen(), c.screen()],
+                    [a.inv_w, b.inv_w, c.inv_w],
+                    [(a.sx, a.sy), (b.sx, b.sy), (c.sx, c.sy)],
                     payload,
                     target,
                 );

@@ -394,8 +394,7 @@ mod tests {
             hx: x * w,
             hy: y * w,
             w,
-            fx: 0,
-            fy: 0,
+            ..ScreenVertex::default()
         };
         let b = barycentrics(
             &[v(0.0, 0.0, 1.0), v(4.0, 0.0, 1.0), v(0.0, 4.0, 1.0)],

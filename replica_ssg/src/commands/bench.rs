@@ -88,6 +88,9 @@ pub struct BenchRow {
     pub frames: usize,
     /// Wall-clock seconds.
     pub seconds: f64,
+    /// CPU seconds of the whole process (all threads) over the same span, where the system
+    /// reports them (Linux): on a shared machine the steadier figure of work done.
+    pub cpu_seconds: Option<f64>,
 }
 
 impl BenchRow {
@@ -109,28 +112,56 @@ pub struct BenchReport {
     pub rows: Vec<BenchRow>,
 }
 
+/// CPU time used so far by this process, all threads together (user + system), in seconds;
+/// `None` where `/proc/self/stat` is not readable (other systems than Linux).
+fn process_cpu_seconds() -> Option<f64> {
+    // proc(5): after the command name in parentheses, fields 14 and 15 (utime, stime) in clock
+    // ticks; USER_HZ is 100 on every Linux target (the kernel's ABI, whatever its HZ).
+    const TICKS_PER_SECOND: f64 = 100.0;
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after_name = &stat[stat.rfind(')')? + 1..];
+    let mut fields = after_name.split_whitespace().skip(11);
+    let user: u64 = fields.next()?.parse().ok()?;
+    let system: u64 = fields.next()?.parse().ok()?;
+    Some((user + system) as f64 / TICKS_PER_SECOND)
+}
+
+/// Seconds of wall clock and of process CPU (where known) taken by `f`.
+fn timed<T>(f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<(T, f64, Option<f64>)> {
+    let cpu_before = process_cpu_seconds();
+    let started = Instant::now();
+    let value = f()?;
+    let seconds = started.elapsed().as_secs_f64();
+    let cpu = process_cpu_seconds()
+        .zip(cpu_before)
+        .map(|(after, before)| after - before);
+    Ok((value, seconds, cpu))
+}
+
 /// Renders `views` pipelined (the GPU's readback ring full; the CPU renders at submission) and
-/// returns the seconds taken.
+/// returns the seconds taken, wall clock and CPU.
 fn time_frames(
     renderer: &mut SceneRenderer,
     views: &[CameraView],
     outputs: Outputs,
-) -> anyhow::Result<f64> {
+) -> anyhow::Result<(f64, Option<f64>)> {
     let mut frame = RenderedFrame::default();
     // One frame first, so that pipeline compilation and first-touch costs are not measured.
     if let Some(view) = views.first() {
         renderer.submit(view, outputs)?;
         while renderer.finish_into(&mut frame)? {}
     }
-    let started = Instant::now();
-    for view in views {
-        if renderer.num_in_flight() == renderer.num_slots() {
-            renderer.finish_into(&mut frame)?;
+    let ((), seconds, cpu_seconds) = timed(|| {
+        for view in views {
+            if renderer.num_in_flight() == renderer.num_slots() {
+                renderer.finish_into(&mut frame)?;
+            }
+            renderer.submit(view, outputs)?;
         }
-        renderer.submit(view, outputs)?;
-    }
-    while renderer.finish_into(&mut frame)? {}
-    Ok(started.elapsed().as_secs_f64())
+        while renderer.finish_into(&mut frame)? {}
+        Ok(())
+    })?;
+    Ok((seconds, cpu_seconds))
 }
 
 /// Runs the bench.
@@ -182,11 +213,12 @@ pub fn bench(config: &BenchConfig) -> anyhow::Result<BenchReport> {
             &[("+ RGB from PTex", Outputs::ALL)]
         };
         for &(label, outputs) in sets {
-            let seconds = time_frames(&mut renderer, &views, outputs)?;
+            let (seconds, cpu_seconds) = time_frames(&mut renderer, &views, outputs)?;
             rows.push(BenchRow {
                 label: label.to_owned(),
                 frames: views.len(),
                 seconds,
+                cpu_seconds,
             });
         }
     }
@@ -207,6 +239,8 @@ pub fn bench(config: &BenchConfig) -> anyhow::Result<BenchReport> {
         ),
         frames: frames.len(),
         seconds: timing.seconds,
+        // Not measured: the run loads the scene again, which its CPU time would include.
+        cpu_seconds: None,
     });
     Ok(BenchReport {
         adapter,
@@ -228,12 +262,16 @@ pub fn run(config: &BenchConfig) -> anyhow::Result<()> {
     writeln!(out, "adapter: {}", report.adapter)?;
     writeln!(out, "{}", report.setup)?;
     for row in &report.rows {
+        let per_frame = |seconds: f64| 1000.0 * seconds / row.frames.max(1) as f64;
+        let cpu = row.cpu_seconds.map_or(String::new(), |cpu| {
+            format!(", {:.1} ms of CPU per frame", per_frame(cpu))
+        });
         writeln!(
             out,
-            "{:52} {:7.2} frames/s ({:.1} ms per frame)",
+            "{:52} {:7.2} frames/s ({:.1} ms per frame{cpu})",
             row.label,
             row.frames_per_second(),
-            1000.0 * row.seconds / row.frames.max(1) as f64
+            per_frame(row.seconds),
         )?;
     }
     Ok(())

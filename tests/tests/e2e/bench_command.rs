@@ -66,6 +66,12 @@ fn bench_with(renderer: &str) {
             "{row:?}"
         );
     }
+    // CPU time comes from /proc/self/stat (Linux, where CI runs): present and non-negative for
+    // the render rows, left out end to end (that run loads the scene again).
+    for row in &report.rows[..3] {
+        assert!(row.cpu_seconds.is_some_and(|s| s >= 0.0), "{row:?}");
+    }
+    assert_eq!(report.rows[3].cpu_seconds, None);
     // The end-to-end run wrote into a temporary folder, not into the scene's sequence.
     assert!(
         !root
