@@ -21,10 +21,12 @@
 //!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`.
 //!   When the colour mesh is made of the semantic mesh's triangles (twins: the same corner
 //!   positions in the same order), one pass renders both.
-//! - Per frame, clusters outside the view frustum are skipped; the vertices of the others are
-//!   transformed with the same f32 `clip_from_world` as the vertex shader, snapped to 1/256
-//!   pixel (as lavapipe does) and their triangles set up (fixed-point edges, the plane of 1 / z),
-//!   in parallel jobs of consecutive clusters. Triangles reaching behind the near plane or far
+//! - Per frame, clusters outside the view frustum are skipped, and the others drawn in two
+//!   phases: those that won pixels in the renderer's last frame, then the rest unless certainly
+//!   hidden behind the first phase's depth (`occlusion.rs`; the frame is the same bit for bit).
+//!   The vertices of the drawn clusters are transformed with the same f32 `clip_from_world` as
+//!   the vertex shader, snapped to 1/256 pixel (as lavapipe does) and their triangles set up
+//!   (fixed-point edges, the plane of 1 / z), in parallel jobs of consecutive clusters. Triangles reaching behind the near plane or far
 //!   outside the image are clipped first. A triangle whose pixel box is at most 2 x 2 pixels is
 //!   resolved into the fragments of the centres it covers; larger ones are binned into bands of
 //!   16 rows.
@@ -39,6 +41,7 @@
 //!   fetch and tone mapping of `ptex.wgsl`. The background is black, depth 0, id 0.
 
 mod clusters;
+mod occlusion;
 mod rasterize;
 mod setup;
 mod shade;
@@ -50,7 +53,10 @@ use rayon::prelude::*;
 use crate::error::check_mesh;
 use crate::ptex::ToneMapping;
 use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFrame};
-use clusters::{ClusterMesh, TwinOrder};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clusters::{ClusterMesh, TRIANGLES_PER_CLUSTER, TwinOrder};
+use occlusion::{DepthTiles, Occlusion};
 use rasterize::{Single, Twins, rasterize_band};
 use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
 use shade::{CpuColor, PtexTexels, Shading};
@@ -187,31 +193,85 @@ impl CpuScene {
     }
 }
 
-/// Per-frame state of one mesh: its screen vertices, visible clusters and bins (reused).
+/// Per-frame state of one mesh: its screen vertices, the clusters in the frustum and those a
+/// phase draws, bins (reused), and which clusters held a winning pixel in the last frame (the
+/// first phase of the next one; `occlusion.rs`).
 #[derive(Debug, Default)]
 struct PassState {
     screen: Vec<ScreenVertex>,
-    visible: Vec<bool>,
+    in_frustum: Vec<bool>,
+    selected: Vec<bool>,
     bins: Vec<JobBins>,
+    drawn: Vec<AtomicBool>,
+    /// Whether `drawn` describes a frame of this mesh (else the first phase draws everything).
+    has_history: bool,
+    /// Clusters in the frustum left out of the last frame as hidden (for tests and profiles).
+    hidden: usize,
+}
+
+/// Which clusters in the frustum a phase draws.
+#[derive(Clone, Copy)]
+enum Phase<'a> {
+    /// Those that held a winning pixel in the last frame (all without one).
+    First,
+    /// The others, unless hidden behind the first phase's depth.
+    Second(&'a Occlusion<'a>),
 }
 
 impl PassState {
-    /// Culls and bins `mesh` for one view.
-    fn bin(
-        &mut self,
-        mesh: &ClusterMesh,
-        view: &CameraView,
-        projection: &Projection,
-        num_bands: usize,
-        twins: Option<&[u32]>,
-    ) {
+    /// The clusters of `mesh` in the view frustum.
+    fn cull(&mut self, mesh: &ClusterMesh, view: &CameraView) {
         let planes = view.frustum_planes();
-        self.visible.clear();
-        self.visible.extend(
+        self.in_frustum.clear();
+        self.in_frustum.extend(
             mesh.clusters
                 .iter()
                 .map(|c| !crate::view::box_outside(&planes, c.min, c.max, CULL_PADDING)),
         );
+        if self.drawn.len() != mesh.clusters.len() {
+            self.drawn.clear();
+            self.drawn
+                .resize_with(mesh.clusters.len(), || AtomicBool::new(false));
+            self.has_history = false;
+        }
+    }
+
+    /// Selects the clusters of `phase` and bins them; returns how many were selected.
+    fn bin(
+        &mut self,
+        mesh: &ClusterMesh,
+        projection: &Projection,
+        target: Target,
+        num_bands: usize,
+        twins: Option<&[u32]>,
+        phase: Phase<'_>,
+    ) -> usize {
+        let history = self.has_history;
+        let mut hidden = 0;
+        self.selected.clear();
+        self.selected.extend(
+            mesh.clusters
+                .iter()
+                .zip(&self.in_frustum)
+                .zip(&self.drawn)
+                .map(|((cluster, &in_frustum), drawn)| {
+                    let drawn = drawn.load(Ordering::Relaxed);
+                    in_frustum
+                        && match phase {
+                            Phase::First => !history || drawn,
+                            Phase::Second(occlusion) => {
+                                let candidate = history && !drawn;
+                                let hide = candidate && occlusion.hidden(cluster.min, cluster.max);
+                                hidden += usize::from(hide);
+                                candidate && !hide
+                            }
+                        }
+                }),
+        );
+        if matches!(phase, Phase::Second(_)) {
+            self.hidden = hidden;
+        }
+        let count = self.selected.iter().filter(|&&s| s).count();
         self.screen
             .resize(mesh.positions.len(), ScreenVertex::default());
         self.bins.resize_with(mesh.jobs.len(), JobBins::default);
@@ -222,20 +282,39 @@ impl PassState {
             slices.push(slice);
             rest = tail;
         }
-        let target = Target {
-            width: view.intrinsics.width,
-            height: view.intrinsics.height,
-            inv_far: projection.inv_far,
-        };
-        let visible = &self.visible;
+        let selected = &self.selected;
         slices
             .into_par_iter()
             .zip(self.bins.par_iter_mut())
             .enumerate()
             .for_each(|(job, (screen, bins))| {
                 bins.clear(num_bands);
-                setup::bin_job(mesh, job, visible, screen, bins, projection, target, twins);
+                setup::bin_job(mesh, job, selected, screen, bins, projection, target, twins);
             });
+        count
+    }
+
+    /// Forgets which clusters won pixels, before the winners of this frame are recorded.
+    fn start_recording(&mut self) {
+        for drawn in &self.drawn {
+            drawn.store(false, Ordering::Relaxed);
+        }
+        self.has_history = true;
+    }
+
+    /// Records the clusters of the winners `triangles` (drawing orders) of pixels with
+    /// `inv_w > 0`.
+    fn record(&self, inv_w: &[f32], triangles: &[u32]) {
+        let mut last = usize::MAX;
+        for (&z, &t) in inv_w.iter().zip(triangles) {
+            let cluster = t as usize / TRIANGLES_PER_CLUSTER;
+            if z > 0.0 && cluster != last {
+                if let Some(drawn) = self.drawn.get(cluster) {
+                    drawn.store(true, Ordering::Relaxed);
+                }
+                last = cluster;
+            }
+        }
     }
 }
 
@@ -248,6 +327,8 @@ pub struct CpuRenderer {
     color: PassState,
     color_inv_w: Vec<f32>,
     color_triangle: Vec<u32>,
+    semantic_tiles: DepthTiles,
+    color_tiles: DepthTiles,
 }
 
 impl CpuRenderer {
@@ -271,7 +352,16 @@ impl CpuRenderer {
             color: PassState::default(),
             color_inv_w: Vec::new(),
             color_triangle: Vec::new(),
+            semantic_tiles: DepthTiles::default(),
+            color_tiles: DepthTiles::default(),
         })
+    }
+
+    /// Clusters of the semantic and the colour mesh in the frustum that the last frame left
+    /// out as hidden behind its first phase (`occlusion.rs`).
+    #[cfg(test)]
+    pub(crate) fn hidden_clusters(&self) -> usize {
+        self.semantic.hidden + self.color.hidden
     }
 
     /// Image width in pixels.
@@ -330,93 +420,269 @@ impl CpuRenderer {
             near: view.near_meters,
             inv_far: 1.0 / view.far_meters,
         };
+        let target = Target {
+            width: self.width,
+            height: self.height,
+            inv_far: projection.inv_far,
+            occluders: None,
+        };
         // Twin meshes render in one pass (RGB only: depth and ids need the semantic mesh alone).
         let twins = scene.twins.as_ref().filter(|_| color_mesh.is_some());
-        self.semantic.bin(
-            &scene.semantic,
-            view,
-            &projection,
-            num_bands,
-            twins.map(|t| &t.color_of_semantic[..]),
-        );
-        if let (Some(mesh), None) = (color_mesh, twins) {
-            self.color.bin(mesh, view, &projection, num_bands, None);
-        }
+        let twin_order = twins.map(|t| &t.color_of_semantic[..]);
+        // A pass of its own for a colour mesh that is not the semantic mesh's twin.
+        let color_pass = color_mesh.filter(|_| twins.is_none());
 
         frame.width = self.width;
         frame.height = self.height;
         reset(&mut frame.depth_meters, num_pixels, 0.0);
         reset(&mut frame.instance_ids, num_pixels, 0);
-        let with_rgb = color_mesh.is_some();
-        let color_pixels = if with_rgb { num_pixels } else { 0 };
+        let color_pixels = if color_mesh.is_some() { num_pixels } else { 0 };
         reset(&mut frame.rgb, 3 * color_pixels, 0);
-        reset(&mut self.color_inv_w, color_pixels, 0.0);
-        reset(&mut self.color_triangle, color_pixels, 0);
-
+        let Self {
+            semantic,
+            color,
+            color_inv_w,
+            color_triangle,
+            semantic_tiles,
+            color_tiles,
+            ..
+        } = self;
+        reset(color_inv_w, color_pixels, 0.0);
+        reset(color_triangle, color_pixels, 0);
         let band_len = BAND_ROWS * width;
-        let semantic_bins = &self.semantic.bins;
-        let semantic_payload = &scene.semantic.payload[..];
         let inv_far = projection.inv_far;
-        let semantic_bands = frame
-            .depth_meters
-            .par_chunks_mut(band_len)
-            .zip(frame.instance_ids.par_chunks_mut(band_len))
-            .enumerate();
-        if !with_rgb {
-            semantic_bands.for_each(|(band, (depth, ids))| {
-                let first_row = band * BAND_ROWS;
-                let size = (width, depth.len() / width);
-                let mut pixels = Single {
-                    inv_w: &mut *depth,
-                    ids: &mut *ids,
-                };
-                rasterize_band(semantic_bins, band, first_row, size, inv_far, &mut pixels);
-                finish_semantic(semantic_payload, depth, ids);
-            });
-            return Ok(());
+
+        // Phase 1: the clusters that won pixels in the last frame, then each band's depth tiles.
+        semantic.cull(&scene.semantic, view);
+        semantic.bin(
+            &scene.semantic,
+            &projection,
+            target,
+            num_bands,
+            twin_order,
+            Phase::First,
+        );
+        if let Some(mesh) = color_pass {
+            color.cull(mesh, view);
+            color.bin(mesh, &projection, target, num_bands, None, Phase::First);
         }
-        let color_bins = &self.color.bins;
+        let tiles = semantic_tiles.reset(width, num_bands);
+        let tiles_of_color =
+            color_tiles.reset(width, if color_pass.is_some() { num_bands } else { 0 });
+        let mut bands = Band::split(
+            band_len,
+            num_bands,
+            [&mut frame.depth_meters, color_inv_w],
+            [&mut frame.instance_ids, color_triangle],
+            &mut frame.rgb,
+            [tiles, tiles_of_color],
+        );
+        let (semantic_bins, color_bins) = (&semantic.bins, &color.bins);
+        let color_bins = color_pass.map(|_| &color_bins[..]);
+        let one_pass = twins.is_some();
+        bands.par_iter_mut().for_each(|band| {
+            band.rasterize(semantic_bins, color_bins, one_pass, width, inv_far);
+            occlusion::fill_band(band.semantic_tiles, band.depth, width);
+            if color_pass.is_some() {
+                occlusion::fill_band(band.color_tiles, band.color_inv_w, width);
+            }
+        });
+        drop(bands);
+
+        // Phase 2: the other clusters in the frustum, unless hidden behind phase 1's depth.
+        let occlusion = |tiles| Occlusion {
+            clip_from_world: projection.clip_from_world.as_dmat4(),
+            width: self.width,
+            height: self.height,
+            near: f64::from(projection.near),
+            tiles,
+        };
+        let mut drawn_second = semantic.bin(
+            &scene.semantic,
+            &projection,
+            Target {
+                occluders: Some(semantic_tiles),
+                ..target
+            },
+            num_bands,
+            twin_order,
+            Phase::Second(&occlusion(semantic_tiles)),
+        );
+        semantic.start_recording();
+        if let Some(mesh) = color_pass {
+            drawn_second += color.bin(
+                mesh,
+                &projection,
+                Target {
+                    occluders: Some(color_tiles),
+                    ..target
+                },
+                num_bands,
+                None,
+                Phase::Second(&occlusion(color_tiles)),
+            );
+            color.start_recording();
+        }
+        let mut bands = Band::split(
+            band_len,
+            num_bands,
+            [&mut frame.depth_meters, color_inv_w],
+            [&mut frame.instance_ids, color_triangle],
+            &mut frame.rgb,
+            [&mut [], &mut []],
+        );
+        let (semantic, color) = (&*semantic, &*color);
         let shading = Shading {
             color: &scene.color,
             width,
-            semantic_screen: &self.semantic.screen,
-            color_screen: &self.color.screen,
+            semantic_screen: &semantic.screen,
+            color_screen: &color.screen,
             semantic_triangles: &scene.semantic.triangles,
         };
-        let color_bands = frame
-            .rgb
-            .par_chunks_mut(3 * band_len)
-            .zip(self.color_inv_w.par_chunks_mut(band_len))
-            .zip(self.color_triangle.par_chunks_mut(band_len));
-        semantic_bands.zip(color_bands).for_each(
-            |((band, (depth, ids)), ((rgb, inv_w), triangles))| {
-                let first_row = band * BAND_ROWS;
-                let size = (width, depth.len() / width);
-                if let Some(twins) = twins {
-                    let mut pixels = Twins {
-                        inv_w: &mut *depth,
-                        ids: &mut *ids,
-                        seconds: &mut *triangles,
-                    };
-                    rasterize_band(semantic_bins, band, first_row, size, inv_far, &mut pixels);
-                    shading.band(first_row, depth, triangles, Some(twins), rgb);
-                } else {
-                    let mut pixels = Single {
-                        inv_w: &mut *depth,
-                        ids: &mut *ids,
-                    };
-                    rasterize_band(semantic_bins, band, first_row, size, inv_far, &mut pixels);
-                    let mut pixels = Single {
-                        inv_w: &mut *inv_w,
-                        ids: &mut *triangles,
-                    };
-                    rasterize_band(color_bins, band, first_row, size, inv_far, &mut pixels);
-                    shading.band(first_row, inv_w, triangles, None, rgb);
-                }
-                finish_semantic(semantic_payload, depth, ids);
-            },
-        );
+        let (semantic_bins, color_bins) = (&semantic.bins, &color.bins);
+        let color_bins = color_pass.map(|_| &color_bins[..]);
+        let semantic_payload = &scene.semantic.payload[..];
+        bands.par_iter_mut().for_each(|band| {
+            if drawn_second > 0 {
+                band.rasterize(semantic_bins, color_bins, one_pass, width, inv_far);
+            }
+            semantic.record(band.depth, band.ids);
+            let first_row = band.index * BAND_ROWS;
+            if let Some(twins) = twins {
+                shading.band(
+                    first_row,
+                    band.depth,
+                    band.color_triangle,
+                    Some(twins),
+                    band.rgb,
+                );
+            } else if color_pass.is_some() {
+                color.record(band.color_inv_w, band.color_triangle);
+                shading.band(
+                    first_row,
+                    band.color_inv_w,
+                    band.color_triangle,
+                    None,
+                    band.rgb,
+                );
+            }
+            finish_semantic(semantic_payload, band.depth, band.ids);
+        });
         Ok(())
+    }
+}
+
+/// The slices of one band of 16 rows in the frame's buffers.
+struct Band<'a> {
+    index: usize,
+    /// 1 / w of the semantic winner (z-depth after `finish_semantic`).
+    depth: &'a mut [f32],
+    /// Drawing order of the semantic winner (its payload after `finish_semantic`).
+    ids: &'a mut [u32],
+    /// 1 / w of the colour winner (a pass of its own; empty otherwise).
+    color_inv_w: &'a mut [f32],
+    /// Drawing order of the colour winner (empty without RGB).
+    color_triangle: &'a mut [u32],
+    rgb: &'a mut [u8],
+    semantic_tiles: &'a mut [f32],
+    color_tiles: &'a mut [f32],
+}
+
+impl<'a> Band<'a> {
+    /// Rasterises the binned triangles into the band: the semantic mesh's (with their twins'
+    /// colour winners when `one_pass`) and those of a colour pass of its own.
+    fn rasterize(
+        &mut self,
+        semantic_bins: &[JobBins],
+        color_bins: Option<&[JobBins]>,
+        one_pass: bool,
+        width: usize,
+        inv_far: f32,
+    ) {
+        let first_row = self.index * BAND_ROWS;
+        let size = (width, self.depth.len() / width);
+        if one_pass {
+            let mut pixels = Twins {
+                inv_w: &mut *self.depth,
+                ids: &mut *self.ids,
+                seconds: &mut *self.color_triangle,
+            };
+            rasterize_band(
+                semantic_bins,
+                self.index,
+                first_row,
+                size,
+                inv_far,
+                &mut pixels,
+            );
+        } else {
+            let mut pixels = Single {
+                inv_w: &mut *self.depth,
+                ids: &mut *self.ids,
+            };
+            rasterize_band(
+                semantic_bins,
+                self.index,
+                first_row,
+                size,
+                inv_far,
+                &mut pixels,
+            );
+        }
+        if let Some(color_bins) = color_bins {
+            let mut pixels = Single {
+                inv_w: &mut *self.color_inv_w,
+                ids: &mut *self.color_triangle,
+            };
+            rasterize_band(
+                color_bins,
+                self.index,
+                first_row,
+                size,
+                inv_far,
+                &mut pixels,
+            );
+        }
+    }
+
+    /// The bands of the buffers; a buffer that is empty gives every band an empty slice.
+    fn split(
+        band_len: usize,
+        num_bands: usize,
+        [depth, color_inv_w]: [&'a mut [f32]; 2],
+        [ids, color_triangle]: [&'a mut [u32]; 2],
+        rgb: &'a mut [u8],
+        [semantic_tiles, color_tiles]: [&'a mut [f32]; 2],
+    ) -> Vec<Self> {
+        fn chunks<T>(buffer: &mut [T], len: usize, n: usize) -> Vec<&mut [T]> {
+            if buffer.is_empty() {
+                (0..n).map(|_| &mut [][..]).collect()
+            } else {
+                buffer.chunks_mut(len.max(1)).collect()
+            }
+        }
+        let tiles_len = semantic_tiles.len() / num_bands.max(1);
+        let mut depth = chunks(depth, band_len, num_bands).into_iter();
+        let mut ids = chunks(ids, band_len, num_bands).into_iter();
+        let mut color_inv_w = chunks(color_inv_w, band_len, num_bands).into_iter();
+        let mut color_triangle = chunks(color_triangle, band_len, num_bands).into_iter();
+        let mut rgb = chunks(rgb, 3 * band_len, num_bands).into_iter();
+        let mut semantic_tiles = chunks(semantic_tiles, tiles_len, num_bands).into_iter();
+        let mut color_tiles = chunks(color_tiles, tiles_len, num_bands).into_iter();
+        (0..num_bands)
+            .map_while(|index| {
+                Some(Self {
+                    index,
+                    depth: depth.next()?,
+                    ids: ids.next()?,
+                    color_inv_w: color_inv_w.next()?,
+                    color_triangle: color_triangle.next()?,
+                    rgb: rgb.next()?,
+                    semantic_tiles: semantic_tiles.next()?,
+                    color_tiles: color_tiles.next()?,
+                })
+            })
+            .collect()
     }
 }
 

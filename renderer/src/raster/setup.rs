@@ -4,6 +4,7 @@
 use glam::{Mat4, Vec3, Vec4};
 
 use super::clusters::ClusterMesh;
+use super::occlusion::DepthTiles;
 
 /// Sub-pixel precision: 8 bits (1/256 pixel), as Mesa's llvmpipe/lavapipe snaps vertices.
 pub(crate) const SUBPIXEL_BITS: u32 = 8;
@@ -190,12 +191,14 @@ fn inv_w_plane(inv_w: [f32; 3], exact: [(f32, f32); 3], px0: i64, py0: i64) -> (
 }
 
 /// The image being binned into: its size, the far plane's 1 / w (fragments below it are
-/// dropped).
+/// dropped) and, in the second phase of a frame, the first phase's depth tiles (triangles
+/// certainly hidden behind them are left out: `occlusion.rs`).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Target {
+pub(crate) struct Target<'a> {
     pub width: u32,
     pub height: u32,
     pub inv_far: f32,
+    pub occluders: Option<&'a DepthTiles>,
 }
 
 /// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the
@@ -231,6 +234,14 @@ fn push_triangle(
     let py1 = last(y[0].max(y[1]).max(y[2])).min(i64::from(target.height) - 1);
     if px0 > px1 || py0 > py1 {
         return;
+    }
+    if let Some(tiles) = target.occluders {
+        // The corners' greatest 1 / w bounds the fragments' (with the margin of `hides`).
+        let nearest = inv_w[0].max(inv_w[1]).max(inv_w[2]);
+        let rect = [px0, px1, py0, py1].map(|v| v as usize);
+        if tiles.hides(rect, nearest) {
+            return;
+        }
     }
     if px1 - px0 <= 1 && py1 - py0 <= 1 {
         push_fragments(

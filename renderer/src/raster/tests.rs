@@ -276,3 +276,72 @@ fn twin_meshes_render_in_one_pass_as_in_two() {
         }
     }
 }
+
+/// A fronto-parallel rectangle at depth `z` over pixels `u` x `v`, cut into `n` x `n` quads.
+fn grid(mesh: &mut CpuMesh, k: &Intrinsics, u: (f64, f64), v: (f64, f64), z: f64, n: usize) {
+    let x = |u: f64| (u - k.cx) / k.fx * z;
+    let y = |v: f64| (v - k.cy) / k.fy * z;
+    let at = |i: usize, j: usize| {
+        let (s, t) = (i as f64 / n as f64, j as f64 / n as f64);
+        DVec3::new(x(u.0 + s * (u.1 - u.0)), y(v.0 + t * (v.1 - v.0)), z)
+    };
+    for j in 0..n {
+        for i in 0..n {
+            let id = 5000 + (j * n + i) as u32;
+            let corners = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+            quad(mesh, corners, [(i * 5) as u8, (j * 5) as u8, 60], id);
+        }
+    }
+}
+
+#[test]
+fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
+    // A finely cut back wall (z = 3, 2 x 48 x 48 triangles: nine clusters), a near occluder over
+    // the left 60 of 96 columns (z = 1.2) and the jumble of overlapping quads (ties in depth):
+    // rendering a path with one renderer (each frame's first phase is the last frame's winning
+    // clusters, the rest tested against its depth tiles) must give what a fresh renderer (no
+    // history: everything drawn) gives, bit for bit, while some clusters are left out.
+    let k = hfov_90(96, 64);
+    let mut mesh = jumble(200);
+    grid(&mut mesh, &k, (-20.0, 116.0), (-20.0, 84.0), 3.0, 48);
+    grid(&mut mesh, &k, (-30.0, 60.0), (-30.0, 94.0), 1.2, 32);
+    let twins = CpuScene::new(&mesh, ColorSource::VertexColors(&mesh)).expect("valid mesh");
+    let two_pass = CpuScene::new(&mesh, ColorSource::VertexColors(&mesh))
+        .expect("valid mesh")
+        .without_twins();
+    let cases = [
+        (&twins, Outputs::ALL, "one pass"),
+        (&two_pass, Outputs::ALL, "two passes"),
+        (&twins, Outputs::DEPTH_INSTANCE, "depth and ids"),
+    ];
+    for (scene, outputs, what) in cases {
+        let mut along_path = CpuRenderer::new(k.width, k.height).expect("valid size");
+        let mut hidden = 0;
+        // A walk of small steps with jumps (the history of a far view), from a fixed seed.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut yaw, mut position) = (0.0, DVec3::ZERO);
+        for step in 0..16 {
+            let size = if step % 8 == 7 { 1.0 } else { 0.05 };
+            yaw += size * next();
+            position += size * DVec3::new(next(), next(), next());
+            let pose = Pose {
+                rotation: glam::DMat3::from_rotation_y(yaw),
+                translation: position,
+            };
+            let view = CameraView::with_habitat_clip(k, pose);
+            let a = along_path.render(scene, &view, outputs).expect("render");
+            hidden += along_path.hidden_clusters();
+            let mut fresh = CpuRenderer::new(k.width, k.height).expect("valid size");
+            let b = fresh.render(scene, &view, outputs).expect("render");
+            assert_eq!(fresh.hidden_clusters(), 0, "no history, nothing left out");
+            assert_same_frames(&a, &b, &format!("{what}, step {step}"));
+        }
+        assert!(hidden > 0, "{what}: no cluster was left out");
+    }
+}

@@ -1,0 +1,231 @@
+//! Occlusion culling between two rasterisation phases, exact by construction of the depth test.
+//!
+//! Phase 1 rasterises the clusters that held a winning pixel in the previous frame (all of them
+//! on a first frame); each band then records, per tile of [`TILE_COLUMNS`] x `BAND_ROWS` pixels,
+//! the least 1 / w of its pixels (0 when a pixel is still empty). Phase 2 rasterises the other
+//! clusters in the frustum unless a cluster is certainly hidden: every fragment it could make
+//! has a 1 / w below the tile minimum of every tile its screen rectangle touches, so it loses
+//! the depth test at every pixel whatever the phase-1 triangles there (the final 1 / w of a
+//! pixel is never below its phase-1 value). Since the depth test keeps the greatest 1 / w and of
+//! those the earliest drawn whatever the order of the fragments, splitting the clusters into two
+//! phases and leaving out hidden ones gives the frame bit for bit.
+//!
+//! The bound on a cluster's fragments: the camera z of its (padded) bounding box, least at a
+//! corner since z is affine, gives the greatest 1 / w of any point of its triangles. A fragment's
+//! 1 / w comes from the plane through the unsnapped corners evaluated at a pixel centre inside
+//! the snapped triangle, so it can exceed the corners' values by the plane's slope times the
+//! snapping offset (at most sqrt(2) / 512 pixel), plus f32 rounding. Both are covered by the
+//! relative margin [`MARGIN`]: for a plane at distance `c` from the camera centre the slope is at
+//! most `1 / (f c)` per pixel (`f` the focal length in pixels), so the margin fails only for a
+//! triangle whose plane passes within `0.0028 / (f MARGIN (1 / w))` of the camera centre: 4 um
+//! at f = 480 px for a cluster 10 m away (`docs/cpu-renderer.md`, "Occlusion culling").
+
+use glam::{DMat4, DVec4, Vec3};
+
+use super::setup::BAND_ROWS;
+
+/// Columns of a depth tile (its rows are a band's).
+pub(crate) const TILE_COLUMNS: usize = 16;
+
+/// Relative margin on a cluster's greatest 1 / w before it is compared with the tiles.
+const MARGIN: f64 = 1.0 / 64.0;
+
+/// Padding of the cluster boxes, metres, for the f32 rounding of the vertex transform.
+const PADDING: f64 = 1e-3;
+
+/// Per band, per tile of `TILE_COLUMNS` columns: the least 1 / w of the tile's pixels after
+/// phase 1.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct DepthTiles {
+    tiles_per_band: usize,
+    min_inv_w: Vec<f32>,
+}
+
+impl DepthTiles {
+    /// Sizes the tiles for an image `width` pixels wide in `num_bands` bands; returns the
+    /// buffer to fill, `tiles_per_band` values per band (see [`fill_band`]).
+    pub(crate) fn reset(&mut self, width: usize, num_bands: usize) -> &mut [f32] {
+        self.tiles_per_band = width.div_ceil(TILE_COLUMNS);
+        self.min_inv_w.clear();
+        self.min_inv_w.resize(self.tiles_per_band * num_bands, 0.0);
+        &mut self.min_inv_w
+    }
+
+    /// Whether fragments of at most `inv_w` (before the margin) in the pixel rectangle `rect`
+    /// (first and last column and row, inside the image) are hidden behind every tile it
+    /// touches: `inv_w (1 + MARGIN)` below each tile's least 1 / w.
+    pub(crate) fn hides(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
+        let inv_w = inv_w * (1.0 + MARGIN as f32);
+        let (t0, t1) = (x0 / TILE_COLUMNS, x1 / TILE_COLUMNS);
+        (y0 / BAND_ROWS..=y1 / BAND_ROWS).all(|band| {
+            self.min_inv_w
+                .get(band * self.tiles_per_band..)
+                .and_then(|row| row.get(t0..=t1))
+                .is_some_and(|row| row.iter().all(|&min| inv_w < min))
+        })
+    }
+}
+
+/// Fills one band's tiles: the least 1 / w over the pixels of each (0 where one is empty).
+pub(crate) fn fill_band(tiles: &mut [f32], inv_w: &[f32], width: usize) {
+    tiles.fill(f32::INFINITY);
+    for row in inv_w.chunks_exact(width) {
+        for (tile, pixels) in tiles.iter_mut().zip(row.chunks(TILE_COLUMNS)) {
+            *tile = pixels.iter().fold(*tile, |m, &v| m.min(v));
+        }
+    }
+}
+
+/// The camera transform of the occlusion test: the f64 `clip_from_world` and the image size.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Occlusion<'a> {
+    pub clip_from_world: DMat4,
+    pub width: u32,
+    pub height: u32,
+    pub near: f64,
+    pub tiles: &'a DepthTiles,
+}
+
+impl Occlusion<'_> {
+    /// Whether the cluster with bounding box `min`, `max` is certainly hidden by the phase-1
+    /// depth (see the module's text); `false` when any corner is nearer than the near plane.
+    pub(crate) fn hidden(&self, min: Vec3, max: Vec3) -> bool {
+        let (min, max) = (min.as_dvec3() - PADDING, max.as_dvec3() + PADDING);
+        let (w, h) = (f64::from(self.width), f64::from(self.height));
+        let mut least_w = f64::INFINITY;
+        let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for corner in 0..8 {
+            let p = DVec4::new(
+                if corner & 1 == 0 { min.x } else { max.x },
+                if corner & 2 == 0 { min.y } else { max.y },
+                if corner & 4 == 0 { min.z } else { max.z },
+                1.0,
+            );
+            let c = self.clip_from_world * p;
+            if c.w < self.near {
+                return false;
+            }
+            least_w = least_w.min(c.w);
+            // Framebuffer pixels, as the vertex transform (setup.rs).
+            let sx = (c.x + c.w) * 0.5 * w / c.w;
+            let sy = (c.w - c.y) * 0.5 * h / c.w;
+            x_lo = x_lo.min(sx);
+            x_hi = x_hi.max(sx);
+            y_lo = y_lo.min(sy);
+            y_hi = y_hi.max(sy);
+        }
+        // One pixel more on each side for the snapping; clamped to the image.
+        let clamp = |v: f64, size: f64| v.clamp(0.0, size - 1.0) as usize;
+        let rect = [
+            clamp((x_lo - 1.0).floor(), w),
+            clamp((x_hi + 1.0).ceil(), w),
+            clamp((y_lo - 1.0).floor(), h),
+            clamp((y_hi + 1.0).ceil(), h),
+        ];
+        if x_hi < -1.0 || y_hi < -1.0 || x_lo > w + 1.0 || y_lo > h + 1.0 {
+            // Outside the image (the frustum test keeps such boxes only with padding): no
+            // pixel to lose at; nothing to hide.
+            return false;
+        }
+        // Rounded up to f32 (f32 division of the rounded-down w would be too low).
+        let greatest_inv_w = (1.0 / least_w) * (1.0 + f64::from(f32::EPSILON));
+        self.tiles.hides(rect, greatest_inv_w as f32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_is_hidden_only_behind_nearer_tiles_beyond_the_margin() {
+        // Camera at the origin looking down +z (OpenCV axes; the matrix as CameraView builds
+        // it): a box 2 to 2.1 m away around the optical axis, 0.2 m wide, projects to about
+        // 46 x 46 pixels at the centre of a 96 x 64 image (f = 48). Its nearest point is 2 m
+        // (minus the 1 mm padding), so its fragments' 1 / w is at most 1 / 1.999: hidden behind
+        // tiles at 1.9 m, not behind tiles at 2.05 m (it is in front of them), nor at 1.99 m
+        // (within the margin of 1/64 on 1 / w).
+        let k = schema::Intrinsics {
+            width: 96,
+            height: 64,
+            fx: 48.0,
+            fy: 48.0,
+            cx: 48.0,
+            cy: 32.0,
+        };
+        let view = crate::CameraView::with_habitat_clip(k, schema::Pose::IDENTITY);
+        let clip_from_world = view.clip_from_camera();
+        let (min, max) = (Vec3::new(-0.1, -0.1, 2.0), Vec3::new(0.1, 0.1, 2.1));
+        let hidden_behind = |z: f32| {
+            let mut tiles = DepthTiles::default();
+            tiles.reset(96, 4).fill(1.0 / z);
+            let occlusion = Occlusion {
+                clip_from_world,
+                width: 96,
+                height: 64,
+                near: f64::from(view.near_meters),
+                tiles: &tiles,
+            };
+            occlusion.hidden(min, max)
+        };
+        assert!(hidden_behind(1.9));
+        assert!(!hidden_behind(2.05));
+        assert!(!hidden_behind(1.99));
+        // One empty tile under the box's rectangle (pixels 25 to 71, rows 9 to 55) keeps it.
+        let mut tiles = DepthTiles::default();
+        let values = tiles.reset(96, 4);
+        values.fill(1.0 / 1.5);
+        values[2 * 6 + 3] = 0.0;
+        let occlusion = Occlusion {
+            clip_from_world,
+            width: 96,
+            height: 64,
+            near: f64::from(view.near_meters),
+            tiles: &tiles,
+        };
+        assert!(!occlusion.hidden(min, max));
+        // Reaching nearer than the near plane: never hidden.
+        assert!(!occlusion.hidden(Vec3::new(-0.1, -0.1, 0.0), max));
+    }
+
+    #[test]
+    fn tiles_keep_the_least_value_and_zero_for_empty_pixels() {
+        // Two bands of 16 rows, 20 columns: tiles of 16 and 4 columns, values by hand.
+        let width = 20;
+        let band_len = BAND_ROWS * width;
+        let mut tiles = DepthTiles::default();
+        let buffer = tiles.reset(width, 2);
+        assert_eq!(buffer.len(), 4);
+        let mut band = vec![0.5f32; band_len];
+        band[3] = 0.25;
+        band[width + 18] = 0.75;
+        fill_band(&mut buffer[..2], &band, width);
+        band.fill(0.5);
+        band[band_len - 1] = 0.0;
+        fill_band(&mut buffer[2..], &band, width);
+        assert_eq!(buffer, &[0.25, 0.5, 0.5, 0.0]);
+        // Hidden: below every touched tile by more than the margin.
+        let below = 0.25 / (1.0 + MARGIN as f32) * 0.999;
+        assert!(tiles.hides([0, 15, 0, 15], below));
+        assert!(!tiles.hides([0, 15, 0, 15], 0.25), "a tie is not hidden");
+        assert!(
+            !tiles.hides([0, 15, 0, 15], 0.25 / (1.0 + MARGIN as f32) * 1.001),
+            "within the margin is not hidden"
+        );
+        assert!(
+            !tiles.hides([0, 19, 0, 31], below),
+            "an empty pixel hides nothing"
+        );
+        assert!(tiles.hides([16, 19, 0, 15], 0.4));
+        assert!(tiles.hides([0, 15, 16, 31], 0.4));
+        assert!(
+            !tiles.hides([0, 15, 16, 32], 0.4),
+            "rows past the image hide nothing"
+        );
+    }
+}
