@@ -265,6 +265,19 @@ pub trait GlobalGraph {
     }
 }
 
+/// The slots of a global graph that hold a live node, in slot order, with their slot numbers
+/// (the node order of [`GlobalGraph::nodes`] for both graphs).
+pub(crate) fn live_slots<S>(
+    slots: &[S],
+    alive: impl Fn(&S) -> bool,
+) -> impl Iterator<Item = (u32, &S)> {
+    slots
+        .iter()
+        .enumerate()
+        .filter(move |(_, s)| alive(s))
+        .map(|(slot, s)| (slot as u32, s))
+}
+
 impl GlobalGraph for SceneGraph {
     type Options = FrossOptions;
     type Node<'a> = NodeView<'a>;
@@ -283,18 +296,14 @@ impl GlobalGraph for SceneGraph {
     }
 
     fn nodes(&self) -> impl Iterator<Item = NodeView<'_>> {
-        self.slots
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.alive)
-            .map(|(slot, s)| NodeView {
-                slot: slot as u32,
-                id: s.id,
-                class: s.class,
-                gaussian: &self.gaussians[slot],
-                detections: s.detections,
-                points: &s.points,
-            })
+        live_slots(&self.slots, |s| s.alive).map(|(slot, s)| NodeView {
+            slot,
+            id: s.id,
+            class: s.class,
+            gaussian: &self.gaussians[slot as usize],
+            detections: s.detections,
+            points: &s.points,
+        })
     }
 
     fn edge_votes(&self) -> &EdgeVotes {

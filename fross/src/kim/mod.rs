@@ -22,7 +22,7 @@ use glam::{DMat3, DVec3};
 use schema::{Intrinsics, Pose};
 
 use crate::gaussian::Gaussian;
-use crate::graph::{EdgeVotes, FrossError, GlobalGraph};
+use crate::graph::{EdgeVotes, FrossError, GlobalGraph, live_slots};
 use crate::lift::{DepthImage, FrameObject, FrameRelationship};
 use similarity::ClassTopMode;
 
@@ -194,19 +194,15 @@ impl GlobalGraph for KimGraph {
     }
 
     fn nodes(&self) -> impl Iterator<Item = KimNodeView<'_>> {
-        self.slots
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.alive)
-            .map(|(slot, s)| KimNodeView {
-                slot: slot as u32,
-                id: s.id,
-                class_scores: &s.scores,
-                gaussian: &s.gaussian,
-                points: &s.points,
-                colour: s.colour,
-                detections: s.detections,
-            })
+        live_slots(&self.slots, |s| s.alive).map(|(slot, s)| KimNodeView {
+            slot,
+            id: s.id,
+            class_scores: &s.scores,
+            gaussian: &s.gaussian,
+            points: &s.points,
+            colour: s.colour,
+            detections: s.detections,
+        })
     }
 
     fn edge_votes(&self) -> &EdgeVotes {
