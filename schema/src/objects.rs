@@ -51,6 +51,8 @@ pub struct ScanObjects {
     pub objects: Vec<ObjectEntry>,
 }
 
+io::impl_scan_items!(ScanObjects, ObjectEntry, "objects", objects);
+
 impl ScanObjects {
     /// The label of `id`, if the scene lists it.
     #[must_use]
@@ -123,15 +125,11 @@ impl ObjectsFile {
     /// # Errors
     /// Shape errors naming the file and the JSON path.
     pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let scans = io::decode_scans(value, path, "objects", |object| {
+        let scans = io::decode_scans(value, path, |object| {
             let label = object.field("label")?.str()?.to_owned();
             let id = parse_id_string(&object.field("id")?)?;
             Ok(ObjectEntry { id, label })
         })?;
-        let scans = scans
-            .into_iter()
-            .map(|(scan, objects)| ScanObjects { scan, objects })
-            .collect();
         Ok(Self { scans })
     }
 
@@ -146,11 +144,7 @@ impl ObjectsFile {
     /// The JSON document.
     #[must_use]
     pub fn to_json(&self) -> Value {
-        let scans = self
-            .scans
-            .iter()
-            .map(|scan| (scan.scan.as_str(), scan.objects.as_slice()));
-        io::encode_scans(scans, "objects", |object| {
+        io::encode_scans(&self.scans, |object: &ObjectEntry| {
             let mut entry = Map::new();
             entry.insert("label".to_owned(), Value::String(object.label.clone()));
             entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));

@@ -106,6 +106,13 @@ pub struct ScanRelationships {
     pub relationships: Vec<Relationship>,
 }
 
+io::impl_scan_items!(
+    ScanRelationships,
+    Relationship,
+    "relationships",
+    relationships
+);
+
 /// The contents of `relationships.json`.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
 pub struct RelationshipsFile {
@@ -164,7 +171,7 @@ impl RelationshipsFile {
     /// # Errors
     /// Shape errors naming the file and the JSON path.
     pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let scans = io::decode_scans(value, path, "relationships", |entry| {
+        let scans = io::decode_scans(value, path, |entry| {
             let [subject, object, index, predicate] = entry.elements_exact::<4>()?;
             Ok(Relationship {
                 subject: InstanceId(subject.u32()?),
@@ -173,13 +180,6 @@ impl RelationshipsFile {
                 predicate: predicate.str()?.to_owned(),
             })
         })?;
-        let scans = scans
-            .into_iter()
-            .map(|(scan, relationships)| ScanRelationships {
-                scan,
-                relationships,
-            })
-            .collect();
         Ok(Self { scans })
     }
 
@@ -238,11 +238,7 @@ impl RelationshipsFile {
     /// The JSON document.
     #[must_use]
     pub fn to_json(&self) -> Value {
-        let scans = self
-            .scans
-            .iter()
-            .map(|scan| (scan.scan.as_str(), scan.relationships.as_slice()));
-        io::encode_scans(scans, "relationships", |relationship| {
+        io::encode_scans(&self.scans, |relationship: &Relationship| {
             Value::Array(vec![
                 Value::from(relationship.subject.0),
                 Value::from(relationship.object.0),

@@ -22,7 +22,8 @@ pub use python_json::{
     JsonStyle, PythonFormatter, to_python_json, to_python_json_writer, write_python_json,
     write_python_json_fast,
 };
-pub use scans::{decode_scans, encode_scans};
+pub(crate) use scans::impl_scan_items;
+pub use scans::{ScanItems, decode_scans, encode_scans};
 
 /// Reads a whole file as bytes.
 ///

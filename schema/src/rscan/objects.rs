@@ -41,6 +41,8 @@ pub struct SsgScanObjects {
     pub objects: Vec<SsgObject>,
 }
 
+io::impl_scan_items!(SsgScanObjects, SsgObject, "objects", objects);
+
 impl SsgScanObjects {
     /// The object with instance id `id`.
     #[must_use]
@@ -103,7 +105,7 @@ impl SsgObjectsFile {
                 Some(_) => Ok(Some(node.field(key)?.str()?.to_owned())),
             }
         };
-        let scans = io::decode_scans(value, path, "objects", |object| {
+        let scans = io::decode_scans(value, path, |object| {
             let id_node = object.field("id")?;
             let id = id_node
                 .str()?
@@ -122,10 +124,6 @@ impl SsgObjectsFile {
                 rio27: optional(object, "rio27")?,
             })
         })?;
-        let scans = scans
-            .into_iter()
-            .map(|(scan, objects)| SsgScanObjects { scan, objects })
-            .collect();
         Ok(Self { scans })
     }
 
@@ -141,11 +139,7 @@ impl SsgObjectsFile {
     /// `rio27` (absent optional keys left out).
     #[must_use]
     pub fn to_json(&self) -> Value {
-        let scans = self
-            .scans
-            .iter()
-            .map(|scan| (scan.scan.as_str(), scan.objects.as_slice()));
-        io::encode_scans(scans, "objects", |object| {
+        io::encode_scans(&self.scans, |object: &SsgObject| {
             let mut entry = Map::new();
             entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
             if let Some(global_id) = &object.global_id {
