@@ -5,6 +5,36 @@
 
 use std::path::{Path, PathBuf};
 
+/// A file (or one line of a JSON Lines file) that is not valid JSON of its format, as serde
+/// reports it: the `Json` variant of the errors of the formats serde reads whole (predictions,
+/// node-link graphs, predicted 2D scene graphs).
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: line {line}, column {column}: {message}")]
+pub struct JsonError {
+    /// The file.
+    pub path: PathBuf,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column (within the line).
+    pub column: usize,
+    /// What serde expected.
+    pub message: String,
+}
+
+impl JsonError {
+    /// The error serde reports reading `path`, at serde's line and column, with serde's whole
+    /// message.
+    #[must_use]
+    pub fn new(path: &Path, error: &serde_json::Error) -> Self {
+        Self {
+            path: path.to_path_buf(),
+            line: error.line(),
+            column: error.column(),
+            message: error.to_string(),
+        }
+    }
+}
+
 /// An error reading, parsing, checking or writing a dataset file.
 #[derive(Debug, thiserror::Error)]
 pub enum SchemaError {

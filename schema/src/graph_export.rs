@@ -52,17 +52,8 @@ pub enum GraphExportError {
         source: std::io::Error,
     },
     /// The node-link JSON is malformed.
-    #[error("{path}: line {line}, column {column}: {message}")]
-    Json {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde expected.
-        message: String,
-    },
+    #[error(transparent)]
+    Json(#[from] crate::error::JsonError),
     /// A DOT file does not parse.
     #[error("{path}: line {line}: expected {expected}, found {found}")]
     Dot {
@@ -269,12 +260,7 @@ impl NodeLinkFile {
     /// # Errors
     /// [`GraphExportError::Json`] with the line and column.
     pub fn from_json_slice(bytes: &[u8], path: &Path) -> Result<Self, GraphExportError> {
-        serde_json::from_slice(bytes).map_err(|e| GraphExportError::Json {
-            path: path.to_path_buf(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })
+        serde_json::from_slice(bytes).map_err(|e| crate::error::JsonError::new(path, &e).into())
     }
 
     /// Reads a node-link file.

@@ -66,7 +66,7 @@ pub mod splits;
 pub mod trajectories;
 
 pub use camera::{Intrinsics, Pose};
-pub use error::{Result, SchemaError};
+pub use error::{JsonError, Result, SchemaError};
 pub use layout::{DatasetLayout, FrameFile, LabelCategories};
 pub use mapping::{ClassIndex, ClassMapping, PredicateIndex};
 pub use objects::{InstanceId, ObjectsFile};

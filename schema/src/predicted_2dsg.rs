@@ -58,17 +58,8 @@ pub enum Predicted2dsgError {
         source: std::io::Error,
     },
     /// A line is not valid JSON of this format.
-    #[error("{path}: line {line}, column {column}: {message}")]
-    Json {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column within the line.
-        column: usize,
-        /// What serde expected.
-        message: String,
-    },
+    #[error(transparent)]
+    Json(#[from] crate::error::JsonError),
     /// A line is well formed but inconsistent.
     #[error("{path}: line {line}: {place}: expected {expected}")]
     Invalid {
@@ -392,11 +383,13 @@ pub fn read(
         if line.trim().is_empty() {
             continue;
         }
-        let json_error = |e: serde_json::Error| Predicted2dsgError::Json {
-            path: path.to_path_buf(),
-            line: number + 1,
-            column: e.column(),
-            message: without_location(&e),
+        let json_error = |e: serde_json::Error| {
+            Predicted2dsgError::Json(crate::error::JsonError {
+                path: path.to_path_buf(),
+                line: number + 1,
+                column: e.column(),
+                message: without_location(&e),
+            })
         };
         let invalid = |place: String, expected: String| Predicted2dsgError::Invalid {
             path: path.to_path_buf(),

@@ -67,17 +67,8 @@ pub enum PredictionsError {
         source: std::io::Error,
     },
     /// The file is not valid JSON of this format.
-    #[error("{path}: line {line}, column {column}: {message}")]
-    Json {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde expected.
-        message: String,
-    },
+    #[error(transparent)]
+    Json(#[from] crate::error::JsonError),
     /// The JSON is well formed but inconsistent.
     #[error("{path}: {place}: expected {expected}")]
     Invalid {
@@ -369,12 +360,7 @@ impl Predictions {
             source,
         })?;
         let predictions: Self =
-            serde_json::from_slice(&bytes).map_err(|e| PredictionsError::Json {
-                path: path.to_path_buf(),
-                line: e.line(),
-                column: e.column(),
-                message: e.to_string(),
-            })?;
+            serde_json::from_slice(&bytes).map_err(|e| crate::error::JsonError::new(path, &e))?;
         predictions.validate(path)?;
         Ok(predictions)
     }
