@@ -114,6 +114,28 @@ pub enum RenderError {
     },
 }
 
+/// Checks that a renderer of `width x height` images can be made on `adapter`, whose largest
+/// image side is `max`.
+///
+/// # Errors
+/// [`RenderError::ImageSize`] when a side is 0 or above `max`.
+pub(crate) fn check_image_size(
+    width: u32,
+    height: u32,
+    max: u32,
+    adapter: &str,
+) -> Result<(), RenderError> {
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(RenderError::ImageSize {
+            width,
+            height,
+            max,
+            adapter: adapter.to_owned(),
+        });
+    }
+    Ok(())
+}
+
 /// Checks that a mesh can be rendered: per-triangle ids (when `need_ids`) and per-vertex colours
 /// (when `need_colors`) of the right length, vertex indices in range.
 pub(crate) fn check_mesh(

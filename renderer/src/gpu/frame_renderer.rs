@@ -11,6 +11,7 @@ use super::scene::{ColorGpu, VertexBuffers};
 use super::targets::Targets;
 use super::{CameraView, GpuContext, Outputs, RenderError, SceneGpu};
 use crate::RenderedFrame;
+use crate::error::check_image_size;
 
 /// How long [`FrameRenderer::finish`] waits for the GPU (lavapipe can be slow on big scenes).
 const GPU_TIMEOUT: Duration = Duration::from_secs(600);
@@ -86,15 +87,12 @@ impl FrameRenderer {
         height: u32,
         num_slots: usize,
     ) -> Result<Self, RenderError> {
-        let max = ctx.limits().max_texture_dimension_2d;
-        if width == 0 || height == 0 || width > max || height > max {
-            return Err(RenderError::ImageSize {
-                width,
-                height,
-                max,
-                adapter: ctx.adapter_name().to_owned(),
-            });
-        }
+        check_image_size(
+            width,
+            height,
+            ctx.limits().max_texture_dimension_2d,
+            ctx.adapter_name(),
+        )?;
         let camera_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
             size: std::mem::size_of::<CameraUniform>() as u64,

@@ -47,7 +47,7 @@ mod tests;
 
 use rayon::prelude::*;
 
-use crate::error::check_mesh;
+use crate::error::{check_image_size, check_mesh};
 use crate::ptex::ToneMapping;
 use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFrame};
 use clusters::{ClusterMesh, TwinOrder};
@@ -256,14 +256,7 @@ impl CpuRenderer {
     /// # Errors
     /// [`RenderError::ImageSize`] when a side is 0 or above [`MAX_IMAGE_SIDE`].
     pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
-        if width == 0 || height == 0 || width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE {
-            return Err(RenderError::ImageSize {
-                width,
-                height,
-                max: MAX_IMAGE_SIDE,
-                adapter: CPU_RENDERER_NAME.to_owned(),
-            });
-        }
+        check_image_size(width, height, MAX_IMAGE_SIDE, CPU_RENDERER_NAME)?;
         Ok(Self {
             width,
             height,
