@@ -233,6 +233,20 @@ fn angle_between(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The targets a view sees, with their indices: visible from the view's position (`visible`)
+/// and in its field of view ([`sees`]).
+fn seen_targets<'a>(
+    targets: &'a [Target],
+    visible: &'a [bool],
+    position: DVec3,
+    rotation: DQuat,
+) -> impl Iterator<Item = (usize, &'a Target)> {
+    targets
+        .iter()
+        .enumerate()
+        .filter(move |&(index, target)| visible[index] && sees(position, rotation, target.center))
+}
+
 /// How much a view helps the required targets that are not yet satisfied: one point for a
 /// view short of [`MIN_VIEWS`], up to two for widening its viewing directions.
 fn improvement(
@@ -243,12 +257,8 @@ fn improvement(
     rotation: DQuat,
 ) -> f64 {
     let mut total = 0.0;
-    for (index, target) in targets.iter().enumerate() {
-        if !target.required
-            || coverage.satisfied(index)
-            || !visible[index]
-            || !sees(position, rotation, target.center)
-        {
+    for (index, target) in seen_targets(targets, visible, position, rotation) {
+        if !target.required || coverage.satisfied(index) {
             continue;
         }
         if coverage.azimuths_rad[index].len() < MIN_VIEWS {
@@ -267,10 +277,7 @@ fn score(
     rotation: DQuat,
 ) -> f64 {
     let mut total = 0.0;
-    for (index, target) in targets.iter().enumerate() {
-        if !visible[index] || !sees(position, rotation, target.center) {
-            continue;
-        }
+    for (index, target) in seen_targets(targets, visible, position, rotation) {
         if !target.required {
             total += 0.05;
             continue;
