@@ -288,16 +288,18 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
 
     // Things on the table top (table frame offsets), kept apart from each other.
     let top = table_height;
+    // The point of the table top at `x` along its length and `y` across its depth.
+    let on_top = |x: f64, y: f64| table_pos + table_rot * DVec3::new(x, y, top);
     let cup_radius = uniform(rng, 0.035, 0.045);
     let cup_height = uniform(rng, 0.085, 0.1);
     let cup_color = tint(rng, [235, 235, 240], 8);
     let cup_x = uniform(rng, -0.45, -0.3) * table_length;
     let cup_spacing = 2.0 * cup_radius + uniform(rng, 0.05, 0.09);
     for dx in [0.0, cup_spacing] {
-        let local = DVec3::new(cup_x + dx, uniform(rng, -0.2, -0.1) * table_depth, top);
+        let at = on_top(cup_x + dx, uniform(rng, -0.2, -0.1) * table_depth);
         b.add(
             "cup",
-            table_pos + table_rot * local,
+            at,
             table_yaw,
             cup_color,
             vec![Part::standing_cylinder(cup_radius, cup_height)],
@@ -307,13 +309,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
     let bowl_height = uniform(rng, 0.05, 0.07);
     b.add(
         "bowl",
-        table_pos
-            + table_rot
-                * DVec3::new(
-                    uniform(rng, 0.05, 0.15) * table_length,
-                    0.15 * table_depth,
-                    top,
-                ),
+        on_top(uniform(rng, 0.05, 0.15) * table_length, 0.15 * table_depth),
         table_yaw,
         tint(rng, [190, 60, 50], 15),
         vec![Part::standing_cylinder(bowl_radius, bowl_height)],
@@ -322,13 +318,7 @@ pub fn generate_layout(rng: &mut ChaCha8Rng) -> Layout {
     let vase_height = uniform(rng, 0.2, 0.28);
     b.add(
         "vase",
-        table_pos
-            + table_rot
-                * DVec3::new(
-                    uniform(rng, 0.3, 0.38) * table_length,
-                    -0.12 * table_depth,
-                    top,
-                ),
+        on_top(uniform(rng, 0.3, 0.38) * table_length, -0.12 * table_depth),
         table_yaw,
         tint(rng, [60, 130, 110], 15),
         vec![
