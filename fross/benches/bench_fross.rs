@@ -21,17 +21,10 @@ use fross::{
 use glam::{DMat3, DVec3};
 use schema::{Intrinsics, Pose};
 
-/// A small deterministic generator (xorshift64*), to keep the benchmark free of dependencies.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+/// The crate's test generator (xorshift64*), to keep the benchmark free of dependencies.
+#[path = "../src/test_rng.rs"]
+mod test_rng;
+use test_rng::Rng;
 
 fn covariance(rng: &mut Rng) -> DMat3 {
     let s = 0.02 + 0.05 * rng.next();

@@ -421,17 +421,7 @@ mod tests {
 
     use super::*;
     use crate::hellinger::hellinger;
-
-    /// xorshift64*, deterministic.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::test_rng::Rng;
 
     /// Rotated, anisotropic covariances as lifting makes them (`R S R^T`, slightly asymmetric
     /// in floating point), a few degenerate ones, means in clusters so that many pairs are near

@@ -31,6 +31,8 @@ pub mod kim;
 pub mod lift;
 pub mod output;
 pub mod predicted;
+#[cfg(test)]
+mod test_rng;
 
 pub use gaussian::Gaussian;
 pub use graph::{
