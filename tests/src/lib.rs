@@ -3,6 +3,7 @@
 //! `replica-ssg` command lines in-process or as the real binary.
 #![warn(missing_docs)]
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -160,6 +161,28 @@ pub fn eval_test_split(root: &str, predictions: &Path, args: &[&str]) -> anyhow:
     ];
     line.extend_from_slice(args);
     run_cli(line)
+}
+
+/// Every file of the folder `dir` (not its subfolders' files) with its bytes, by name.
+///
+/// # Errors
+/// The folder or one of its files cannot be read.
+pub fn folder_bytes(dir: &Path) -> anyhow::Result<BTreeMap<String, Vec<u8>>> {
+    use anyhow::Context as _;
+    let mut files = BTreeMap::new();
+    for entry in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
+        let path = entry
+            .with_context(|| format!("listing {}", dir.display()))?
+            .path();
+        let bytes = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+        let name = path
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        files.insert(name, bytes);
+    }
+    Ok(files)
 }
 
 /// Reads the JSON file `path`, changes it with `edit` and writes it back, pretty-printed (one

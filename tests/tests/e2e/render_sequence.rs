@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use clap::Parser as _;
 use replica_ssg::commands::render::RenderCommandConfig;
 use replica_ssg::commands::synth::SynthConfig;
+use workspace_tests::folder_bytes;
 
 const SCENE: &str = "render_synth";
 
@@ -40,20 +41,6 @@ fn sequence_dir(root: &Path) -> PathBuf {
     root.join("data").join(SCENE).join("sequence")
 }
 
-/// Every file of a folder with its bytes.
-fn folder_bytes(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(dir)
-        .expect("folder")
-        .map(|e| {
-            let e = e.expect("entry");
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).expect("read"),
-            )
-        })
-        .collect()
-}
-
 fn assert_same_folders(a: &Path, b: &Path) {
     // The frame log records frames in the order they completed (writers run in parallel, and
     // a resumed run appends again): the same records, not the same bytes.
@@ -63,7 +50,10 @@ fn assert_same_folders(a: &Path, b: &Path) {
             .0
     };
     assert_eq!(log(a), log(b), "same frame records");
-    let (mut a, mut b) = (folder_bytes(a), folder_bytes(b));
+    let (mut a, mut b) = (
+        folder_bytes(a).expect("folder a"),
+        folder_bytes(b).expect("folder b"),
+    );
     for map in [&mut a, &mut b] {
         map.remove("_frames.jsonl");
     }

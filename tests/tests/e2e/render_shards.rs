@@ -4,13 +4,12 @@
 //! with another width or renderer refused by the sequence manifest; `--verify` finding a deleted
 //! and a truncated file. Small frames (32 x 24) and the CPU rasteriser keep them fast.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use replica_ssg::commands::synth::SynthConfig;
 use schema::render_manifest::{FrameLog, RenderSettings};
-use workspace_tests::{error_text, run_cli};
+use workspace_tests::{error_text, folder_bytes, run_cli};
 
 /// Two generated scenes (about 19 frames each at 2 fps for 4 s: the frame budget gives every
 /// keyframe segment at least one frame).
@@ -84,20 +83,6 @@ fn render(root: &Path, extra: &[&str]) -> anyhow::Result<std::process::ExitCode>
     run_cli(args)
 }
 
-/// Every file of a folder with its bytes.
-fn folder_bytes(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    std::fs::read_dir(dir)
-        .expect("folder")
-        .map(|e| {
-            let e = e.expect("entry");
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).expect("read"),
-            )
-        })
-        .collect()
-}
-
 #[test]
 fn three_shard_processes_write_the_bytes_of_one_unsharded_run() {
     let whole = synth_root();
@@ -147,7 +132,10 @@ fn three_shard_processes_write_the_bytes_of_one_unsharded_run() {
         assert_eq!(lines, log_b.frames.len(), "{scene}: one line per frame");
         // Everything else byte for byte: every frame file, `_info.txt`, `_render.json` (the
         // same settings and renderer), the empty lock file.
-        let (mut files_a, mut files_b) = (folder_bytes(&a), folder_bytes(&b));
+        let (mut files_a, mut files_b) = (
+            folder_bytes(&a).expect("folder a"),
+            folder_bytes(&b).expect("folder b"),
+        );
         for files in [&mut files_a, &mut files_b] {
             files.remove(FrameLog::FILE_NAME);
         }
