@@ -1,7 +1,5 @@
 //! `ReplicaSSG/objects.json`: the Replica class label of every instance id of every scene.
 
-use std::path::Path;
-
 use serde_json::{Map, Value};
 
 use crate::error::Result;
@@ -51,7 +49,14 @@ pub struct ScanObjects {
     pub objects: Vec<ObjectEntry>,
 }
 
-io::impl_scan_items!(ScanObjects, ObjectEntry, "objects", objects);
+io::impl_scan_items!(
+    ScanObjects { objects: ObjectEntry },
+    key: "objects",
+    file: "objects.json",
+    style: JsonStyle::Indent(4),
+    decode: decode_object,
+    encode: encode_object,
+);
 
 impl ScanObjects {
     /// The label of `id`, if the scene lists it.
@@ -95,76 +100,23 @@ impl ScanObjects {
     }
 }
 
-/// The contents of `objects.json`.
-#[derive(Clone, Debug, PartialEq, Eq, Default)]
-pub struct ObjectsFile {
-    /// One entry per scene, in file order.
-    pub scans: Vec<ScanObjects>,
+/// The contents of `objects.json` (file name [`ObjectsFile::FILE_NAME`] inside `ReplicaSSG/`;
+/// printed with indent 4 and no trailing newline, as published).
+pub type ObjectsFile = io::ScansFile<ScanObjects>;
+
+/// One object of a scan: `{"label": ..., "id": "7"}`.
+fn decode_object(object: &JsonNode<'_>) -> Result<ObjectEntry> {
+    let label = object.field("label")?.str()?.to_owned();
+    let id = parse_id_string(&object.field("id")?)?;
+    Ok(ObjectEntry { id, label })
 }
 
-impl ObjectsFile {
-    /// File name inside `ReplicaSSG/`.
-    pub const FILE_NAME: &'static str = "objects.json";
-
-    /// The objects of `scan`.
-    #[must_use]
-    pub fn scan(&self, scan: &str) -> Option<&ScanObjects> {
-        self.scans.iter().find(|entry| entry.scan == scan)
-    }
-
-    /// Parses the JSON text; `path` is used in messages.
-    ///
-    /// # Errors
-    /// Syntax or shape errors naming the file and the JSON path.
-    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        io::decode_json_str(text, path, Self::from_json)
-    }
-
-    /// Decodes a parsed document.
-    ///
-    /// # Errors
-    /// Shape errors naming the file and the JSON path.
-    pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let scans = io::decode_scans(value, path, |object| {
-            let label = object.field("label")?.str()?.to_owned();
-            let id = parse_id_string(&object.field("id")?)?;
-            Ok(ObjectEntry { id, label })
-        })?;
-        Ok(Self { scans })
-    }
-
-    /// Reads the file.
-    ///
-    /// # Errors
-    /// Read, syntax or shape errors naming the file.
-    pub fn read(path: &Path) -> Result<Self> {
-        Self::from_json_str(&io::read_text(path)?, path)
-    }
-
-    /// The JSON document.
-    #[must_use]
-    pub fn to_json(&self) -> Value {
-        io::encode_scans(&self.scans, |object: &ObjectEntry| {
-            let mut entry = Map::new();
-            entry.insert("label".to_owned(), Value::String(object.label.clone()));
-            entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
-            Value::Object(entry)
-        })
-    }
-
-    /// The file's text as published (indent 4, no trailing newline).
-    #[must_use]
-    pub fn to_json_string(&self) -> String {
-        io::to_python_json(&self.to_json(), JsonStyle::Indent(4))
-    }
-
-    /// Writes the file atomically.
-    ///
-    /// # Errors
-    /// [`crate::error::SchemaError::Write`].
-    pub fn write(&self, path: &Path) -> Result<()> {
-        io::write_atomic(path, self.to_json_string().as_bytes())
-    }
+/// The JSON of one object, `label` first as published.
+fn encode_object(object: &ObjectEntry) -> Value {
+    let mut entry = Map::new();
+    entry.insert("label".to_owned(), Value::String(object.label.clone()));
+    entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
+    Value::Object(entry)
 }
 
 /// Parses an id written as a decimal string (`"7"`), as `objects.json` does.
@@ -184,6 +136,8 @@ fn parse_id_string(node: &JsonNode<'_>) -> Result<InstanceId> {
 
 #[cfg(test)]
 mod tests {
+    use std::path::Path;
+
     use super::*;
 
     #[test]

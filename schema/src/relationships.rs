@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::error::{Result, SchemaError};
-use crate::io::{self, JsonStyle};
+use crate::io::{self, JsonNode, JsonStyle};
 use crate::mapping::{ClassMapping, PredicateIndex};
 use crate::objects::InstanceId;
 
@@ -107,29 +107,41 @@ pub struct ScanRelationships {
 }
 
 io::impl_scan_items!(
-    ScanRelationships,
-    Relationship,
-    "relationships",
-    relationships
+    ScanRelationships { relationships: Relationship },
+    key: "relationships",
+    file: "relationships.json",
+    style: JsonStyle::Indent(4),
+    decode: decode_relationship,
+    encode: encode_relationship,
 );
 
-/// The contents of `relationships.json`.
-#[derive(Clone, Debug, PartialEq, Eq, Default)]
-pub struct RelationshipsFile {
-    /// One entry per scene, in file order.
-    pub scans: Vec<ScanRelationships>,
+/// The contents of `relationships.json` (file name [`RelationshipsFile::FILE_NAME`] inside
+/// `ReplicaSSG/`; printed with indent 4 and no trailing newline, as published). Reading checks
+/// the structure only; [`RelationshipsFile::read_checked`] also checks every predicate.
+pub type RelationshipsFile = io::ScansFile<ScanRelationships>;
+
+/// One relationship of a scan: `[subject, object, predicate index, predicate]`.
+fn decode_relationship(entry: &JsonNode<'_>) -> Result<Relationship> {
+    let [subject, object, index, predicate] = entry.elements_exact::<4>()?;
+    Ok(Relationship {
+        subject: InstanceId(subject.u32()?),
+        object: InstanceId(object.u32()?),
+        predicate_index: PredicateIndex(index.usize()?),
+        predicate: predicate.str()?.to_owned(),
+    })
+}
+
+/// The JSON of one relationship, as [`decode_relationship`] reads it.
+fn encode_relationship(relationship: &Relationship) -> Value {
+    Value::Array(vec![
+        Value::from(relationship.subject.0),
+        Value::from(relationship.object.0),
+        Value::from(relationship.predicate_index.0),
+        Value::String(relationship.predicate.clone()),
+    ])
 }
 
 impl RelationshipsFile {
-    /// File name inside `ReplicaSSG/`.
-    pub const FILE_NAME: &'static str = "relationships.json";
-
-    /// The relationships of `scan`.
-    #[must_use]
-    pub fn scan(&self, scan: &str) -> Option<&ScanRelationships> {
-        self.scans.iter().find(|entry| entry.scan == scan)
-    }
-
     /// The relationships of `scan`, empty when the file has no such scan.
     #[must_use]
     pub fn relationships_of(&self, scan: &str) -> &[Relationship] {
@@ -155,40 +167,6 @@ impl RelationshipsFile {
     #[must_use]
     pub fn num_relationships(&self) -> usize {
         self.scans.iter().map(|scan| scan.relationships.len()).sum()
-    }
-
-    /// Parses the JSON text (structure only; see [`Self::check_predicates`]); `path` is used in
-    /// messages.
-    ///
-    /// # Errors
-    /// Syntax or shape errors naming the file and the JSON path.
-    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        io::decode_json_str(text, path, Self::from_json)
-    }
-
-    /// Decodes a parsed document (structure only).
-    ///
-    /// # Errors
-    /// Shape errors naming the file and the JSON path.
-    pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let scans = io::decode_scans(value, path, |entry| {
-            let [subject, object, index, predicate] = entry.elements_exact::<4>()?;
-            Ok(Relationship {
-                subject: InstanceId(subject.u32()?),
-                object: InstanceId(object.u32()?),
-                predicate_index: PredicateIndex(index.usize()?),
-                predicate: predicate.str()?.to_owned(),
-            })
-        })?;
-        Ok(Self { scans })
-    }
-
-    /// Reads the file (structure only).
-    ///
-    /// # Errors
-    /// Read, syntax or shape errors naming the file.
-    pub fn read(path: &Path) -> Result<Self> {
-        Self::from_json_str(&io::read_text(path)?, path)
     }
 
     /// Reads the file and checks every predicate against the mapping.
@@ -233,33 +211,6 @@ impl RelationshipsFile {
             }
         }
         Ok(())
-    }
-
-    /// The JSON document.
-    #[must_use]
-    pub fn to_json(&self) -> Value {
-        io::encode_scans(&self.scans, |relationship: &Relationship| {
-            Value::Array(vec![
-                Value::from(relationship.subject.0),
-                Value::from(relationship.object.0),
-                Value::from(relationship.predicate_index.0),
-                Value::String(relationship.predicate.clone()),
-            ])
-        })
-    }
-
-    /// The file's text as published (indent 4, no trailing newline).
-    #[must_use]
-    pub fn to_json_string(&self) -> String {
-        io::to_python_json(&self.to_json(), JsonStyle::Indent(4))
-    }
-
-    /// Writes the file atomically.
-    ///
-    /// # Errors
-    /// [`SchemaError::Write`].
-    pub fn write(&self, path: &Path) -> Result<()> {
-        io::write_atomic(path, self.to_json_string().as_bytes())
     }
 }
 

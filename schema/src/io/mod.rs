@@ -23,7 +23,7 @@ pub use python_json::{
     write_python_json_fast,
 };
 pub(crate) use scans::impl_scan_items;
-pub use scans::{ScanItems, decode_scans, encode_scans};
+pub use scans::{ScanItems, ScansFile};
 
 /// Reads a whole file as bytes.
 ///

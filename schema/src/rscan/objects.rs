@@ -5,8 +5,6 @@
 //! rio_renderer matches rendered colours to instances through `ply_color`, not through the
 //! PLY's `objectId`; FROSS maps `label` through `3DSSG2NYUv2` to the ScanNet classes.
 
-use std::path::Path;
-
 use serde_json::{Map, Value};
 
 use crate::error::Result;
@@ -41,7 +39,14 @@ pub struct SsgScanObjects {
     pub objects: Vec<SsgObject>,
 }
 
-io::impl_scan_items!(SsgScanObjects, SsgObject, "objects", objects);
+io::impl_scan_items!(
+    SsgScanObjects { objects: SsgObject },
+    key: "objects",
+    file: "objects.json",
+    style: JsonStyle::Compact,
+    decode: decode_object,
+    encode: encode_object,
+);
 
 impl SsgScanObjects {
     /// The object with instance id `id`.
@@ -51,12 +56,11 @@ impl SsgScanObjects {
     }
 }
 
-/// The contents of 3DSSG's `objects.json`.
-#[derive(Clone, Debug, PartialEq, Eq, Default)]
-pub struct SsgObjectsFile {
-    /// Scans in file order.
-    pub scans: Vec<SsgScanObjects>,
-}
+/// The contents of 3DSSG's `objects.json` (file name [`SsgObjectsFile::FILE_NAME`], in `3DSSG/`,
+/// and in `data/` where rio_renderer reads it; printed as Python's `json.dump` without indent).
+/// Keys other than those of [`SsgObject`] (`attributes`, `affordances`, `symmetry`, ...) are
+/// ignored.
+pub type SsgObjectsFile = io::ScansFile<SsgScanObjects>;
 
 /// `"#rrggbb"` (either case) to RGB.
 fn parse_hex_color(text: &str) -> Option<[u8; 3]> {
@@ -74,106 +78,68 @@ pub fn hex_color(rgb: [u8; 3]) -> String {
     format!("#{:02x}{:02x}{:02x}", rgb[0], rgb[1], rgb[2])
 }
 
-impl SsgObjectsFile {
-    /// File name (in `3DSSG/`, and in `data/` where rio_renderer reads it).
-    pub const FILE_NAME: &'static str = "objects.json";
-
-    /// The objects of `scan`.
-    #[must_use]
-    pub fn scan(&self, scan: &str) -> Option<&SsgScanObjects> {
-        self.scans.iter().find(|entry| entry.scan == scan)
+/// A key that may be absent, holding a string when present.
+fn optional(node: &JsonNode<'_>, key: &str) -> Result<Option<String>> {
+    match node.object()?.get(key) {
+        None => Ok(None),
+        Some(_) => Ok(Some(node.field(key)?.str()?.to_owned())),
     }
+}
 
-    /// Parses the JSON text; `path` is used in messages. Keys other than those of
-    /// [`SsgObject`] (`attributes`, `affordances`, `symmetry`, ...) are ignored.
-    ///
-    /// # Errors
-    /// Syntax or shape errors naming the file and the JSON path: an `id` that is not a decimal
-    /// string, a `ply_color` that is not `"#rrggbb"`, a missing `label`.
-    pub fn from_json_str(text: &str, path: &Path) -> Result<Self> {
-        io::decode_json_str(text, path, Self::from_json)
-    }
+/// One object of a scan.
+///
+/// # Errors
+/// Shape errors naming the file and the JSON path: an `id` that is not a decimal string, a
+/// `ply_color` that is not `"#rrggbb"`, a missing `label`.
+fn decode_object(object: &JsonNode<'_>) -> Result<SsgObject> {
+    let id_node = object.field("id")?;
+    let id = id_node
+        .str()?
+        .parse::<u32>()
+        .map_err(|_| id_node.error("a decimal instance id string"))?;
+    let color_node = object.field("ply_color")?;
+    let ply_color = parse_hex_color(color_node.str()?)
+        .ok_or_else(|| color_node.error("a colour \"#rrggbb\""))?;
+    Ok(SsgObject {
+        id: InstanceId(id),
+        global_id: optional(object, "global_id")?,
+        label: object.field("label")?.str()?.to_owned(),
+        ply_color,
+        nyu40: optional(object, "nyu40")?,
+        eigen13: optional(object, "eigen13")?,
+        rio27: optional(object, "rio27")?,
+    })
+}
 
-    /// Decodes a parsed document.
-    ///
-    /// # Errors
-    /// As [`Self::from_json_str`].
-    pub fn from_json(value: &Value, path: &Path) -> Result<Self> {
-        let optional = |node: &JsonNode<'_>, key: &str| -> Result<Option<String>> {
-            match node.object()?.get(key) {
-                None => Ok(None),
-                Some(_) => Ok(Some(node.field(key)?.str()?.to_owned())),
-            }
-        };
-        let scans = io::decode_scans(value, path, |object| {
-            let id_node = object.field("id")?;
-            let id = id_node
-                .str()?
-                .parse::<u32>()
-                .map_err(|_| id_node.error("a decimal instance id string"))?;
-            let color_node = object.field("ply_color")?;
-            let ply_color = parse_hex_color(color_node.str()?)
-                .ok_or_else(|| color_node.error("a colour \"#rrggbb\""))?;
-            Ok(SsgObject {
-                id: InstanceId(id),
-                global_id: optional(object, "global_id")?,
-                label: object.field("label")?.str()?.to_owned(),
-                ply_color,
-                nyu40: optional(object, "nyu40")?,
-                eigen13: optional(object, "eigen13")?,
-                rio27: optional(object, "rio27")?,
-            })
-        })?;
-        Ok(Self { scans })
+/// The JSON of one object: `id`, `global_id`, `label`, `ply_color`, `nyu40`, `eigen13`, `rio27`
+/// (absent optional keys left out).
+fn encode_object(object: &SsgObject) -> Value {
+    let mut entry = Map::new();
+    entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
+    if let Some(global_id) = &object.global_id {
+        entry.insert("global_id".to_owned(), Value::String(global_id.clone()));
     }
-
-    /// Reads the file.
-    ///
-    /// # Errors
-    /// Read, syntax or shape errors naming the file.
-    pub fn read(path: &Path) -> Result<Self> {
-        Self::from_json_str(&io::read_text(path)?, path)
+    entry.insert("label".to_owned(), Value::String(object.label.clone()));
+    entry.insert(
+        "ply_color".to_owned(),
+        Value::String(hex_color(object.ply_color)),
+    );
+    for (key, value) in [
+        ("nyu40", &object.nyu40),
+        ("eigen13", &object.eigen13),
+        ("rio27", &object.rio27),
+    ] {
+        if let Some(value) = value {
+            entry.insert(key.to_owned(), Value::String(value.clone()));
+        }
     }
-
-    /// The document: per object `id`, `global_id`, `label`, `ply_color`, `nyu40`, `eigen13`,
-    /// `rio27` (absent optional keys left out).
-    #[must_use]
-    pub fn to_json(&self) -> Value {
-        io::encode_scans(&self.scans, |object: &SsgObject| {
-            let mut entry = Map::new();
-            entry.insert("id".to_owned(), Value::String(object.id.0.to_string()));
-            if let Some(global_id) = &object.global_id {
-                entry.insert("global_id".to_owned(), Value::String(global_id.clone()));
-            }
-            entry.insert("label".to_owned(), Value::String(object.label.clone()));
-            entry.insert(
-                "ply_color".to_owned(),
-                Value::String(hex_color(object.ply_color)),
-            );
-            for (key, value) in [
-                ("nyu40", &object.nyu40),
-                ("eigen13", &object.eigen13),
-                ("rio27", &object.rio27),
-            ] {
-                if let Some(value) = value {
-                    entry.insert(key.to_owned(), Value::String(value.clone()));
-                }
-            }
-            Value::Object(entry)
-        })
-    }
-
-    /// Writes the file atomically (Python's `json.dump` without indent).
-    ///
-    /// # Errors
-    /// [`crate::SchemaError::Write`].
-    pub fn write(&self, path: &Path) -> Result<()> {
-        io::write_python_json(path, &self.to_json(), JsonStyle::Compact, false)
-    }
+    Value::Object(entry)
 }
 
 #[cfg(test)]
 mod tests {
+    use std::path::Path;
+
     use super::*;
 
     #[test]
