@@ -23,21 +23,8 @@ impl CubicSpline {
     /// [`TrajectoryError::KnotsNotIncreasing`] when the knots are not strictly increasing or
     /// not finite, and [`TrajectoryError::LengthMismatch`] when the lengths differ.
     pub fn new(knots: &[f64], values: &[DVec3]) -> Result<Self, TrajectoryError> {
+        check_knots(knots, values.len())?;
         let n = knots.len();
-        if n != values.len() {
-            return Err(TrajectoryError::LengthMismatch {
-                knots: n,
-                values: values.len(),
-            });
-        }
-        if n < 2 {
-            return Err(TrajectoryError::TooFewKeyframes { count: n });
-        }
-        for (index, pair) in knots.windows(2).enumerate() {
-            if !pair[0].is_finite() || !pair[1].is_finite() || pair[1] <= pair[0] {
-                return Err(TrajectoryError::KnotsNotIncreasing { index: index + 1 });
-            }
-        }
         let dx: Vec<f64> = knots.windows(2).map(|p| p[1] - p[0]).collect();
         let slope: Vec<DVec3> = values
             .windows(2)
@@ -85,6 +72,31 @@ impl CubicSpline {
         let s = x - self.knots[segment];
         ((c0 * s + c1) * s + c2) * s + c3
     }
+}
+
+/// Checks the knots of a spline through `num_values` values: as many knots as values, at least
+/// 2, finite and strictly increasing.
+///
+/// # Errors
+/// [`TrajectoryError::LengthMismatch`], [`TrajectoryError::TooFewKeyframes`] or
+/// [`TrajectoryError::KnotsNotIncreasing`], checked in that order.
+pub(crate) fn check_knots(knots: &[f64], num_values: usize) -> Result<(), TrajectoryError> {
+    let n = knots.len();
+    if n != num_values {
+        return Err(TrajectoryError::LengthMismatch {
+            knots: n,
+            values: num_values,
+        });
+    }
+    if n < 2 {
+        return Err(TrajectoryError::TooFewKeyframes { count: n });
+    }
+    for (index, pair) in knots.windows(2).enumerate() {
+        if !pair[0].is_finite() || !pair[1].is_finite() || pair[1] <= pair[0] {
+            return Err(TrajectoryError::KnotsNotIncreasing { index: index + 1 });
+        }
+    }
+    Ok(())
 }
 
 /// The segment of `x` as scipy's `PPoly` picks it: the last knot `<= x` (right-continuous),

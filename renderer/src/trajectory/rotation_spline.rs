@@ -5,7 +5,7 @@
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::cubic_spline::segment_index;
+use super::cubic_spline::{check_knots, segment_index};
 use super::error::TrajectoryError;
 
 /// scipy's iteration limit of the angular-rate solver.
@@ -131,21 +131,8 @@ impl RotationSpline {
     /// [`TrajectoryError::LengthMismatch`], [`TrajectoryError::KnotsNotIncreasing`] and
     /// [`TrajectoryError::BadRotation`] for a zero or non-finite quaternion.
     pub fn new(times: &[f64], rotations: &[DQuat]) -> Result<Self, TrajectoryError> {
+        check_knots(times, rotations.len())?;
         let n = times.len();
-        if n != rotations.len() {
-            return Err(TrajectoryError::LengthMismatch {
-                knots: n,
-                values: rotations.len(),
-            });
-        }
-        if n < 2 {
-            return Err(TrajectoryError::TooFewKeyframes { count: n });
-        }
-        for (index, pair) in times.windows(2).enumerate() {
-            if !pair[0].is_finite() || !pair[1].is_finite() || pair[1] <= pair[0] {
-                return Err(TrajectoryError::KnotsNotIncreasing { index: index + 1 });
-            }
-        }
         let rotations = rotations
             .iter()
             .enumerate()
