@@ -88,14 +88,20 @@ impl PredictedBox {
     /// The best class and its score (the lowest index on ties); `None` without scores.
     #[must_use]
     pub fn best_class(&self) -> Option<(u32, f64)> {
-        let mut best: Option<(usize, f64)> = None;
-        for (index, &score) in self.scores.iter().enumerate() {
-            if best.is_none_or(|(_, b)| score > b) {
-                best = Some((index, score));
-            }
-        }
-        best.and_then(|(i, s)| Some((u32::try_from(i).ok()?, s)))
+        first_max(&self.scores)
     }
+}
+
+/// The index and value of the largest of `values`, the lowest index on ties (a NaN in first place
+/// stays best, later NaNs never win); `None` when empty or the index does not fit `u32`.
+fn first_max<T: PartialOrd + Copy>(values: &[T]) -> Option<(u32, T)> {
+    let mut best: Option<(usize, T)> = None;
+    for (index, &value) in values.iter().enumerate() {
+        if best.is_none_or(|(_, b)| value > b) {
+            best = Some((index, value));
+        }
+    }
+    best.and_then(|(i, v)| Some((u32::try_from(i).ok()?, v)))
 }
 
 /// One relationship between two boxes of the frame.
@@ -214,13 +220,7 @@ impl EgtrObject {
     /// `None` without probabilities.
     #[must_use]
     pub fn best_class(&self) -> Option<(u32, f32)> {
-        let mut best: Option<(usize, f32)> = None;
-        for (index, &p) in self.probs.iter().enumerate() {
-            if best.is_none_or(|(_, b)| p > b) {
-                best = Some((index, p));
-            }
-        }
-        best.and_then(|(i, p)| Some((u32::try_from(i).ok()?, p)))
+        first_max(&self.probs)
     }
 }
 
