@@ -197,16 +197,11 @@ impl Edge<'_> {
 }
 
 /// The most frequent predicate of a count vector, ties to the higher predicate index (the rank
-/// order of the published evaluation); `None` when all counts are 0.
+/// order of the published evaluation); `None` when all counts are 0
+/// ([`schema::predictions::majority_vote`] without the count).
 #[must_use]
 pub fn majority_vote(counts: &[u32]) -> Option<u32> {
-    let mut best: Option<(u32, u32)> = None;
-    for (index, &count) in counts.iter().enumerate() {
-        if count > 0 && best.is_none_or(|(_, c)| count >= c) {
-            best = Some((index as u32, count));
-        }
-    }
-    best.map(|(index, _)| index)
+    schema::predictions::majority_vote(counts).map(|(index, _)| index)
 }
 
 /// The votes of a global graph's edges: per ordered pair of node slots, one count per predicate

@@ -184,14 +184,21 @@ impl PredictedEdge {
     /// The majority vote, ties to the higher predicate index; `None` if every count is 0.
     #[must_use]
     pub fn top_predicate(&self) -> Option<u32> {
-        let mut best: Option<(usize, u32)> = None;
-        for (index, &count) in self.counts.iter().enumerate() {
-            if count > 0 && best.is_none_or(|(_, c)| count >= c) {
-                best = Some((index, count));
-            }
-        }
-        best.and_then(|(index, _)| u32::try_from(index).ok())
+        majority_vote(&self.counts).map(|(index, _)| index)
     }
+}
+
+/// The winning predicate of a vote vector and its count: the most votes, ties to the higher
+/// predicate index (the rank order of the published evaluation); `None` when every count is 0.
+#[must_use]
+pub fn majority_vote(counts: &[u32]) -> Option<(u32, u32)> {
+    let mut best: Option<(usize, u32)> = None;
+    for (index, &count) in counts.iter().enumerate() {
+        if count > 0 && best.is_none_or(|(_, c)| count >= c) {
+            best = Some((index, count));
+        }
+    }
+    best.and_then(|(index, count)| Some((u32::try_from(index).ok()?, count)))
 }
 
 /// The predicted 3D scene graph of one scene.

@@ -20,6 +20,8 @@
 
 use std::collections::HashMap;
 
+use schema::predictions::majority_vote;
+
 use super::matching::{MatchOptions, SceneMatch, match_scene};
 use super::{GtScene, PredictedScene};
 
@@ -152,18 +154,6 @@ impl Diagnosis {
     }
 }
 
-/// The winning predicate of a vote vector: the most votes, ties to the higher index (the
-/// evaluation's rank order); `None` without votes.
-fn top_vote(counts: &[u32]) -> Option<(u32, u32)> {
-    let mut best: Option<(usize, u32)> = None;
-    for (index, &count) in counts.iter().enumerate() {
-        if count > 0 && best.is_none_or(|(_, c)| count >= c) {
-            best = Some((index, count));
-        }
-    }
-    best.and_then(|(index, count)| Some((u32::try_from(index).ok()?, count)))
-}
-
 /// The diagnosis of every ground-truth triplet of `gt` (in annotation order), given the
 /// matching of `predicted`'s nodes to `gt`'s objects.
 #[must_use]
@@ -227,7 +217,7 @@ pub fn diagnose(gt: &GtScene, predicted: &PredictedScene, matching: &SceneMatch)
                 };
             };
             let votes = counts.get(t.predicate as usize).copied().unwrap_or(0);
-            if let Some((top, top_votes)) = top_vote(counts)
+            if let Some((top, top_votes)) = majority_vote(counts)
                 && top != t.predicate
             {
                 return Diagnosis::PredicateOutvoted {
