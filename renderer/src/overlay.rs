@@ -229,7 +229,10 @@ pub fn predicate_color(predicate: u32) -> [u8; 3] {
     )
 }
 
-fn hsv_color(hue_turns: f64, saturation: f64, value: f64) -> [u8; 3] {
+/// The 8-bit RGB of a colour given as hue (in turns: any real, taken modulo 1), saturation and
+/// value (both in `[0, 1]`), each channel rounded to the nearest byte.
+#[must_use]
+pub fn hsv_color(hue_turns: f64, saturation: f64, value: f64) -> [u8; 3] {
     let h = hue_turns.rem_euclid(1.0) * 6.0;
     let c = value * saturation;
     let x = c * (1.0 - (h % 2.0 - 1.0).abs());

@@ -170,21 +170,10 @@ pub fn class_color(class_id: i32) -> [u8; 3] {
     if class_id <= 0 {
         return [0, 0, 0];
     }
-    let hue = (f64::from(class_id) * 0.618_033_988_749_895).fract() * 6.0;
+    // The hue in turns is the fractional part of `class_id` golden ratios (positive, so taking
+    // it modulo 1 is the same as `fract`).
     let value = if class_id % 2 == 0 { 0.95 } else { 0.75 };
-    let saturation = 0.75;
-    let chroma = value * saturation;
-    let x = chroma * (1.0 - (hue % 2.0 - 1.0).abs());
-    let (r, g, b) = match hue as u32 {
-        0 => (chroma, x, 0.0),
-        1 => (x, chroma, 0.0),
-        2 => (0.0, chroma, x),
-        3 => (0.0, x, chroma),
-        4 => (x, 0.0, chroma),
-        _ => (chroma, 0.0, x),
-    };
-    let m = value - chroma;
-    [r, g, b].map(|c| ((c + m) * 255.0).round().clamp(0.0, 255.0) as u8)
+    renderer::overlay::hsv_color(f64::from(class_id) * 0.618_033_988_749_895, 0.75, value)
 }
 
 /// The annotation files already in `ROOT/ReplicaSSG/`, read (and checked) before anything is
