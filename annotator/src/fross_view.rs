@@ -261,11 +261,7 @@ mod tests {
             source: "test".into(),
         });
         let dir = tempfile::tempdir().expect("dir");
-        let mapping = std::fs::read(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../replica_ssg/data/replica_to_visual_genome.json"),
-        )
-        .expect("mapping");
+        let mapping = annotator_model::testing::published_mapping_json().expect("mapping");
         annotator_model::testing::write_tiny_dataset(dir.path(), &mapping).expect("tiny");
         let state = AnnotatorState::open(dir.path()).expect("opens");
         let ctx = egui::Context::default();

@@ -16,11 +16,7 @@ use glam::DVec3;
 
 fn tiny() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    let mapping = std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../replica_ssg/data/replica_to_visual_genome.json"),
-    )
-    .unwrap();
+    let mapping = annotator::model::testing::published_mapping_json().unwrap();
     annotator::model::testing::write_tiny_dataset(dir.path(), &mapping).unwrap();
     annotator::model::testing::write_tiny_meshes(dir.path(), "tiny").unwrap();
     dir

@@ -13,11 +13,7 @@ use schema::RelationshipsFile;
 
 fn dataset() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    let mapping = std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../replica_ssg/data/replica_to_visual_genome.json"),
-    )
-    .unwrap();
+    let mapping = annotator::model::testing::published_mapping_json().unwrap();
     annotator::model::testing::write_tiny_dataset(dir.path(), &mapping).unwrap();
     // 40 chairs: 780 possible pairs.
     let objects: Vec<String> = (0..40)

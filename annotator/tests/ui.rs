@@ -15,11 +15,7 @@ use egui_kittest::kittest::Queryable as _;
 use schema::{ClassMapping, Relationship, RelationshipsFile, Trajectories};
 
 fn mapping_bytes() -> Vec<u8> {
-    fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../replica_ssg/data/replica_to_visual_genome.json"),
-    )
-    .unwrap()
+    annotator::model::testing::published_mapping_json().unwrap()
 }
 
 fn tiny() -> tempfile::TempDir {

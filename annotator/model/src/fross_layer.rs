@@ -463,11 +463,7 @@ mod tests {
 
     fn dataset() -> tempfile::TempDir {
         let dir = tempfile::tempdir().expect("temp dir");
-        let mapping = std::fs::read(
-            Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../../replica_ssg/data/replica_to_visual_genome.json"),
-        )
-        .expect("the published mapping");
+        let mapping = crate::testing::published_mapping_json().expect("the published mapping");
         crate::testing::write_tiny_dataset(dir.path(), &mapping).expect("tiny dataset");
         crate::testing::write_tiny_sequence(dir.path()).expect("tiny sequence");
         dir

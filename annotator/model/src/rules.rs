@@ -255,9 +255,7 @@ pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn mapping() -> ClassMapping {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../replica_ssg/data/replica_to_visual_genome.json");
-        ClassMapping::read(&path).unwrap()
+        ClassMapping::read(std::path::Path::new(crate::testing::PUBLISHED_MAPPING_PATH)).unwrap()
     }
 
     /// A relationship from its four file fields.

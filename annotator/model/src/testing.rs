@@ -6,6 +6,21 @@ use std::path::{Path, PathBuf};
 
 use schema::SchemaError;
 
+/// The published class mapping of this source tree, `replica_ssg/data/replica_to_visual_genome.json`
+/// (what the tests write into their tiny datasets).
+pub const PUBLISHED_MAPPING_PATH: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../replica_ssg/data/replica_to_visual_genome.json"
+);
+
+/// The bytes of [`PUBLISHED_MAPPING_PATH`].
+///
+/// # Errors
+/// When the file cannot be read (outside this source tree).
+pub fn published_mapping_json() -> std::io::Result<Vec<u8>> {
+    std::fs::read(PUBLISHED_MAPPING_PATH)
+}
+
 /// Writes a tiny dataset (two scenes) into `root`, for tests and the demo: the published class
 /// mapping, `objects.json`, an empty `relationships.json`, `info_semantic.json` with boxes.
 ///

@@ -12,11 +12,7 @@ use crate::storage::{Resolution, SaveStatus};
 use crate::suggestions::Suggestion;
 
 fn mapping_bytes() -> Vec<u8> {
-    fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../replica_ssg/data/replica_to_visual_genome.json"),
-    )
-    .unwrap()
+    crate::testing::published_mapping_json().unwrap()
 }
 
 fn open_tiny() -> (tempfile::TempDir, AnnotatorState) {
