@@ -197,16 +197,11 @@ impl Edge<'_> {
 }
 
 /// The most frequent predicate of a count vector, ties to the higher predicate index (the rank
-/// order of the published evaluation); `None` when all counts are 0.
+/// order of the published evaluation); `None` when all counts are 0
+/// ([`schema::predictions::majority_vote`] without the count).
 #[must_use]
 pub fn majority_vote(counts: &[u32]) -> Option<u32> {
-    let mut best: Option<(u32, u32)> = None;
-    for (index, &count) in counts.iter().enumerate() {
-        if count > 0 && best.is_none_or(|(_, c)| count >= c) {
-            best = Some((index as u32, count));
-        }
-    }
-    best.map(|(index, _)| index)
+    schema::predictions::majority_vote(counts).map(|(index, _)| index)
 }
 
 /// The votes of a global graph's edges: per ordered pair of node slots, one count per predicate
@@ -265,6 +260,19 @@ pub trait GlobalGraph {
     }
 }
 
+/// The slots of a global graph that hold a live node, in slot order, with their slot numbers
+/// (the node order of [`GlobalGraph::nodes`] for both graphs).
+pub(crate) fn live_slots<S>(
+    slots: &[S],
+    alive: impl Fn(&S) -> bool,
+) -> impl Iterator<Item = (u32, &S)> {
+    slots
+        .iter()
+        .enumerate()
+        .filter(move |(_, s)| alive(s))
+        .map(|(slot, s)| (slot as u32, s))
+}
+
 impl GlobalGraph for SceneGraph {
     type Options = FrossOptions;
     type Node<'a> = NodeView<'a>;
@@ -283,18 +291,14 @@ impl GlobalGraph for SceneGraph {
     }
 
     fn nodes(&self) -> impl Iterator<Item = NodeView<'_>> {
-        self.slots
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.alive)
-            .map(|(slot, s)| NodeView {
-                slot: slot as u32,
-                id: s.id,
-                class: s.class,
-                gaussian: &self.gaussians[slot],
-                detections: s.detections,
-                points: &s.points,
-            })
+        live_slots(&self.slots, |s| s.alive).map(|(slot, s)| NodeView {
+            slot,
+            id: s.id,
+            class: s.class,
+            gaussian: &self.gaussians[slot as usize],
+            detections: s.detections,
+            points: &s.points,
+        })
     }
 
     fn edge_votes(&self) -> &EdgeVotes {
