@@ -132,8 +132,10 @@ impl ClusterMesh {
 pub(crate) struct TwinOrder {
     /// Per triangle of the first mesh, its twin's index (drawing order) in the second.
     pub color_of_semantic: Vec<u32>,
-    /// Per triangle of the second mesh, its twin's index in the first.
-    pub semantic_of_color: Vec<u32>,
+    /// Per triangle of the first mesh, its twin's payload in the second (for PTex, the source
+    /// triangle whose tile colours it), so that shading needs no detour through the second
+    /// mesh's order.
+    pub color_payload: Vec<u32>,
 }
 
 impl TwinOrder {
@@ -166,17 +168,19 @@ impl TwinOrder {
             return None;
         }
         let mut color_of_semantic = vec![0; a.len()];
-        let mut semantic_of_color = vec![0; b.len()];
         for ((key_a, i), (key_b, j)) in a.iter().zip(&b) {
             if key_a != key_b {
                 return None;
             }
             color_of_semantic[*i as usize] = *j;
-            semantic_of_color[*j as usize] = *i;
         }
+        let color_payload = color_of_semantic
+            .iter()
+            .map(|&j| second.payload[j as usize])
+            .collect();
         Some(Self {
             color_of_semantic,
-            semantic_of_color,
+            color_payload,
         })
     }
 }

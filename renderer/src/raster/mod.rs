@@ -243,7 +243,6 @@ impl PassState {
         projection: &Projection,
         target: Target,
         num_bands: usize,
-        twins: Option<&[u32]>,
         phase: Phase<'_>,
     ) -> usize {
         let history = self.has_history;
@@ -289,7 +288,7 @@ impl PassState {
             .enumerate()
             .for_each(|(job, (screen, bins))| {
                 bins.clear(num_bands);
-                setup::bin_job(mesh, job, selected, screen, bins, projection, target, twins);
+                setup::bin_job(mesh, job, selected, screen, bins, projection, target);
             });
         count
     }
@@ -452,16 +451,18 @@ impl CpuRenderer {
             &projection,
             target,
             num_bands,
-            twin_order,
             Phase::First,
         );
         if let Some(mesh) = color_pass {
             color.cull(mesh, view);
-            color.bin(mesh, &projection, target, num_bands, None, Phase::First);
+            color.bin(mesh, &projection, target, num_bands, Phase::First);
         }
-        let tiles = semantic_tiles.reset(width, num_bands);
-        let tiles_of_color =
-            color_tiles.reset(width, if color_pass.is_some() { num_bands } else { 0 });
+        let tiles = semantic_tiles.reset(width, num_bands, BAND_ROWS);
+        let tiles_of_color = color_tiles.reset(
+            width,
+            if color_pass.is_some() { num_bands } else { 0 },
+            BAND_ROWS,
+        );
         let mut bands = Band::split(
             band_len,
             num_bands,
@@ -472,7 +473,7 @@ impl CpuRenderer {
         );
         let (semantic_bins, color_bins) = (&semantic.bins, &color.bins);
         let color_bins = color_pass.map(|_| &color_bins[..]);
-        let one_pass = twins.is_some();
+        let one_pass = twin_order;
         bands.par_iter_mut().for_each(|band| {
             band.rasterize(semantic_bins, color_bins, one_pass, width, inv_far);
             occlusion::fill_band(band.semantic_tiles, band.depth, width);
@@ -498,7 +499,6 @@ impl CpuRenderer {
                 ..target
             },
             num_bands,
-            twin_order,
             Phase::Second(&occlusion(semantic_tiles)),
         );
         semantic.start_recording();
@@ -511,7 +511,6 @@ impl CpuRenderer {
                     ..target
                 },
                 num_bands,
-                None,
                 Phase::Second(&occlusion(color_tiles)),
             );
             color.start_recording();
@@ -574,7 +573,8 @@ struct Band<'a> {
     ids: &'a mut [u32],
     /// 1 / w of the colour winner (a pass of its own; empty otherwise).
     color_inv_w: &'a mut [f32],
-    /// Drawing order of the colour winner (empty without RGB).
+    /// The colour winner (empty without RGB): its drawing order in the colour mesh, or with
+    /// twin meshes the drawing order of its twin in the semantic mesh.
     color_triangle: &'a mut [u32],
     rgb: &'a mut [u8],
     semantic_tiles: &'a mut [f32],
@@ -583,22 +583,24 @@ struct Band<'a> {
 
 impl<'a> Band<'a> {
     /// Rasterises the binned triangles into the band: the semantic mesh's (with their twins'
-    /// colour winners when `one_pass`) and those of a colour pass of its own.
+    /// colour winners when `one_pass` gives the twins' drawing orders) and those of a colour
+    /// pass of its own.
     fn rasterize(
         &mut self,
         semantic_bins: &[JobBins],
         color_bins: Option<&[JobBins]>,
-        one_pass: bool,
+        one_pass: Option<&[u32]>,
         width: usize,
         inv_far: f32,
     ) {
         let first_row = self.index * BAND_ROWS;
         let size = (width, self.depth.len() / width);
-        if one_pass {
+        if let Some(second_order) = one_pass {
             let mut pixels = Twins {
                 inv_w: &mut *self.depth,
                 ids: &mut *self.ids,
-                seconds: &mut *self.color_triangle,
+                colors: &mut *self.color_triangle,
+                second_order,
             };
             rasterize_band(
                 semantic_bins,

@@ -22,8 +22,6 @@
 
 use glam::{DMat4, DVec4, Vec3};
 
-use super::setup::BAND_ROWS;
-
 /// Columns of a depth tile (its rows are a band's).
 pub(crate) const TILE_COLUMNS: usize = 16;
 
@@ -37,14 +35,17 @@ const PADDING: f64 = 1e-3;
 /// phase 1.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct DepthTiles {
+    band_rows: usize,
     tiles_per_band: usize,
     min_inv_w: Vec<f32>,
 }
 
 impl DepthTiles {
-    /// Sizes the tiles for an image `width` pixels wide in `num_bands` bands; returns the
-    /// buffer to fill, `tiles_per_band` values per band (see [`fill_band`]).
-    pub(crate) fn reset(&mut self, width: usize, num_bands: usize) -> &mut [f32] {
+    /// Sizes the tiles for an image `width` pixels wide in `num_bands` bands of `band_rows`
+    /// rows; returns the buffer to fill, one value per tile, band after band (see
+    /// [`fill_band`]).
+    pub(crate) fn reset(&mut self, width: usize, num_bands: usize, band_rows: usize) -> &mut [f32] {
+        self.band_rows = band_rows.max(1);
         self.tiles_per_band = width.div_ceil(TILE_COLUMNS);
         self.min_inv_w.clear();
         self.min_inv_w.resize(self.tiles_per_band * num_bands, 0.0);
@@ -57,7 +58,7 @@ impl DepthTiles {
     pub(crate) fn hides(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
         let inv_w = inv_w * (1.0 + MARGIN as f32);
         let (t0, t1) = (x0 / TILE_COLUMNS, x1 / TILE_COLUMNS);
-        (y0 / BAND_ROWS..=y1 / BAND_ROWS).all(|band| {
+        (y0 / self.band_rows..=y1 / self.band_rows).all(|band| {
             self.min_inv_w
                 .get(band * self.tiles_per_band..)
                 .and_then(|row| row.get(t0..=t1))
@@ -163,7 +164,7 @@ mod tests {
         let (min, max) = (Vec3::new(-0.1, -0.1, 2.0), Vec3::new(0.1, 0.1, 2.1));
         let hidden_behind = |z: f32| {
             let mut tiles = DepthTiles::default();
-            tiles.reset(96, 4).fill(1.0 / z);
+            tiles.reset(96, 4, 16).fill(1.0 / z);
             let occlusion = Occlusion {
                 clip_from_world,
                 width: 96,
@@ -178,7 +179,7 @@ mod tests {
         assert!(!hidden_behind(1.99));
         // One empty tile under the box's rectangle (pixels 25 to 71, rows 9 to 55) keeps it.
         let mut tiles = DepthTiles::default();
-        let values = tiles.reset(96, 4);
+        let values = tiles.reset(96, 4, 16);
         values.fill(1.0 / 1.5);
         values[2 * 6 + 3] = 0.0;
         let occlusion = Occlusion {
@@ -197,9 +198,9 @@ mod tests {
     fn tiles_keep_the_least_value_and_zero_for_empty_pixels() {
         // Two bands of 16 rows, 20 columns: tiles of 16 and 4 columns, values by hand.
         let width = 20;
-        let band_len = BAND_ROWS * width;
+        let band_len = 16 * width;
         let mut tiles = DepthTiles::default();
-        let buffer = tiles.reset(width, 2);
+        let buffer = tiles.reset(width, 2, 16);
         assert_eq!(buffer.len(), 4);
         let mut band = vec![0.5f32; band_len];
         band[3] = 0.25;

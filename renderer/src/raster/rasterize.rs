@@ -11,10 +11,10 @@ use std::ops::{Add, AddAssign, BitOr, Mul, Sub};
 use super::setup::{BAND_ROWS, JobBins, SUBPIXEL_BITS, Triangle, edge};
 
 /// The buffers of one band that the depth test writes: per pixel 1 / w and the payload of the
-/// nearest fragment, and for twin meshes the second payload.
+/// nearest fragment, and for twin meshes the colour winner.
 pub(crate) trait Pixels {
     /// Depth-tests fragment `(z, payload)` at pixel `i` and keeps it when it wins.
-    fn test(&mut self, i: usize, z: f32, payload: u32, second: u32);
+    fn test(&mut self, i: usize, z: f32, payload: u32);
 }
 
 /// One mesh: 1 / w and the payload of the winner.
@@ -25,7 +25,7 @@ pub(crate) struct Single<'a> {
 
 impl Pixels for Single<'_> {
     #[inline]
-    fn test(&mut self, i: usize, z: f32, payload: u32, _: u32) {
+    fn test(&mut self, i: usize, z: f32, payload: u32) {
         let old = self.inv_w[i];
         if z > old || (z == old && payload < self.ids[i]) {
             self.inv_w[i] = z;
@@ -34,26 +34,38 @@ impl Pixels for Single<'_> {
     }
 }
 
-/// Twin meshes (the same triangles in two drawing orders): the nearest 1 / w, and of the
-/// fragments at that 1 / w the earliest in each order.
+/// Twin meshes (the same triangles in two drawing orders; fragments carry the first mesh's
+/// order): the nearest 1 / w, and of the fragments at that 1 / w the earliest in each order.
+/// The colour winner is kept as its first-mesh index (`colors`), whose corners and colour
+/// source are what shading reads; `second_order[t]` is the drawing order in the second mesh of
+/// the first mesh's triangle `t`, looked up only on ties of 1 / w (rare: coplanar surfaces).
 pub(crate) struct Twins<'a> {
     pub inv_w: &'a mut [f32],
     pub ids: &'a mut [u32],
-    pub seconds: &'a mut [u32],
+    pub colors: &'a mut [u32],
+    pub second_order: &'a [u32],
 }
 
 impl Pixels for Twins<'_> {
     #[inline]
-    fn test(&mut self, i: usize, z: f32, payload: u32, second: u32) {
+    fn test(&mut self, i: usize, z: f32, payload: u32) {
         let old = self.inv_w[i];
         if z > old {
             self.inv_w[i] = z;
             self.ids[i] = payload;
-            self.seconds[i] = second;
+            self.colors[i] = payload;
         } else if z == old {
             // Both orders break the tie independently: the two meshes' own passes would.
             self.ids[i] = self.ids[i].min(payload);
-            self.seconds[i] = self.seconds[i].min(second);
+            let order = |t: u32| {
+                self.second_order
+                    .get(t as usize)
+                    .copied()
+                    .unwrap_or(u32::MAX)
+            };
+            if order(payload) < order(self.colors[i]) {
+                self.colors[i] = payload;
+            }
         }
     }
 }
@@ -71,7 +83,7 @@ pub(crate) fn rasterize_band<P: Pixels>(
     for job in bins {
         if let Some(fragments) = job.fragments.get(band) {
             for f in fragments {
-                pixels.test(f.pixel as usize, f.inv_w, f.payload, f.second);
+                pixels.test(f.pixel as usize, f.inv_w, f.payload);
             }
         }
         let Some(triangles) = job.bands.get(band) else {
@@ -159,7 +171,7 @@ fn draw<T: EdgeInt, P: Pixels>(
                 // Evaluated afresh per pixel (no accumulated rounding along wide rows).
                 let z = row_inv_w + t.inv_w_dx * (px - px0) as f32;
                 if z >= inv_far {
-                    pixels.test(offset + px, z, t.payload, t.second);
+                    pixels.test(offset + px, z, t.payload);
                 }
             }
             e0 += step_x[0];

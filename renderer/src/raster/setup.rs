@@ -89,10 +89,6 @@ impl Projection {
     }
 }
 
-/// What a triangle carries to the pixels it covers: its drawing order in its mesh and, when
-/// one pass renders two meshes of the same triangles, its twin's drawing order in the other.
-pub(crate) type Payload = [u32; 2];
-
 /// A set-up triangle: fixed-point corners with positive area, the pixel box of the pixel
 /// centres it may cover, the plane of 1 / w (at the centre of the box's first pixel) and its
 /// payload.
@@ -109,10 +105,8 @@ pub(crate) struct Triangle {
     pub inv_w: f32,
     pub inv_w_dx: f32,
     pub inv_w_dy: f32,
+    /// The triangle's drawing order in its mesh.
     pub payload: u32,
-    /// The drawing order of the twin colour triangle when one pass renders both meshes (0
-    /// otherwise).
-    pub second: u32,
 }
 
 /// One covered pixel centre of a triangle whose pixel box is at most 2 x 2 pixels, resolved at
@@ -123,8 +117,6 @@ pub(crate) struct Fragment {
     pub pixel: u32,
     pub inv_w: f32,
     pub payload: u32,
-    /// As [`Triangle::second`].
-    pub second: u32,
 }
 
 /// Bins of one job: per band, the triangles overlapping it and the fragments of small
@@ -211,7 +203,7 @@ fn push_triangle(
     mut y: [i32; 3],
     mut inv_w: [f32; 3],
     mut exact: [(f32, f32); 3],
-    [payload, second]: Payload,
+    payload: u32,
     target: Target,
 ) {
     let area = i64::from(x[1] - x[0]) * i64::from(y[2] - y[0])
@@ -250,7 +242,7 @@ fn push_triangle(
             y,
             inv_w,
             exact,
-            [payload, second],
+            payload,
             target,
             [px0, px1, py0, py1],
         );
@@ -268,7 +260,6 @@ fn push_triangle(
         inv_w_dx: gx,
         inv_w_dy: gy,
         payload,
-        second,
     };
     let rows = BAND_ROWS as i64;
     for band in py0 / rows..=py1 / rows {
@@ -290,7 +281,7 @@ fn push_fragments(
     y: [i32; 3],
     inv_w: [f32; 3],
     exact: [(f32, f32); 3],
-    [payload, second]: Payload,
+    payload: u32,
     target: Target,
     [px0, px1, py0, py1]: [i64; 4],
 ) {
@@ -327,7 +318,6 @@ fn push_fragments(
                 pixel: ((py % rows) * width + px) as u32,
                 inv_w: z,
                 payload,
-                second,
             });
         }
     }
@@ -349,7 +339,7 @@ type ClipPlane = fn(&ClipVertex, f32, f32, f32) -> f32;
 fn push_clipped(
     bins: &mut JobBins,
     corners: [ScreenVertex; 3],
-    payload: Payload,
+    payload: u32,
     projection: &Projection,
     target: Target,
 ) {
@@ -422,8 +412,7 @@ fn push_clipped(
 
 /// Transforms the vertices of the visible clusters of one job into `screen` (the job's vertex
 /// range) and bins their triangles, each with its index in the cluster mesh (its drawing order)
-/// as payload and `twins[index]` (the twin's drawing order in another mesh) when given.
-#[expect(clippy::too_many_arguments, reason = "one call site, all plain values")]
+/// as payload.
 pub(crate) fn bin_job(
     mesh: &ClusterMesh,
     job: usize,
@@ -432,7 +421,6 @@ pub(crate) fn bin_job(
     bins: &mut JobBins,
     projection: &Projection,
     target: Target,
-    twins: Option<&[u32]>,
 ) {
     let (clusters, vertices) = &mesh.jobs[job];
     let base = vertices.start;
@@ -446,7 +434,7 @@ pub(crate) fn bin_job(
         }
         for t in cluster.triangles.clone() {
             let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
-            let payload = [t as u32, twins.map_or(0, |twins| twins[t])];
+            let payload = t as u32;
             if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
                 push_triangle(
                     bins,

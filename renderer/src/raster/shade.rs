@@ -48,8 +48,9 @@ pub(crate) struct Shading<'a> {
 
 impl Shading<'_> {
     /// Shades the pixels of one band hit by the colour mesh (`inv_w > 0`) from their nearest
-    /// colour triangle `triangles[i]`; with `twins`, the corners on screen are those of its twin
-    /// in the semantic mesh (the same positions, so the same values).
+    /// colour triangle `triangles[i]`, its drawing order in the colour mesh; with `twins`,
+    /// `triangles[i]` is the drawing order of its twin in the semantic mesh, whose corners on
+    /// screen are the same (the same positions, so the same values).
     pub(crate) fn band(
         &self,
         first_row: usize,
@@ -88,12 +89,9 @@ impl Shading<'_> {
                 return;
             }
             match twins {
-                Some(twins) => {
+                Some(_) => {
                     for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
-                        c[0] = twins.semantic_of_color[t as usize];
-                    }
-                    for c in &mut corners[..n] {
-                        *c = self.semantic_triangles[c[0] as usize];
+                        *c = self.semantic_triangles[t as usize];
                     }
                 }
                 None => {
@@ -109,6 +107,11 @@ impl Shading<'_> {
             }
             match texels {
                 None => {
+                    if let Some(twins) = twins {
+                        for t in &mut triangle[..n] {
+                            *t = twins.color_of_semantic[*t as usize];
+                        }
+                    }
                     for ((&i, &t), b) in pixel[..n].iter().zip(&triangle).zip(&weights) {
                         let c = mesh.triangles[t as usize].map(|c| mesh.colors[c as usize]);
                         let out = &mut rgb[3 * i..3 * i + 3];
@@ -122,8 +125,9 @@ impl Shading<'_> {
                 }
                 Some(texels) => {
                     // The source triangle of each, then its tile (loaded ahead of the fetch).
+                    let sources = twins.map_or(&mesh.payload[..], |t| &t.color_payload[..]);
                     for t in &mut triangle[..n] {
-                        *t = mesh.payload[*t as usize];
+                        *t = sources[*t as usize];
                     }
                     let mut touched = 0;
                     for &source in &triangle[..n] {
