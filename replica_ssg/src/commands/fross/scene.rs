@@ -9,7 +9,8 @@ use fross::keyframe::{KeyframeMode, KeyframeSelector, KeyframeStrategy};
 use fross::kim::{self, ColorImage, KimFrame, KimGraph, KimOptions};
 use fross::predicted::{self, FilterOptions};
 use fross::{
-    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, GlobalGraph, SceneGraph,
+    DepthImage, Frame, FrameObject, FrameRelationship, FrossOptions, GlobalGraph, LiftedFrame,
+    SceneGraph,
 };
 use rayon::prelude::*;
 use schema::predicted_2dsg::PredictedFrame;
@@ -246,11 +247,55 @@ pub fn run_scene(
     Ok(merger)
 }
 
-/// Images of one keyframe.
+/// Images of one keyframe (Kim's merger: depth and colour).
 struct Images {
     depth: Vec<f64>,
     intrinsics: Intrinsics,
-    color: Option<(u32, u32, Vec<u8>)>,
+    color: (u32, u32, Vec<u8>),
+}
+
+/// Reads keyframe `frame`'s depth into `depth` (metres) and returns the intrinsics to lift it
+/// with: the depth camera's, or the colour camera's at the depth size for Kim's merger
+/// (`color_camera`), which reads the colour image too.
+fn read_depth(
+    run: &RunContext<'_>,
+    scene: &str,
+    info: &schema::sequence::SequenceInfo,
+    frame: u32,
+    color_camera: bool,
+    depth: &mut Vec<f64>,
+) -> Result<Intrinsics> {
+    if let Some(rscan) = &run.rscan {
+        return fross_inputs::read_depth(rscan, scene, frame, info, depth);
+    }
+    inputs::read_depth(run.layout, scene, frame, info, depth)?;
+    let mut intrinsics = if color_camera { info.color } else { info.depth };
+    intrinsics.width = info.depth.width;
+    intrinsics.height = info.depth.height;
+    Ok(intrinsics)
+}
+
+/// Reads keyframe `frame`'s colour image for Kim's merger, of the depth image's size.
+fn read_color(
+    run: &RunContext<'_>,
+    scene: &str,
+    frame: u32,
+    intrinsics: &Intrinsics,
+) -> Result<(u32, u32, Vec<u8>)> {
+    let (width, height) = (intrinsics.width, intrinsics.height);
+    if let Some(rscan) = &run.rscan {
+        // Kim reads the raw colour frame, turned like the depth (docs/3rscan.md section 7).
+        return fross_inputs::read_color(rscan, scene, frame, (width, height));
+    }
+    let c = inputs::read_color(run.layout, scene, frame)?;
+    if (c.0, c.1) != (width, height) {
+        bail!(
+            "scene {scene}, frame {frame}: the colour image is {} x {} but the depth image is {width} x {height}; Kim's merger needs them equal",
+            c.0,
+            c.1
+        );
+    }
+    Ok(c)
 }
 
 fn merge_batch(
@@ -262,46 +307,81 @@ fn merge_batch(
     summary: &mut RunSummary,
     on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
 ) -> Result<()> {
-    let layout = run.layout;
-    let want_color = run.kim.is_some();
+    match merger {
+        Merger::Gaussian(graph) => {
+            merge_gaussian_batch(run, scene, info, keyframes, graph, summary, on_frame)
+        }
+        Merger::Kim(graph) => merge_kim_batch(run, scene, info, keyframes, graph, summary),
+    }
+}
+
+/// FROSS's merger: each keyframe is lifted on the thread that read its depth, right after
+/// reading it (while the image is still in that core's cache, as it is for a camera feeding
+/// FROSS online), the keyframes in parallel; then the lifted frames are merged in order. Lifting
+/// is a pure function of the frame and the options, so the graph is that of lifting and merging
+/// frame by frame. `lift_us` is still each keyframe's own lifting time (file reading excluded)
+/// and `processing_us` the sum of the stages' times (docs/fross-variants.md section 4).
+fn merge_gaussian_batch(
+    run: &RunContext<'_>,
+    scene: &str,
+    info: &schema::sequence::SequenceInfo,
+    keyframes: &[Keyframe],
+    graph: &mut SceneGraph,
+    summary: &mut RunSummary,
+    on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
+) -> Result<()> {
+    let lifter: &SceneGraph = graph;
+    let lifted: Vec<(LiftedFrame, f64)> = keyframes
+        .par_iter()
+        // One depth buffer per worker, reused frame after frame.
+        .map_init(Vec::new, |depth, k| -> Result<(LiftedFrame, f64)> {
+            let intrinsics = read_depth(run, scene, info, k.frame, false, depth)?;
+            let frame = Frame {
+                objects: &k.objects,
+                relationships: &k.relationships,
+                depth: DepthImage {
+                    width: intrinsics.width,
+                    height: intrinsics.height,
+                    depth_meters: depth,
+                },
+                pose: k.pose,
+                intrinsics,
+            };
+            let start = Instant::now();
+            let lifted = lifter.lift(&frame);
+            Ok((lifted, micros(start, Instant::now())))
+        })
+        .collect::<Result<_>>()?;
+    for (k, (lifted, lift_us)) in keyframes.iter().zip(lifted) {
+        let start = Instant::now();
+        graph
+            .insert(lifted)
+            .with_context(|| format!("scene {scene}, frame {}", k.frame))?;
+        let merge_us = micros(start, Instant::now());
+        summary.lift_us.push(lift_us);
+        summary.merge_us.push(merge_us);
+        summary.processing_us += lift_us + merge_us;
+        on_frame(scene, k.frame, graph);
+    }
+    Ok(())
+}
+
+/// Kim et al.'s merger: the batch's depth and colour images are read in parallel, then merged
+/// in order.
+fn merge_kim_batch(
+    run: &RunContext<'_>,
+    scene: &str,
+    info: &schema::sequence::SequenceInfo,
+    keyframes: &[Keyframe],
+    graph: &mut KimGraph,
+    summary: &mut RunSummary,
+) -> Result<()> {
     let loaded: Vec<Images> = keyframes
         .par_iter()
         .map(|k| -> Result<Images> {
             let mut depth = Vec::new();
-            if let Some(rscan) = &run.rscan {
-                let intrinsics = fross_inputs::read_depth(rscan, scene, k.frame, info, &mut depth)?;
-                // Kim reads the raw colour frame, turned like the depth (docs/3rscan.md section 7).
-                let color = if want_color {
-                    let size = (intrinsics.width, intrinsics.height);
-                    Some(fross_inputs::read_color(rscan, scene, k.frame, size)?)
-                } else {
-                    None
-                };
-                return Ok(Images {
-                    depth,
-                    intrinsics,
-                    color,
-                });
-            }
-            inputs::read_depth(layout, scene, k.frame, info, &mut depth)?;
-            let (width, height) = (info.depth.width, info.depth.height);
-            let mut intrinsics = if want_color { info.color } else { info.depth };
-            intrinsics.width = width;
-            intrinsics.height = height;
-            let color = if want_color {
-                let c = inputs::read_color(layout, scene, k.frame)?;
-                if (c.0, c.1) != (width, height) {
-                    bail!(
-                        "scene {scene}, frame {}: the colour image is {} x {} but the depth image is {width} x {height}; Kim's merger needs them equal",
-                        k.frame,
-                        c.0,
-                        c.1
-                    );
-                }
-                Some(c)
-            } else {
-                None
-            };
+            let intrinsics = read_depth(run, scene, info, k.frame, true, &mut depth)?;
+            let color = read_color(run, scene, k.frame, &intrinsics)?;
             Ok(Images {
                 depth,
                 intrinsics,
@@ -310,58 +390,31 @@ fn merge_batch(
         })
         .collect::<Result<_>>()?;
     for (k, images) in keyframes.iter().zip(&loaded) {
-        let depth = DepthImage {
-            width: images.intrinsics.width,
-            height: images.intrinsics.height,
-            depth_meters: &images.depth,
+        let (w, h, rgb) = &images.color;
+        let frame = KimFrame {
+            objects: &k.objects,
+            class_scores: &k.class_scores,
+            relationships: &k.relationships,
+            depth: DepthImage {
+                width: images.intrinsics.width,
+                height: images.intrinsics.height,
+                depth_meters: &images.depth,
+            },
+            color: ColorImage {
+                width: *w,
+                height: *h,
+                rgb,
+            },
+            pose: k.pose,
+            intrinsics: images.intrinsics,
         };
-        match merger {
-            Merger::Gaussian(graph) => {
-                let frame = Frame {
-                    objects: &k.objects,
-                    relationships: &k.relationships,
-                    depth,
-                    pose: k.pose,
-                    intrinsics: images.intrinsics,
-                };
-                let start = Instant::now();
-                let lifted = graph.lift(&frame);
-                let lifted_at = Instant::now();
-                graph
-                    .insert(lifted)
-                    .with_context(|| format!("scene {scene}, frame {}", k.frame))?;
-                let merged_at = Instant::now();
-                summary.lift_us.push(micros(start, lifted_at));
-                summary.merge_us.push(micros(lifted_at, merged_at));
-                summary.processing_us += micros(start, merged_at);
-                on_frame(scene, k.frame, graph);
-            }
-            Merger::Kim(graph) => {
-                let Some((w, h, rgb)) = &images.color else {
-                    continue;
-                };
-                let frame = KimFrame {
-                    objects: &k.objects,
-                    class_scores: &k.class_scores,
-                    relationships: &k.relationships,
-                    depth,
-                    color: ColorImage {
-                        width: *w,
-                        height: *h,
-                        rgb,
-                    },
-                    pose: k.pose,
-                    intrinsics: images.intrinsics,
-                };
-                let start = Instant::now();
-                graph
-                    .update(&frame)
-                    .with_context(|| format!("scene {scene}, frame {}", k.frame))?;
-                let merged_at = Instant::now();
-                summary.merge_us.push(micros(start, merged_at));
-                summary.processing_us += micros(start, merged_at);
-            }
-        }
+        let start = Instant::now();
+        graph
+            .update(&frame)
+            .with_context(|| format!("scene {scene}, frame {}", k.frame))?;
+        let merged_at = Instant::now();
+        summary.merge_us.push(micros(start, merged_at));
+        summary.processing_us += micros(start, merged_at);
     }
     Ok(())
 }
