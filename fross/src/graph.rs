@@ -329,7 +329,14 @@ pub struct SceneGraph {
     queued: Vec<bool>,
     new_slots: Vec<u32>,
     triplets: Vec<(u32, u32, u32)>,
+    /// Per slot, the node it was merged into during the current frame ([`NOT_MERGED`] if not).
+    merged_into: Vec<u32>,
+    /// Slots merged away during the current frame (to reset `merged_into`).
+    merged_slots: Vec<u32>,
 }
+
+/// `merged_into` of a slot not merged away in the current frame.
+const NOT_MERGED: u32 = u32::MAX;
 
 impl SceneGraph {
     /// An empty graph.
@@ -352,6 +359,8 @@ impl SceneGraph {
             queued: Vec::new(),
             new_slots: Vec::new(),
             triplets: Vec::new(),
+            merged_into: Vec::new(),
+            merged_slots: Vec::new(),
         }
     }
 
@@ -415,12 +424,37 @@ impl SceneGraph {
         }));
         self.triplets.sort_unstable();
         self.triplets.dedup();
+        // The votes are added after the merges, to the node each new node ended in: merging
+        // never reads edges, and a merge adds every vote of the merged node's edges to the same
+        // edge of the surviving node (docs/fross-spec.md section 3), so the votes end up where
+        // adding them first and moving them with every merge would put them, without creating
+        // and moving the frame's edges.
+        self.merge_new_nodes(&mut stats);
         for t in 0..self.triplets.len() {
             let (s, o, p) = self.triplets[t];
+            let (s, o) = (self.surviving_slot(s), self.surviving_slot(o));
             self.counts_mut(s, o)[p as usize] += 1;
         }
-        self.merge_new_nodes(&mut stats);
+        for &slot in &self.merged_slots {
+            self.merged_into[slot as usize] = NOT_MERGED;
+        }
+        self.merged_slots.clear();
         Ok(stats)
+    }
+
+    /// The node that slot `s` (live at the start of the current frame's merges) was merged
+    /// into, through every later merge of the frame; `s` itself if it was not merged.
+    fn surviving_slot(&self, mut s: u32) -> u32 {
+        // Each step goes to a node that was live when `s` merged into it; a slot merged away is
+        // not reused within the frame, so the chain ends.
+        while let Some(&k) = self
+            .merged_into
+            .get(s as usize)
+            .filter(|&&k| k != NOT_MERGED)
+        {
+            s = k;
+        }
+        s
     }
 
     fn allocate(&mut self, class: u32, gaussian: Gaussian, points: Vec<DVec3>) -> u32 {
@@ -492,6 +526,9 @@ impl SceneGraph {
         if self.queued.len() < self.slots.len() {
             self.queued.resize(self.slots.len(), false);
         }
+        if self.merged_into.len() < self.slots.len() {
+            self.merged_into.resize(self.slots.len(), NOT_MERGED);
+        }
         self.queue.clear();
         for &slot in &self.new_slots {
             self.queue.push(slot);
@@ -506,6 +543,8 @@ impl SceneGraph {
             // NaN (degenerate covariances) never merges, as `nan < threshold` is false in numpy.
             if distance < threshold {
                 self.merge(i, k);
+                self.merged_into[i as usize] = k;
+                self.merged_slots.push(i);
                 stats.merges += 1;
                 if !self.queued[k as usize] {
                     self.queued[k as usize] = true;
@@ -687,7 +726,11 @@ impl SceneGraph {
             + edges
             + classes
             + self.queued.capacity()
-            + (self.queue.capacity() + self.new_slots.capacity()) * size_of::<u32>()
+            + (self.queue.capacity()
+                + self.new_slots.capacity()
+                + self.merged_into.capacity()
+                + self.merged_slots.capacity())
+                * size_of::<u32>()
             + self.triplets.capacity() * size_of::<(u32, u32, u32)>()
     }
 }

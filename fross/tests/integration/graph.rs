@@ -211,6 +211,40 @@ fn an_edge_between_merged_nodes_becomes_a_self_edge() {
 }
 
 #[test]
+fn a_frames_votes_follow_a_chain_of_merges() {
+    // Unit covariances on the x axis (python, `H = sqrt(1 - exp(-B))` with diagonal S):
+    // frame 1 has A at 0 and B at 2.1 of class 3 (H = 0.651, not merged at threshold 0.5) and D
+    // of class 7, with A -> D (predicate 4) and D -> B (9). Frame 2: N at 1 of class 3 and D' on
+    // D, with N -> D' (2). D' is taken first and merges into D. N merges into A (H = 0.343
+    // against 0.375 for B); A, now at 0.5 with x variance 1 + 1/4 = 1.25, is queued again and
+    // merges into B (H = 0.49990). So N's vote ends on B -> D, with A's old vote.
+    let mut graph = SceneGraph::new(options(0.5));
+    graph
+        .insert(frame(
+            vec![object(3, 0.0, 1), object(3, 2.1, 1), object(7, 5.0, 1)],
+            &[(0, 2, 4), (2, 1, 9)],
+        ))
+        .expect("frame 1");
+    let stats = graph
+        .insert(frame(
+            vec![object(3, 1.0, 1), object(7, 5.0, 1)],
+            &[(0, 1, 2)],
+        ))
+        .expect("frame 2");
+    assert_eq!(stats.merges, 3);
+    let slots: Vec<u32> = graph.nodes().map(|n| n.slot).collect();
+    assert_eq!(slots, [1, 2]);
+    assert_eq!(graph.edge_count(), 2);
+    let b_to_d = graph.edge(1, 2).expect("edge B -> D");
+    assert_eq!(
+        (b_to_d[2], b_to_d[4], b_to_d.iter().sum::<u32>()),
+        (1, 1, 2)
+    );
+    let d_to_b = graph.edge(2, 1).expect("edge D -> B");
+    assert_eq!((d_to_b[9], d_to_b.iter().sum::<u32>()), (1, 1));
+}
+
+#[test]
 fn majority_vote_ties_go_to_the_higher_predicate() {
     let mut counts = vec![0u32; 50];
     assert_eq!(majority_vote(&counts), None);
