@@ -1,6 +1,7 @@
 //! One scene of a run: the frame loop in the published `main.py` order (objects, keyframe
 //! decision, relationships, merge), with either merger, and the scene's predictions.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -89,11 +90,12 @@ pub struct RunContext<'a> {
     pub progress: indicatif::ProgressBar,
 }
 
-/// A keyframe ready to merge (before its images are read).
-struct Keyframe {
+/// A keyframe ready to merge (before its images are read); a ground-truth frame's objects and
+/// relationships are borrowed from the input.
+struct Keyframe<'a> {
     frame: u32,
-    objects: Vec<FrameObject>,
-    relationships: Vec<FrameRelationship>,
+    objects: Cow<'a, [FrameObject]>,
+    relationships: Cow<'a, [FrameRelationship]>,
     class_scores: Vec<Vec<f64>>,
     pose: Pose,
 }
@@ -159,6 +161,7 @@ pub fn run_scene(
         .inc_length((indices.len() - frames.len().min(indices.len())) as u64);
     let mut selector = KeyframeSelector::new(strategy, mode);
     let (color_w, color_h) = (info.color.width, info.color.height);
+    let mut classes: Vec<u32> = Vec::new();
     for batch in indices.chunks(READ_BATCH) {
         let poses: Vec<Pose> = batch
             .par_iter()
@@ -182,12 +185,13 @@ pub fn run_scene(
             if detections.is_some() {
                 summary.object_us.push(micros(start, detected));
             }
-            let objects: Vec<FrameObject> = match (input, &detections) {
-                (Some(FrameInput::Gt { objects, .. }), _) => objects.clone(),
-                (_, Some(d)) => d.objects.clone(),
-                _ => Vec::new(),
+            let objects: Cow<'_, [FrameObject]> = match (input, &detections) {
+                (Some(FrameInput::Gt { objects, .. }), _) => Cow::Borrowed(objects),
+                (_, Some(d)) => Cow::Owned(d.objects.clone()),
+                _ => Cow::Borrowed(&[]),
             };
-            let classes: Vec<u32> = objects.iter().map(|o| o.class).collect();
+            classes.clear();
+            classes.extend(objects.iter().map(|o| o.class));
             let keep = selector.is_keyframe(&pose, &classes);
             let decided = Instant::now();
             if !keep {
@@ -197,7 +201,7 @@ pub fn run_scene(
             summary.keyframes += 1;
             let (relationships, class_scores) = match (input, &detections) {
                 (Some(FrameInput::Predicted(p)), Some(d)) => {
-                    let r = predicted::relations(p, d, &run.filter);
+                    let r = Cow::Owned(predicted::relations(p, d, &run.filter));
                     let scores = if run.kim.is_some() {
                         predicted::class_probabilities(p, d)
                     } else {
@@ -214,9 +218,9 @@ pub fn run_scene(
                     } else {
                         Vec::new()
                     };
-                    (relationships.clone(), scores)
+                    (Cow::Borrowed(relationships.as_slice()), scores)
                 }
-                _ => (Vec::new(), Vec::new()),
+                _ => (Cow::Borrowed(&[][..]), Vec::new()),
             };
             let related = Instant::now();
             if detections.is_some() {
@@ -302,7 +306,7 @@ fn merge_batch(
     run: &RunContext<'_>,
     scene: &str,
     info: &schema::sequence::SequenceInfo,
-    keyframes: &[Keyframe],
+    keyframes: &[Keyframe<'_>],
     merger: &mut Merger,
     summary: &mut RunSummary,
     on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
@@ -325,7 +329,7 @@ fn merge_gaussian_batch(
     run: &RunContext<'_>,
     scene: &str,
     info: &schema::sequence::SequenceInfo,
-    keyframes: &[Keyframe],
+    keyframes: &[Keyframe<'_>],
     graph: &mut SceneGraph,
     summary: &mut RunSummary,
     on_frame: &mut dyn FnMut(&str, u32, &SceneGraph),
@@ -372,7 +376,7 @@ fn merge_kim_batch(
     run: &RunContext<'_>,
     scene: &str,
     info: &schema::sequence::SequenceInfo,
-    keyframes: &[Keyframe],
+    keyframes: &[Keyframe<'_>],
     graph: &mut KimGraph,
     summary: &mut RunSummary,
 ) -> Result<()> {
