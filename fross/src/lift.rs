@@ -369,13 +369,75 @@ pub fn lift_gaussian(
     Gaussian { mean, covariance }
 }
 
+/// Below this magnitude, `c` and `s / 4` and their sum are exact in `f64` (53-bit mantissa).
+const EXACT_HALF_LIMIT: u64 = 1 << 50;
+
 /// The integer pixel range of the central half of a box along one axis: from `trunc(c - s/4)`
-/// to `trunc(c + s/4)` (end excluded).
+/// to `trunc(c + s/4)` (end excluded), with `c - s/4` a real number (docs/fross-spec.md
+/// section 2). Where `f64` holds both terms and the sum exactly (every clipped box), this is
+/// the integer division `(4c -+ s) / 4`, which truncates toward zero as `trunc` does.
 fn central_half(center: i64, size: i64) -> (i64, i64) {
+    if center.unsigned_abs() < EXACT_HALF_LIMIT && size.unsigned_abs() < EXACT_HALF_LIMIT {
+        // In range: |4c| + |s| < 2^53.
+        return ((4 * center - size) / 4, (4 * center + size) / 4);
+    }
     let quarter = size as f64 / 4.0;
     let low = (center as f64 - quarter).trunc() as i64;
     let high = (center as f64 + quarter).trunc() as i64;
     (low, high)
+}
+
+/// The sampled pixel grid of a box: the columns `u_low, u_low + 50, ... < u_high` and the
+/// rows likewise.
+#[derive(Clone, Copy, Debug)]
+struct SampleGrid {
+    u_low: i64,
+    u_high: i64,
+    v_low: i64,
+    v_high: i64,
+}
+
+impl SampleGrid {
+    fn of(object: &FrameObject) -> Self {
+        let (u_low, u_high) = central_half(object.center_u, object.width);
+        let (v_low, v_high) = central_half(object.center_v, object.height);
+        Self {
+            u_low,
+            u_high,
+            v_low,
+            v_high,
+        }
+    }
+
+    /// The number of points the grid yields.
+    fn real_count(&self) -> usize {
+        real_count(self.u_low, self.u_high) * real_count(self.v_low, self.v_high)
+    }
+
+    /// The published code's prediction of that count.
+    fn published_count(&self) -> usize {
+        published_count(self.u_low, self.u_high) * published_count(self.v_low, self.v_high)
+    }
+
+    /// Appends the grid's points (outer loop over columns, inner over rows) to `points`.
+    fn sample(
+        &self,
+        depth: &DepthImage<'_>,
+        intrinsics: &Intrinsics,
+        pose: &Pose,
+        points: &mut Vec<DVec3>,
+    ) {
+        let mut pu = self.u_low;
+        while pu < self.u_high {
+            let mut pv = self.v_low;
+            while pv < self.v_high {
+                let z = depth.at(pu, pv);
+                points.push(back_project(intrinsics, pose, pu as f64, pv as f64, z));
+                pv += SAMPLE_STRIDE_PIXELS;
+            }
+            pu += SAMPLE_STRIDE_PIXELS;
+        }
+    }
 }
 
 /// The number of sample points `range(low, high, 50)` yields.
@@ -403,28 +465,15 @@ pub fn sample_points(
     pose: &Pose,
     points: &mut Vec<DVec3>,
 ) -> (usize, usize) {
-    let (u_low, u_high) = central_half(object.center_u, object.width);
-    let (v_low, v_high) = central_half(object.center_v, object.height);
+    let grid = SampleGrid::of(object);
     let before = points.len();
-    let mut pu = u_low;
-    while pu < u_high {
-        let mut pv = v_low;
-        while pv < v_high {
-            let z = depth.at(pu, pv);
-            points.push(back_project(intrinsics, pose, pu as f64, pv as f64, z));
-            pv += SAMPLE_STRIDE_PIXELS;
-        }
-        pu += SAMPLE_STRIDE_PIXELS;
-    }
-    debug_assert_eq!(
-        points.len() - before,
-        real_count(u_low, u_high) * real_count(v_low, v_high)
-    );
-    (
-        points.len() - before,
-        published_count(u_low, u_high) * published_count(v_low, v_high),
-    )
+    grid.sample(depth, intrinsics, pose, points);
+    debug_assert_eq!(points.len() - before, grid.real_count());
+    (points.len() - before, grid.published_count())
 }
+
+/// Frames with up to this many objects re-index their relationships without allocating.
+const INLINE_OBJECTS: usize = 64;
 
 /// Lifts a frame (docs/fross-spec.md section 2): clips every box to the depth image
 /// ([`FrameObject::clipped_to`], dropping boxes entirely outside), drops the objects without
@@ -438,38 +487,48 @@ pub fn lift_frame(
     jacobian: JacobianMode,
     sample_count: SampleCountMode,
 ) -> LiftedFrame {
-    let mut new_index = Vec::with_capacity(frame.objects.len());
+    // The new index of each object (`DROPPED` if dropped), on the stack for a usual frame.
+    const DROPPED: u32 = u32::MAX;
+    let mut inline = [DROPPED; INLINE_OBJECTS];
+    let mut spilled = Vec::new();
+    let new_index: &mut [u32] = if frame.objects.len() <= INLINE_OBJECTS {
+        &mut inline[..frame.objects.len()]
+    } else {
+        spilled.resize(frame.objects.len(), DROPPED);
+        &mut spilled
+    };
     let mut objects = Vec::with_capacity(frame.objects.len());
     let mut all_points = Vec::new();
     let mut predicted_counts = Vec::new();
-    for object in frame.objects {
+    for (index, object) in frame.objects.iter().enumerate() {
         let Some(clipped) = object.clipped_to(frame.depth.width, frame.depth.height) else {
-            new_index.push(None);
             continue;
         };
         let object = &clipped;
         let z = frame.depth.at(object.center_u, object.center_v);
         if z == 0.0 || !z.is_finite() {
-            new_index.push(None);
             continue;
         }
-        new_index.push(Some(objects.len() as u32));
+        // In range: at most one object per input object, and `u32` indexes the relationships.
+        new_index[index] = objects.len() as u32;
         let gaussian = lift_gaussian(object, z, &frame.intrinsics, &frame.pose, jacobian);
+        let grid = SampleGrid::of(object);
         let mut points = Vec::new();
-        let target = match sample_count {
+        match sample_count {
             SampleCountMode::Real => {
                 // The exact count, so that the node's point list is allocated once.
-                let (u_low, u_high) = central_half(object.center_u, object.width);
-                let (v_low, v_high) = central_half(object.center_v, object.height);
-                points.reserve_exact(real_count(u_low, u_high) * real_count(v_low, v_high));
-                &mut points
+                points.reserve_exact(grid.real_count());
+                grid.sample(&frame.depth, &frame.intrinsics, &frame.pose, &mut points);
             }
-            SampleCountMode::Published => &mut all_points,
-        };
-        let (_, predicted) =
-            sample_points(object, &frame.depth, &frame.intrinsics, &frame.pose, target);
-        if sample_count == SampleCountMode::Published {
-            predicted_counts.push(predicted);
+            SampleCountMode::Published => {
+                grid.sample(
+                    &frame.depth,
+                    &frame.intrinsics,
+                    &frame.pose,
+                    &mut all_points,
+                );
+                predicted_counts.push(grid.published_count());
+            }
         }
         objects.push(LiftedObject {
             class: object.class,
@@ -490,8 +549,12 @@ pub fn lift_frame(
         .relationships
         .iter()
         .filter_map(|r| {
-            let subject = (*new_index.get(r.subject as usize)?)?;
-            let object = (*new_index.get(r.object as usize)?)?;
+            let subject = *new_index
+                .get(r.subject as usize)
+                .filter(|&&i| i != DROPPED)?;
+            let object = *new_index
+                .get(r.object as usize)
+                .filter(|&&i| i != DROPPED)?;
             Some(FrameRelationship {
                 subject,
                 object,
@@ -517,6 +580,79 @@ mod tests {
             fy: 96.0,
             cx: 96.0,
             cy: 72.0,
+        }
+    }
+
+    #[test]
+    fn the_integer_central_half_is_the_real_number_rule() {
+        // The rule of docs/fross-spec.md section 2, in f64: trunc(c -+ s/4).
+        let by_floats = |c: i64, s: i64| {
+            let q = s as f64 / 4.0;
+            ((c as f64 - q).trunc() as i64, (c as f64 + q).trunc() as i64)
+        };
+        for c in -130..130 {
+            for s in -130..130 {
+                assert_eq!(central_half(c, s), by_floats(c, s), "c {c} s {s}");
+            }
+        }
+        for (c, s) in [
+            (1 << 49, 7),
+            (-(1 << 49), (1 << 50) - 1),
+            (1 << 50, 3),
+            (i64::MAX, 5),
+        ] {
+            assert_eq!(central_half(c, s), by_floats(c, s), "c {c} s {s}");
+        }
+    }
+
+    #[test]
+    fn relationships_are_reindexed_past_the_inline_object_count() {
+        // Depth 1 except column 10; every third object (j % 3 == 0) is centred there and dropped.
+        // Kept object j becomes j - (j / 3 + 1) (the dropped ones are 0, 3, ..., up to j), and
+        // of the chain j -> j + 1 only the pairs with j % 3 == 1 keep both ends.
+        let mut depth = vec![1.0; 192 * 144];
+        for v in 0..144 {
+            depth[v * 192 + 10] = 0.0;
+        }
+        for count in [INLINE_OBJECTS - 4, INLINE_OBJECTS + 6] {
+            let objects: Vec<FrameObject> = (0..count as i64)
+                .map(|j| FrameObject {
+                    class: 1,
+                    center_u: if j % 3 == 0 { 10 } else { 20 + j },
+                    center_v: 70,
+                    width: 4,
+                    height: 4,
+                })
+                .collect();
+            let relationships: Vec<FrameRelationship> = (0..count as u32 - 1)
+                .map(|j| FrameRelationship {
+                    subject: j,
+                    object: j + 1,
+                    predicate: j,
+                })
+                .collect();
+            let frame = Frame {
+                objects: &objects,
+                relationships: &relationships,
+                depth: DepthImage {
+                    width: 192,
+                    height: 144,
+                    depth_meters: &depth,
+                },
+                pose: Pose::IDENTITY,
+                intrinsics: intrinsics(),
+            };
+            let lifted = lift_frame(&frame, JacobianMode::Published, SampleCountMode::Real);
+            assert_eq!(lifted.objects.len(), count - count.div_ceil(3), "{count}");
+            let expected: Vec<FrameRelationship> = (0..count as u32 - 1)
+                .filter(|j| j % 3 == 1)
+                .map(|j| FrameRelationship {
+                    subject: j - (j / 3 + 1),
+                    object: j + 1 - (j / 3 + 1),
+                    predicate: j,
+                })
+                .collect();
+            assert_eq!(lifted.relationships, expected, "{count}");
         }
     }
 
