@@ -57,7 +57,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clusters::{ClusterMesh, TRIANGLES_PER_CLUSTER, TwinOrder};
 use occlusion::{DepthTiles, Occlusion};
-use rasterize::{Single, Twins, rasterize_band};
+use rasterize::{BandArea, Single, Twins, rasterize_band};
 use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
 use shade::{CpuColor, PtexTexels, Shading};
 
@@ -593,8 +593,13 @@ impl<'a> Band<'a> {
         width: usize,
         inv_far: f32,
     ) {
-        let first_row = self.index * BAND_ROWS;
-        let size = (width, self.depth.len() / width);
+        let area = BandArea {
+            band: self.index,
+            first_row: self.index * BAND_ROWS,
+            width,
+            rows: self.depth.len() / width,
+            inv_far,
+        };
         if let Some(second_order) = one_pass {
             let mut pixels = Twins {
                 inv_w: &mut *self.depth,
@@ -602,41 +607,20 @@ impl<'a> Band<'a> {
                 colors: &mut *self.color_triangle,
                 second_order,
             };
-            rasterize_band(
-                semantic_bins,
-                self.index,
-                first_row,
-                size,
-                inv_far,
-                &mut pixels,
-            );
+            rasterize_band(semantic_bins, area, &mut pixels);
         } else {
             let mut pixels = Single {
                 inv_w: &mut *self.depth,
                 ids: &mut *self.ids,
             };
-            rasterize_band(
-                semantic_bins,
-                self.index,
-                first_row,
-                size,
-                inv_far,
-                &mut pixels,
-            );
+            rasterize_band(semantic_bins, area, &mut pixels);
         }
         if let Some(color_bins) = color_bins {
             let mut pixels = Single {
                 inv_w: &mut *self.color_inv_w,
                 ids: &mut *self.color_triangle,
             };
-            rasterize_band(
-                color_bins,
-                self.index,
-                first_row,
-                size,
-                inv_far,
-                &mut pixels,
-            );
+            rasterize_band(color_bins, area, &mut pixels);
         }
     }
 

@@ -162,17 +162,21 @@ mod tests {
         let view = crate::CameraView::with_habitat_clip(k, schema::Pose::IDENTITY);
         let clip_from_world = view.clip_from_camera();
         let (min, max) = (Vec3::new(-0.1, -0.1, 2.0), Vec3::new(0.1, 0.1, 2.1));
-        let hidden_behind = |z: f32| {
-            let mut tiles = DepthTiles::default();
-            tiles.reset(96, 4, 16).fill(1.0 / z);
-            let occlusion = Occlusion {
+        let near = f64::from(view.near_meters);
+        let occlusion = |tiles: &DepthTiles| -> bool {
+            Occlusion {
                 clip_from_world,
                 width: 96,
                 height: 64,
-                near: f64::from(view.near_meters),
-                tiles: &tiles,
-            };
-            occlusion.hidden(min, max)
+                near,
+                tiles,
+            }
+            .hidden(min, max)
+        };
+        let hidden_behind = |z: f32| {
+            let mut tiles = DepthTiles::default();
+            tiles.reset(96, 4, 16).fill(1.0 / z);
+            occlusion(&tiles)
         };
         assert!(hidden_behind(1.9));
         assert!(!hidden_behind(2.05));
@@ -182,16 +186,16 @@ mod tests {
         let values = tiles.reset(96, 4, 16);
         values.fill(1.0 / 1.5);
         values[2 * 6 + 3] = 0.0;
-        let occlusion = Occlusion {
+        assert!(!occlusion(&tiles));
+        // Reaching nearer than the near plane: never hidden.
+        let reaching = Occlusion {
             clip_from_world,
             width: 96,
             height: 64,
-            near: f64::from(view.near_meters),
+            near,
             tiles: &tiles,
         };
-        assert!(!occlusion.hidden(min, max));
-        // Reaching nearer than the near plane: never hidden.
-        assert!(!occlusion.hidden(Vec3::new(-0.1, -0.1, 0.0), max));
+        assert!(!reaching.hidden(Vec3::new(-0.1, -0.1, 0.0), max));
     }
 
     #[test]

@@ -70,15 +70,26 @@ impl Pixels for Twins<'_> {
     }
 }
 
-/// Rasterises into one band of `width`-pixel rows from image row `first_row`, `rows` rows.
-pub(crate) fn rasterize_band<P: Pixels>(
-    bins: &[JobBins],
-    band: usize,
-    first_row: usize,
-    (width, rows): (usize, usize),
-    inv_far: f32,
-    pixels: &mut P,
-) {
+/// Where a band is: its index, its first image row, its size (`width`-pixel rows, `rows` of
+/// them) and the far plane's 1 / w (fragments below it are dropped).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BandArea {
+    pub band: usize,
+    pub first_row: usize,
+    pub width: usize,
+    pub rows: usize,
+    pub inv_far: f32,
+}
+
+/// Rasterises the binned triangles and fragments of `bins` into one band.
+pub(crate) fn rasterize_band<P: Pixels>(bins: &[JobBins], area: BandArea, pixels: &mut P) {
+    let BandArea {
+        band,
+        first_row,
+        width,
+        rows,
+        inv_far,
+    } = area;
     debug_assert!(rows <= BAND_ROWS);
     for job in bins {
         if let Some(fragments) = job.fragments.get(band) {
