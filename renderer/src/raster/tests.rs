@@ -345,3 +345,47 @@ fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
         assert!(hidden > 0, "{what}: no cluster was left out");
     }
 }
+
+#[test]
+fn a_surface_revealed_between_frames_is_drawn() {
+    // A back wall of two triangles (z = 3) fills the view; a finely cut patch (z = 2.5, 40 x 40
+    // quads: several clusters) is hidden behind a near card (z = 1) in the first view. Moving the
+    // camera 0.5 m sideways shifts the card by f t / z = 24 pixels and the patch by 9.6, so a
+    // strip of the patch appears in front of the wall. The patch's clusters won no pixel in the
+    // first frame and the wall (first phase) covers their tiles, so only the depth bound keeps
+    // them: the second frame must equal a fresh render (where the strip is visible).
+    let k = hfov_90(96, 64);
+    let mut mesh = CpuMesh::default();
+    rect(&mut mesh, &k, (-200.0, 300.0), (-200.0, 300.0), 3.0, 1);
+    grid(&mut mesh, &k, (40.0, 56.0), (20.0, 44.0), 2.5, 40);
+    rect(&mut mesh, &k, (30.0, 66.0), (10.0, 54.0), 1.0, 2);
+    let scene = CpuScene::new(&mesh, ColorSource::VertexColors(&mesh)).expect("valid mesh");
+    let mut along_path = CpuRenderer::new(k.width, k.height).expect("valid size");
+    let view = |x: f64| {
+        let pose = Pose {
+            rotation: glam::DMat3::IDENTITY,
+            translation: DVec3::new(x, 0.0, 0.0),
+        };
+        CameraView::with_habitat_clip(k, pose)
+    };
+    let first = along_path
+        .render(&scene, &view(0.0), Outputs::ALL)
+        .expect("render");
+    assert!(
+        first.instance_ids.iter().all(|&id| id < 5000),
+        "the patch is hidden in the first view"
+    );
+    let second = along_path
+        .render(&scene, &view(0.5), Outputs::ALL)
+        .expect("render");
+    let fresh = CpuRenderer::new(k.width, k.height)
+        .expect("valid size")
+        .render(&scene, &view(0.5), Outputs::ALL)
+        .expect("render");
+    let revealed = fresh.instance_ids.iter().filter(|&&id| id >= 5000).count();
+    assert!(
+        revealed > 20,
+        "{revealed} pixels of the patch in the second view"
+    );
+    assert_same_frames(&second, &fresh, "after the move");
+}
