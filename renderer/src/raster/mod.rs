@@ -26,10 +26,10 @@
 //!   hidden behind the first phase's depth (`occlusion.rs`; the frame is the same bit for bit).
 //!   The vertices of the drawn clusters are transformed with the same f32 `clip_from_world` as
 //!   the vertex shader, snapped to 1/256 pixel (as lavapipe does) and their triangles set up
-//!   (fixed-point edges, the plane of 1 / z), in parallel jobs of consecutive clusters. Triangles reaching behind the near plane or far
-//!   outside the image are clipped first. A triangle whose pixel box is at most 2 x 2 pixels is
-//!   resolved into the fragments of the centres it covers; larger ones are binned into bands of
-//!   16 rows.
+//!   (fixed-point edges, the plane of 1 / z), in parallel jobs of consecutive clusters.
+//!   Triangles reaching behind the near plane or far outside the image are clipped first. A
+//!   triangle whose pixel box is at most 2 x 2 pixels is resolved into the fragments of the
+//!   centres it covers; larger ones are binned into bands of 16 rows.
 //! - Per band, in parallel: coverage at pixel centres `(i + 1/2, j + 1/2)` with Vulkan's top-left
 //!   rule (both faces, no culling), and a depth test that keeps the greatest 1 / z and of those
 //!   the earliest drawn triangle: what the GPU's strict "greater" test on its reverse-z buffer
@@ -473,9 +473,8 @@ impl CpuRenderer {
         );
         let (semantic_bins, color_bins) = (&semantic.bins, &color.bins);
         let color_bins = color_pass.map(|_| &color_bins[..]);
-        let one_pass = twin_order;
         bands.par_iter_mut().for_each(|band| {
-            band.rasterize(semantic_bins, color_bins, one_pass, width, inv_far);
+            band.rasterize(semantic_bins, color_bins, twin_order, width, inv_far);
             occlusion::fill_band(band.semantic_tiles, band.depth, width);
             if color_pass.is_some() {
                 occlusion::fill_band(band.color_tiles, band.color_inv_w, width);
@@ -536,7 +535,7 @@ impl CpuRenderer {
         let semantic_payload = &scene.semantic.payload[..];
         bands.par_iter_mut().for_each(|band| {
             if drawn_second > 0 {
-                band.rasterize(semantic_bins, color_bins, one_pass, width, inv_far);
+                band.rasterize(semantic_bins, color_bins, twin_order, width, inv_far);
             }
             semantic.record(band.depth, band.ids);
             let first_row = band.index * BAND_ROWS;

@@ -120,6 +120,11 @@ impl Occlusion<'_> {
             y_lo = y_lo.min(sy);
             y_hi = y_hi.max(sy);
         }
+        if x_hi < -1.0 || y_hi < -1.0 || x_lo > w + 1.0 || y_lo > h + 1.0 {
+            // Outside the image (the frustum test keeps such boxes only with padding): no
+            // pixel to lose at; nothing to hide.
+            return false;
+        }
         // One pixel more on each side for the snapping; clamped to the image.
         let clamp = |v: f64, size: f64| v.clamp(0.0, size - 1.0) as usize;
         let rect = [
@@ -128,11 +133,6 @@ impl Occlusion<'_> {
             clamp((y_lo - 1.0).floor(), h),
             clamp((y_hi + 1.0).ceil(), h),
         ];
-        if x_hi < -1.0 || y_hi < -1.0 || x_lo > w + 1.0 || y_lo > h + 1.0 {
-            // Outside the image (the frustum test keeps such boxes only with padding): no
-            // pixel to lose at; nothing to hide.
-            return false;
-        }
         // Rounded up to f32 (f32 division of the rounded-down w would be too low).
         let greatest_inv_w = (1.0 / least_w) * (1.0 + f64::from(f32::EPSILON));
         self.tiles.hides(rect, greatest_inv_w as f32)

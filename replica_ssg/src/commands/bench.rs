@@ -126,18 +126,6 @@ fn process_cpu_seconds() -> Option<f64> {
     Some((user + system) as f64 / TICKS_PER_SECOND)
 }
 
-/// Seconds of wall clock and of process CPU (where known) taken by `f`.
-fn timed<T>(f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<(T, f64, Option<f64>)> {
-    let cpu_before = process_cpu_seconds();
-    let started = Instant::now();
-    let value = f()?;
-    let seconds = started.elapsed().as_secs_f64();
-    let cpu = process_cpu_seconds()
-        .zip(cpu_before)
-        .map(|(after, before)| after - before);
-    Ok((value, seconds, cpu))
-}
-
 /// Renders `views` pipelined (the GPU's readback ring full; the CPU renders at submission) and
 /// returns the seconds taken, wall clock and CPU.
 fn time_frames(
@@ -151,16 +139,19 @@ fn time_frames(
         renderer.submit(view, outputs)?;
         while renderer.finish_into(&mut frame)? {}
     }
-    let ((), seconds, cpu_seconds) = timed(|| {
-        for view in views {
-            if renderer.num_in_flight() == renderer.num_slots() {
-                renderer.finish_into(&mut frame)?;
-            }
-            renderer.submit(view, outputs)?;
+    let cpu_before = process_cpu_seconds();
+    let started = Instant::now();
+    for view in views {
+        if renderer.num_in_flight() == renderer.num_slots() {
+            renderer.finish_into(&mut frame)?;
         }
-        while renderer.finish_into(&mut frame)? {}
-        Ok(())
-    })?;
+        renderer.submit(view, outputs)?;
+    }
+    while renderer.finish_into(&mut frame)? {}
+    let seconds = started.elapsed().as_secs_f64();
+    let cpu_seconds = process_cpu_seconds()
+        .zip(cpu_before)
+        .map(|(after, before)| after - before);
     Ok((seconds, cpu_seconds))
 }
 
