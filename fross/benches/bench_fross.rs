@@ -5,8 +5,9 @@
 //! Graphs are built like a long sequence would build them: nodes spread over 150 classes and a
 //! 20 m x 20 m x 3 m space, 20 sample points each, about 2 edges per node. Every object of the
 //! measured frame is a re-detection (a few centimetres off) of an existing node, so merges
-//! happen as in a real sequence. The warm-graph cases insert into the same graph every iteration
-//! (the online steady state); the fresh-copy cases start each iteration from a clone of it.
+//! happen as in a real sequence. The warm-graph cases insert into the same graph frame after
+//! frame (the online steady state; a fresh copy every 256 frames keeps the merged nodes' point
+//! lists bounded); the fresh-copy cases start each frame from a clone of it.
 
 use std::hint::black_box;
 
@@ -148,12 +149,16 @@ fn bench_update(c: &mut Criterion) {
         });
     });
 
-    // Steady state: the same graph across iterations (warm caches, as online use keeps it).
-    // Every object re-detects an existing node and merges into it, so the node and edge counts
-    // stay constant; only the merged nodes' sample points grow.
+    // Steady state: the same graph across frames (warm caches, as online use keeps it). Every
+    // object re-detects an existing node and merges into it, so the node and edge counts stay
+    // constant; only the merged nodes' sample points grow. So that they do not grow without
+    // bound over the millions of frames criterion runs (which would measure the allocator and
+    // page faults instead of the graph), each run of `FRAMES_PER_COPY` frames starts from a copy
+    // of the graph, made outside the timing.
+    const FRAMES_PER_COPY: u64 = 256;
     let mut group = c.benchmark_group("merge one frame of 10 objects (warm graph)");
     for nodes in [10usize, 100, 1_000, 10_000] {
-        let (mut graph, means) = graph(nodes);
+        let (graph, means) = graph(nodes);
         let lifted = redetections(&means);
         if nodes == 10_000 {
             eprintln!(
@@ -164,15 +169,29 @@ fn bench_update(c: &mut Criterion) {
                 graph.memory_bytes()
             );
         }
-        let before = graph.node_count();
         group.bench_function(format!("{nodes} nodes"), |b| {
-            b.iter_batched(
-                || lifted.clone(),
-                |f| black_box(graph.insert(f).expect("valid predicates")),
-                BatchSize::SmallInput,
-            );
+            b.iter_custom(|iters| {
+                let mut elapsed = std::time::Duration::ZERO;
+                let mut left = iters;
+                while left > 0 {
+                    let frames = left.min(FRAMES_PER_COPY);
+                    left -= frames;
+                    let mut g = graph.clone();
+                    // A clone has no spare capacity: its first new node reallocates every
+                    // per-slot array (1.8 ms at 10,000 nodes), which a graph growing online
+                    // pays once. That frame is not timed.
+                    g.insert(lifted.clone()).expect("valid predicates");
+                    let mut batch: Vec<LiftedFrame> = (0..frames).map(|_| lifted.clone()).collect();
+                    let start = std::time::Instant::now();
+                    for f in batch.drain(..) {
+                        black_box(g.insert(f).expect("valid predicates"));
+                    }
+                    elapsed += start.elapsed();
+                    assert_eq!(g.node_count(), graph.node_count(), "re-detections merge");
+                }
+                elapsed
+            });
         });
-        assert_eq!(graph.node_count(), before, "re-detections merge");
     }
     group.finish();
 

@@ -38,17 +38,18 @@
 //!
 //! # The index
 //!
-//! Per class, a uniform grid of cubes (a hash map from cell to slots) over regular means. A
-//! query for node `i` visits the cells meeting the cube of half-width
-//! `R = sqrt(4 L (1 + MARGIN) (tr_i + T))`, `T` at least the largest trace in the class, then
-//! tests each node against its own pair radius. The cell edge is `2 R` for `tr_i = T` when the
-//! class grid is (re)built, so a query visits at most 2 x 2 x 2 cells, and at most 3 x 3 x 3
-//! until the largest trace quadruples; the grid is rebuilt then, and after as many insertions as the class has regular
-//! nodes (amortised constant time), which also lets `T` shrink again. When the cells to visit
-//! outnumber the class's occupied cells the query scans the class's cells instead. A class of at
-//! most 24 nodes has no grid: its query scans the class with the pair test, and its insertions
-//! and removals cost one trace; the grid is built from the class's nodes by the first query
-//! after the class outgrows that.
+//! Per class, a uniform grid of cubes (a hash map from a packed cell key to the cell's nodes,
+//! each with its mean and trace) over regular means. A query for node `i` visits the cells
+//! meeting the cube of half-width `R = sqrt(4 L (1 + MARGIN) (tr_i + T))`, `T` at least the
+//! largest trace in the class, then tests each node against its own pair radius. The cell edge
+//! is `2 R` for `tr_i = T` when the class grid is (re)built, so a query visits at most
+//! 2 x 2 x 2 cells, and at most 3 x 3 x 3 until the largest trace quadruples; the grid is
+//! rebuilt then, and after four times as many insertions as the class has regular nodes
+//! (amortised constant time), which also lets `T` shrink again. When the cells to visit
+//! outnumber the class's occupied cells the query scans the class's cells instead. A class of
+//! at most 24 nodes has no grid: its query scans the class with the pair test, and its
+//! insertions and removals cost one trace; the grid is built from the class's nodes by the
+//! first query after the class outgrows that.
 
 use crate::gaussian::Gaussian;
 use crate::hashing::KeyMap;
@@ -71,7 +72,16 @@ const MIN_CELL: f64 = 1e-6;
 /// their grid: cheaper than visiting cells.
 const SCAN_CLASS_SIZE: usize = 24;
 
-type Cell = [i64; 3];
+/// Bits per axis of a packed cell key.
+const KEY_BITS: u32 = 21;
+/// Cells per axis before packed keys repeat.
+const KEY_PERIOD: i64 = 1 << KEY_BITS;
+
+/// A cell's packed key: its three coordinates modulo [`KEY_PERIOD`], 21 bits each. Cells
+/// `KEY_PERIOD` apart on an axis share a key, and so a list: that only adds nodes to a query's
+/// tests (the pair test rejects them), and a query spanning fewer than `KEY_PERIOD` cells per
+/// axis visits each key once. One `u64` hashes and compares faster than three `i64`s.
+type CellKey = u64;
 
 #[derive(Clone, Copy, Debug, Default)]
 enum Place {
@@ -79,15 +89,42 @@ enum Place {
     #[default]
     Absent,
     /// In the grid of its class.
-    Regular { cell: Cell, position: u32 },
+    Regular { key: CellKey, position: u32 },
     /// In the irregular list of its class's grid.
     Irregular { position: u32 },
 }
 
+/// Per slot: the trace of a regular node (NaN for an irregular one; stale for free slots) and
+/// its place in its class's grid.
+#[derive(Clone, Copy, Debug)]
+struct NodeEntry {
+    trace: f64,
+    place: Place,
+}
+
+impl Default for NodeEntry {
+    fn default() -> Self {
+        Self {
+            trace: f64::NAN,
+            place: Place::Absent,
+        }
+    }
+}
+
+/// A regular node in a cell: what the pair test needs, next to the slot, so that a query reads
+/// one list per cell and no per-slot arrays for the nodes it skips.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    mean: glam::DVec3,
+    trace: f64,
+    slot: u32,
+}
+
 #[derive(Clone, Debug, Default)]
 struct ClassGrid {
-    /// Cell edge in metres.
-    edge: f64,
+    /// The inverse of the cell edge (per metre): cell coordinates are computed with a
+    /// multiplication (a division per axis was 20 % of an insertion's time).
+    inverse_edge: f64,
     /// At least the largest trace of a regular node of the class.
     max_trace: f64,
     /// The largest trace when the grid was built.
@@ -95,8 +132,11 @@ struct ClassGrid {
     /// Regular insertions since the grid was built.
     inserts: usize,
     regular: usize,
-    cells: KeyMap<Cell, Vec<u32>>,
+    cells: KeyMap<CellKey, Vec<Entry>>,
     irregular: Vec<u32>,
+    /// Emptied cell lists, reused by new cells (no allocation when a node moves between cells
+    /// or the grid is rebuilt).
+    spare: Vec<Vec<Entry>>,
 }
 
 /// The candidate index of a [`crate::SceneGraph`]: the trace of every node and, for classes
@@ -106,10 +146,8 @@ struct ClassGrid {
 pub(crate) struct CandidateIndex {
     /// `4 L (1 + MARGIN)`, or `None` when nothing is pruned.
     radius_factor: Option<f64>,
-    /// Per slot: the trace of a regular node, NaN for an irregular one (stale for free slots).
-    traces: Vec<f64>,
-    /// Per slot: its place in its class's grid.
-    places: Vec<Place>,
+    /// Per slot: its trace and place (one array, so that a node costs one page in the TLB).
+    nodes: Vec<NodeEntry>,
     grids: KeyMap<u32, ClassGrid>,
     scratch: Vec<u32>,
 }
@@ -145,12 +183,46 @@ fn regular_trace(g: &Gaussian) -> Option<f64> {
     Some(trace)
 }
 
-fn cell_of(p: glam::DVec3, edge: f64) -> Cell {
-    [
-        (p.x / edge).floor() as i64,
-        (p.y / edge).floor() as i64,
-        (p.z / edge).floor() as i64,
-    ]
+/// `floor(v)` as an integer for `|v| < 2^62`. `f64::floor` is a libm call on baseline x86-64
+/// (no SSE4.1 `roundsd`), measured at 3 % of a 10,000-node update.
+fn floor_to_i64(v: f64) -> i64 {
+    let t = v as i64; // truncates toward zero
+    t - i64::from((t as f64) > v)
+}
+
+/// The cell coordinates of `p`, for cells of edge `1 / inverse_edge` (regular means are within
+/// 10^6 m, query boxes within a few 10^3 m of them, and edges at least 10^-6 m, so every
+/// coordinate is far below 2^62 in magnitude). Monotone in each coordinate, which is all a
+/// query needs: the cells between those of a box's corners hold every mean inside the box.
+fn cell_of(p: glam::DVec3, inverse_edge: f64) -> [i64; 3] {
+    let c = p * inverse_edge;
+    [floor_to_i64(c.x), floor_to_i64(c.y), floor_to_i64(c.z)]
+}
+
+/// The packed key of a cell, its bits mixed by a bijection (xor-shifts and an odd multiplier),
+/// so that distinct packed cells keep distinct keys. The map's multiplicative hash carries a
+/// key's low bits only upward, and the hash table picks buckets by the low bits: unmixed, every
+/// cell with the same `x` would share a bucket (measured: a class grid rebuild of 67 nodes took
+/// 25 us).
+fn key_of(cell: [i64; 3]) -> CellKey {
+    let axis = |c: i64| (c & (KEY_PERIOD - 1)) as u64;
+    let mut k = axis(cell[0]) | axis(cell[1]) << KEY_BITS | axis(cell[2]) << (2 * KEY_BITS);
+    k ^= k >> 31;
+    k = k.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    k ^ (k >> 29)
+}
+
+impl ClassGrid {
+    /// Appends `entry` to the list of cell `key` (a spare list for a new cell).
+    fn push(&mut self, key: CellKey, entry: Entry) -> u32 {
+        let spare = &mut self.spare;
+        let list = self
+            .cells
+            .entry(key)
+            .or_insert_with(|| spare.pop().unwrap_or_default());
+        list.push(entry);
+        (list.len() - 1) as u32
+    }
 }
 
 impl CandidateIndex {
@@ -164,8 +236,7 @@ impl CandidateIndex {
             .then_some(4.0 * log_bound * (1.0 + MARGIN));
         Self {
             radius_factor,
-            traces: Vec::new(),
-            places: Vec::new(),
+            nodes: Vec::new(),
             grids: KeyMap::default(),
             scratch: Vec::new(),
         }
@@ -189,17 +260,17 @@ impl CandidateIndex {
             return;
         };
         let s = slot as usize;
-        if self.places.len() <= s {
-            self.places.resize(s + 1, Place::Absent);
-            self.traces.resize(s + 1, f64::NAN);
+        if self.nodes.len() <= s {
+            self.nodes.resize(s + 1, NodeEntry::default());
         }
-        self.traces[s] = regular_trace(&gaussians[s]).unwrap_or(f64::NAN);
-        self.places[s] = Place::Absent;
+        self.nodes[s] = NodeEntry {
+            trace: regular_trace(&gaussians[s]).unwrap_or(f64::NAN),
+            place: Place::Absent,
+        };
         if let Some(grid) = self.grids.get_mut(&class) {
             grid_insert(
                 grid,
-                &mut self.places,
-                &self.traces,
+                &mut self.nodes,
                 &mut self.scratch,
                 slot,
                 factor,
@@ -210,10 +281,10 @@ impl CandidateIndex {
 
     /// Removes the node in `slot` of class `class`.
     pub(crate) fn remove(&mut self, slot: u32, class: u32) {
-        let Some(place) = self.places.get_mut(slot as usize) else {
+        let Some(node) = self.nodes.get_mut(slot as usize) else {
             return;
         };
-        let old = std::mem::take(place);
+        let old = std::mem::take(&mut node.place);
         if matches!(old, Place::Absent) {
             return;
         }
@@ -225,20 +296,23 @@ impl CandidateIndex {
             Place::Irregular { position } => {
                 grid.irregular.swap_remove(position as usize);
                 if let Some(&moved) = grid.irregular.get(position as usize) {
-                    self.places[moved as usize] = Place::Irregular { position };
+                    self.nodes[moved as usize].place = Place::Irregular { position };
                 }
             }
-            Place::Regular { cell, position } => {
+            Place::Regular { key, position } => {
                 grid.regular -= 1;
-                if let Some(list) = grid.cells.get_mut(&cell) {
+                if let Some(list) = grid.cells.get_mut(&key) {
                     list.swap_remove(position as usize);
-                    if let Some(&moved) = list.get(position as usize)
-                        && let Place::Regular { position: p, .. } = &mut self.places[moved as usize]
+                    if let Some(moved) = list.get(position as usize)
+                        && let Place::Regular { position: p, .. } =
+                            &mut self.nodes[moved.slot as usize].place
                     {
                         *p = position;
                     }
-                    if list.is_empty() {
-                        grid.cells.remove(&cell);
+                    if list.is_empty()
+                        && let Some(list) = grid.cells.remove(&key)
+                    {
+                        grid.spare.push(list);
                     }
                 }
             }
@@ -257,16 +331,16 @@ impl CandidateIndex {
         gaussians: &[Gaussian],
         mut visit: impl FnMut(u32),
     ) {
-        let trace = self.traces.get(i as usize).copied().unwrap_or(f64::NAN);
+        let trace = self.nodes.get(i as usize).map_or(f64::NAN, |n| n.trace);
         let Some(factor) = self.radius_factor.filter(|_| !trace.is_nan()) else {
             members.iter().filter(|&&k| k != i).for_each(|&k| visit(k));
             return;
         };
         let mean = gaussians[i as usize].mean;
-        let traces = &self.traces;
+        let nodes = &self.nodes;
         // The pair bound; irregular nodes (NaN trace) are always candidates.
         let may_merge = |k: u32| {
-            let trace_k = traces[k as usize];
+            let trace_k = nodes[k as usize].trace;
             trace_k.is_nan()
                 || (gaussians[k as usize].mean - mean).length_squared() < factor * (trace + trace_k)
         };
@@ -283,8 +357,8 @@ impl CandidateIndex {
             let mut regular = std::mem::take(&mut self.scratch);
             regular.clear();
             for &k in members {
-                if self.traces[k as usize].is_nan() {
-                    self.places[k as usize] = Place::Irregular {
+                if self.nodes[k as usize].trace.is_nan() {
+                    self.nodes[k as usize].place = Place::Irregular {
                         position: grid.irregular.len() as u32,
                     };
                     grid.irregular.push(k);
@@ -293,48 +367,38 @@ impl CandidateIndex {
                 }
             }
             grid.regular = regular.len();
-            rebuild(
-                &mut grid,
-                &mut self.places,
-                &self.traces,
-                &regular,
-                factor,
-                gaussians,
-            );
+            rebuild(&mut grid, &mut self.nodes, &regular, factor, gaussians);
             self.scratch = regular;
             self.grids.insert(class, grid);
         }
         let Some(grid) = self.grids.get(&class) else {
             return;
         };
-        let traces = &self.traces;
-        let may_merge = |k: u32| {
-            (gaussians[k as usize].mean - mean).length_squared()
-                < factor * (trace + traces[k as usize])
-        };
         for &k in &grid.irregular {
             visit(k);
         }
-        let mut test = |k: u32| {
-            if k != i && may_merge(k) {
-                visit(k);
+        let mut test = |e: &Entry| {
+            if e.slot != i && (e.mean - mean).length_squared() < factor * (trace + e.trace) {
+                visit(e.slot);
             }
         };
         let half_width = (factor * (trace + grid.max_trace)).sqrt();
-        let lo = cell_of(mean - half_width, grid.edge);
-        let hi = cell_of(mean + half_width, grid.edge);
-        let span = |a: usize| (hi[a] - lo[a] + 1).max(0) as u128;
-        if span(0) * span(1) * span(2) > grid.cells.len() as u128 {
-            grid.cells.values().flatten().for_each(|&k| test(k));
+        let lo = cell_of(mean - half_width, grid.inverse_edge);
+        let hi = cell_of(mean + half_width, grid.inverse_edge);
+        let span = |a: usize| (hi[a] - lo[a] + 1).max(0);
+        let spans = [span(0), span(1), span(2)];
+        // Scan the occupied cells when that is cheaper, or when packed keys would repeat.
+        if spans.iter().any(|&s| s >= KEY_PERIOD)
+            || spans.iter().map(|&s| s as u128).product::<u128>() > grid.cells.len() as u128
+        {
+            grid.cells.values().flatten().for_each(test);
             return;
         }
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    if let Some(list) = grid.cells.get(&[x, y, z]) {
-                        for &k in list {
-                            test(k);
-                        }
+                    if let Some(list) = grid.cells.get(&key_of([x, y, z])) {
+                        list.iter().for_each(&mut test);
                     }
                 }
             }
@@ -343,20 +407,19 @@ impl CandidateIndex {
 }
 
 /// Adds `slot` (its trace already in `traces`) to its class's grid, rebuilding the grid when its
-/// largest trace has quadrupled or after as many insertions as it has regular nodes.
+/// largest trace has quadrupled or after four times as many insertions as it has regular nodes.
 fn grid_insert(
     grid: &mut ClassGrid,
-    places: &mut [Place],
-    traces: &[f64],
+    nodes: &mut [NodeEntry],
     scratch: &mut Vec<u32>,
     slot: u32,
     factor: f64,
     gaussians: &[Gaussian],
 ) {
     let s = slot as usize;
-    let trace = traces[s];
+    let trace = nodes[s].trace;
     if trace.is_nan() {
-        places[s] = Place::Irregular {
+        nodes[s].place = Place::Irregular {
             position: grid.irregular.len() as u32,
         };
         grid.irregular.push(slot);
@@ -367,51 +430,48 @@ fn grid_insert(
     grid.max_trace = grid.max_trace.max(trace);
     if grid.cells.is_empty()
         || grid.max_trace > 4.0 * grid.built_trace
-        || grid.inserts > grid.regular.max(16)
+        || grid.inserts > 4 * grid.regular.max(16)
     {
         // Rebuild, the new node with the others.
         scratch.clear();
-        scratch.extend(grid.cells.values().flatten().copied());
+        scratch.extend(grid.cells.values().flatten().map(|e| e.slot));
         scratch.push(slot);
-        rebuild(grid, places, traces, scratch, factor, gaussians);
+        rebuild(grid, nodes, scratch, factor, gaussians);
         return;
     }
-    let cell = cell_of(gaussians[s].mean, grid.edge);
-    let list = grid.cells.entry(cell).or_default();
-    list.push(slot);
-    places[s] = Place::Regular {
-        cell,
-        position: (list.len() - 1) as u32,
-    };
+    let mean = gaussians[s].mean;
+    let key = key_of(cell_of(mean, grid.inverse_edge));
+    let position = grid.push(key, Entry { mean, trace, slot });
+    nodes[s].place = Place::Regular { key, position };
 }
 
 /// Rebuilds a class grid over the regular nodes `regular`: the largest trace is recomputed and
 /// the cell edge set to the query half-width of a node with that trace.
 fn rebuild(
     grid: &mut ClassGrid,
-    places: &mut [Place],
-    traces: &[f64],
+    nodes: &mut [NodeEntry],
     regular: &[u32],
     factor: f64,
     gaussians: &[Gaussian],
 ) {
-    grid.cells.clear();
+    for (_, mut list) in grid.cells.drain() {
+        list.clear();
+        grid.spare.push(list);
+    }
     let max_trace = regular
         .iter()
-        .map(|&k| traces[k as usize])
+        .map(|&k| nodes[k as usize].trace)
         .fold(0.0f64, f64::max);
     grid.max_trace = max_trace;
     grid.built_trace = max_trace;
-    grid.edge = 2.0 * (factor * 2.0 * max_trace).sqrt().max(MIN_CELL);
+    grid.inverse_edge = 1.0 / (2.0 * (factor * 2.0 * max_trace).sqrt()).max(MIN_CELL);
     grid.inserts = 0;
-    for &k in regular {
-        let cell = cell_of(gaussians[k as usize].mean, grid.edge);
-        let list = grid.cells.entry(cell).or_default();
-        list.push(k);
-        places[k as usize] = Place::Regular {
-            cell,
-            position: (list.len() - 1) as u32,
-        };
+    for &slot in regular {
+        let mean = gaussians[slot as usize].mean;
+        let key = key_of(cell_of(mean, grid.inverse_edge));
+        let trace = nodes[slot as usize].trace;
+        let position = grid.push(key, Entry { mean, trace, slot });
+        nodes[slot as usize].place = Place::Regular { key, position };
     }
 }
 

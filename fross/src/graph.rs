@@ -158,6 +158,12 @@ struct Slot {
     inc: Vec<u32>,
     /// Position of this slot in its class list.
     class_position: usize,
+    /// The covariance determinant (cached: the Hellinger distance needs both).
+    determinant: f64,
+    /// Whether the slot is in the current frame's merge queue.
+    queued: bool,
+    /// The node this slot was merged into during the current frame.
+    merged_into: Option<u32>,
 }
 
 /// A read-only view of one live node.
@@ -312,8 +318,6 @@ pub struct SceneGraph {
     options: FrossOptions,
     /// Gaussians by slot (kept apart from the rest for the candidate loop).
     gaussians: Vec<Gaussian>,
-    /// Covariance determinants by slot (cached: the Hellinger distance needs both).
-    determinants: Vec<f64>,
     slots: Vec<Slot>,
     free_slots: BinaryHeap<Reverse<u32>>,
     by_class: KeyMap<u32, Vec<u32>>,
@@ -326,17 +330,11 @@ pub struct SceneGraph {
     live: usize,
     frames: u64,
     queue: Vec<u32>,
-    queued: Vec<bool>,
     new_slots: Vec<u32>,
     triplets: Vec<(u32, u32, u32)>,
-    /// Per slot, the node it was merged into during the current frame ([`NOT_MERGED`] if not).
-    merged_into: Vec<u32>,
     /// Slots merged away during the current frame (to reset `merged_into`).
     merged_slots: Vec<u32>,
 }
-
-/// `merged_into` of a slot not merged away in the current frame.
-const NOT_MERGED: u32 = u32::MAX;
 
 impl SceneGraph {
     /// An empty graph.
@@ -345,7 +343,6 @@ impl SceneGraph {
         Self {
             options,
             gaussians: Vec::new(),
-            determinants: Vec::new(),
             slots: Vec::new(),
             free_slots: BinaryHeap::new(),
             by_class: KeyMap::default(),
@@ -356,10 +353,8 @@ impl SceneGraph {
             live: 0,
             frames: 0,
             queue: Vec::new(),
-            queued: Vec::new(),
             new_slots: Vec::new(),
             triplets: Vec::new(),
-            merged_into: Vec::new(),
             merged_slots: Vec::new(),
         }
     }
@@ -436,7 +431,7 @@ impl SceneGraph {
             self.counts_mut(s, o)[p as usize] += 1;
         }
         for &slot in &self.merged_slots {
-            self.merged_into[slot as usize] = NOT_MERGED;
+            self.slots[slot as usize].merged_into = None;
         }
         self.merged_slots.clear();
         Ok(stats)
@@ -447,11 +442,7 @@ impl SceneGraph {
     fn surviving_slot(&self, mut s: u32) -> u32 {
         // Each step goes to a node that was live when `s` merged into it; a slot merged away is
         // not reused within the frame, so the chain ends.
-        while let Some(&k) = self
-            .merged_into
-            .get(s as usize)
-            .filter(|&&k| k != NOT_MERGED)
-        {
+        while let Some(k) = self.slots.get(s as usize).and_then(|slot| slot.merged_into) {
             s = k;
         }
         s
@@ -465,7 +456,6 @@ impl SceneGraph {
             let slot = self.slots.len() as u32;
             self.slots.push(Slot::default());
             self.gaussians.push(gaussian);
-            self.determinants.push(0.0);
             slot
         };
         let s = slot as usize;
@@ -481,7 +471,7 @@ impl SceneGraph {
         node.class_position = members.len();
         members.push(slot);
         self.gaussians[s] = gaussian;
-        self.determinants[s] = determinant(&gaussian.covariance);
+        self.slots[s].determinant = determinant(&gaussian.covariance);
         self.candidates.insert(slot, class, &self.gaussians);
         self.next_id += 1;
         self.live += 1;
@@ -523,31 +513,25 @@ impl SceneGraph {
     }
 
     fn merge_new_nodes(&mut self, stats: &mut UpdateStats) {
-        if self.queued.len() < self.slots.len() {
-            self.queued.resize(self.slots.len(), false);
-        }
-        if self.merged_into.len() < self.slots.len() {
-            self.merged_into.resize(self.slots.len(), NOT_MERGED);
-        }
         self.queue.clear();
         for &slot in &self.new_slots {
             self.queue.push(slot);
-            self.queued[slot as usize] = true;
+            self.slots[slot as usize].queued = true;
         }
         let threshold = self.options.hellinger_threshold;
         while let Some(i) = self.queue.pop() {
-            self.queued[i as usize] = false;
+            self.slots[i as usize].queued = false;
             let Some((k, distance)) = self.best_candidate(i, stats) else {
                 continue;
             };
             // NaN (degenerate covariances) never merges, as `nan < threshold` is false in numpy.
             if distance < threshold {
                 self.merge(i, k);
-                self.merged_into[i as usize] = k;
+                self.slots[i as usize].merged_into = Some(k);
                 self.merged_slots.push(i);
                 stats.merges += 1;
-                if !self.queued[k as usize] {
-                    self.queued[k as usize] = true;
+                if !self.slots[k as usize].queued {
+                    self.slots[k as usize].queued = true;
                     self.queue.push(k);
                 }
             }
@@ -566,9 +550,9 @@ impl SceneGraph {
         let class = self.slots[i as usize].class;
         let members = self.by_class.get(&class)?;
         let gaussians = &self.gaussians;
-        let determinants = &self.determinants;
+        let slots = &self.slots;
         let gaussian_i = &gaussians[i as usize];
-        let det_i = determinants[i as usize];
+        let det_i = slots[i as usize].determinant;
         let mut best: Option<(u32, f64)> = None;
         // `i` is one of its class's members.
         let candidates = members.len() - 1;
@@ -577,7 +561,7 @@ impl SceneGraph {
                 gaussian_i,
                 det_i,
                 &gaussians[k as usize],
-                determinants[k as usize],
+                slots[k as usize].determinant,
             );
             stats.distance_evaluations += 1;
             let better = match best {
@@ -631,7 +615,7 @@ impl SceneGraph {
         };
         let merged = self.gaussians[iu].merged(weight_i, &self.gaussians[ku], weight_k);
         self.gaussians[ku] = merged;
-        self.determinants[ku] = determinant(&merged.covariance);
+        self.slots[ku].determinant = determinant(&merged.covariance);
         let class = self.slots[ku].class;
         self.candidates.remove(i, class);
         self.candidates.remove(k, class);
@@ -721,15 +705,10 @@ impl SceneGraph {
         slots
             + self.slots.capacity() * size_of::<Slot>()
             + self.gaussians.capacity() * size_of::<Gaussian>()
-            + self.determinants.capacity() * size_of::<f64>()
             + self.free_slots.capacity() * size_of::<u32>()
             + edges
             + classes
-            + self.queued.capacity()
-            + (self.queue.capacity()
-                + self.new_slots.capacity()
-                + self.merged_into.capacity()
-                + self.merged_slots.capacity())
+            + (self.queue.capacity() + self.new_slots.capacity() + self.merged_slots.capacity())
                 * size_of::<u32>()
             + self.triplets.capacity() * size_of::<(u32, u32, u32)>()
     }
