@@ -11,6 +11,17 @@ use crate::spatial::spatial_order;
 /// Triangles per cluster (a culling unit).
 pub(crate) const TRIANGLES_PER_CLUSTER: usize = 512;
 
+/// Triangles per meshlet: a run of consecutive triangles of one cluster (a cluster holds 16),
+/// the unit of visibility between frames and of occlusion culling. Counted on the bench scene
+/// (`docs/cpu-renderer.md`): the triangles of the runs holding a winning pixel are 637,000 per
+/// frame in runs of 512, 396,000 in runs of 32.
+pub(crate) const TRIANGLES_PER_MESHLET: usize = 32;
+
+/// Meshlets per cluster (a cluster's triangles are a whole number of meshlets, the last
+/// cluster's excepted).
+pub(crate) const MESHLETS_PER_CLUSTER: usize = TRIANGLES_PER_CLUSTER / TRIANGLES_PER_MESHLET;
+const _: () = assert!(TRIANGLES_PER_CLUSTER.is_multiple_of(TRIANGLES_PER_MESHLET));
+
 /// Clusters per binning job at most; jobs are the unit of parallel work when binning.
 const CLUSTERS_PER_JOB: usize = 8;
 
@@ -21,6 +32,13 @@ pub(crate) struct Cluster {
     pub triangles: Range<usize>,
     /// Vertices `positions[range]` used by the cluster's triangles (no other cluster uses them).
     pub vertices: Range<usize>,
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+/// The bounding box of a meshlet's triangles.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Meshlet {
     pub min: Vec3,
     pub max: Vec3,
 }
@@ -37,6 +55,8 @@ pub(crate) struct ClusterMesh {
     /// Per triangle: the instance id (semantic mesh) or the source triangle (colour meshes).
     pub payload: Vec<u32>,
     pub clusters: Vec<Cluster>,
+    /// Meshlet `m` holds triangles `m * TRIANGLES_PER_MESHLET ..` (at most that many).
+    pub meshlets: Vec<Meshlet>,
     /// Consecutive clusters binned by one parallel job, with their vertex range.
     pub jobs: Vec<(Range<usize>, Range<usize>)>,
 }
@@ -90,6 +110,22 @@ impl ClusterMesh {
                 max,
             });
         }
+        mesh.meshlets = mesh
+            .triangles
+            .par_chunks(TRIANGLES_PER_MESHLET)
+            .map(|triangles| {
+                let mut meshlet = Meshlet {
+                    min: Vec3::splat(f32::INFINITY),
+                    max: Vec3::splat(f32::NEG_INFINITY),
+                };
+                for &v in triangles.iter().flatten() {
+                    let p = mesh.positions[v as usize];
+                    meshlet.min = meshlet.min.min(p);
+                    meshlet.max = meshlet.max.max(p);
+                }
+                meshlet
+            })
+            .collect();
         let num_clusters = mesh.clusters.len();
         let mut start = 0;
         while start < num_clusters {

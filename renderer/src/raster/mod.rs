@@ -21,10 +21,11 @@
 //!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`.
 //!   When the colour mesh is made of the semantic mesh's triangles (twins: the same corner
 //!   positions in the same order), one pass renders both.
-//! - Per frame, clusters outside the view frustum are skipped, and the others drawn in two
-//!   phases: those that won pixels in the renderer's last frame, then the rest unless certainly
-//!   hidden behind the first phase's depth (`occlusion.rs`; the frame is the same bit for bit).
-//!   The vertices of the drawn clusters are transformed with the same f32 `clip_from_world` as
+//! - Per frame, clusters outside the view frustum are skipped, and the meshlets (runs of 32
+//!   triangles) of the others drawn in two phases: those that won pixels in the renderer's last
+//!   frame, then the rest unless outside the frustum or certainly hidden behind the first
+//!   phase's depth (`occlusion.rs`; the frame is the same bit for bit). The vertices of the
+//!   clusters holding drawn meshlets are transformed (once per frame) with the same f32 `clip_from_world` as
 //!   the vertex shader, snapped to 1/256 pixel (as lavapipe does) and their triangles set up
 //!   (fixed-point edges, the plane of 1 / z), in parallel jobs of consecutive clusters.
 //!   Triangles reaching behind the near plane or far outside the image are clipped first. A
@@ -55,7 +56,7 @@ use crate::ptex::ToneMapping;
 use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFrame};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clusters::{ClusterMesh, TRIANGLES_PER_CLUSTER, TwinOrder};
+use clusters::{ClusterMesh, MESHLETS_PER_CLUSTER, TRIANGLES_PER_MESHLET, TwinOrder};
 use occlusion::{DepthTiles, Occlusion};
 use rasterize::{BandArea, Single, Twins, rasterize_band};
 use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
@@ -193,23 +194,32 @@ impl CpuScene {
     }
 }
 
-/// Per-frame state of one mesh: its screen vertices, the clusters in the frustum and those a
-/// phase draws, bins (reused), and which clusters held a winning pixel in the last frame (the
-/// first phase of the next one; `occlusion.rs`).
+/// Per-frame state of one mesh: its screen vertices, the clusters in the frustum, the meshlets
+/// a phase draws and their clusters, bins (reused), and which meshlets held a winning pixel in
+/// the last frame (the first phase of the next one; `occlusion.rs`).
 #[derive(Debug, Default)]
 struct PassState {
     screen: Vec<ScreenVertex>,
     in_frustum: Vec<bool>,
+    /// Per meshlet: drawn by the current phase.
     selected: Vec<bool>,
+    /// Per cluster: holds a meshlet of the current phase.
+    selected_clusters: Vec<bool>,
+    /// Per cluster: its vertices were transformed by the first phase of this frame.
+    transformed: Vec<bool>,
     bins: Vec<JobBins>,
+    /// Per meshlet: held a winning pixel in the last frame.
     drawn: Vec<AtomicBool>,
     /// Whether `drawn` describes a frame of this mesh (else the first phase draws everything).
     has_history: bool,
-    /// Clusters in the frustum left out of the last frame as hidden (for tests and profiles).
+    /// Meshlets in the frustum left out of the last frame as hidden (for tests and profiles).
     hidden: usize,
 }
 
-/// Which clusters in the frustum a phase draws.
+/// The view frustum's planes ([`CameraView::frustum_planes`]).
+type FrustumPlanes = [(glam::DVec3, f64); 6];
+
+/// Which meshlets in the frustum a phase draws.
 #[derive(Clone, Copy)]
 enum Phase<'a> {
     /// Those that held a winning pixel in the last frame (all without one).
@@ -220,18 +230,17 @@ enum Phase<'a> {
 
 impl PassState {
     /// The clusters of `mesh` in the view frustum.
-    fn cull(&mut self, mesh: &ClusterMesh, view: &CameraView) {
-        let planes = view.frustum_planes();
+    fn cull(&mut self, mesh: &ClusterMesh, planes: &FrustumPlanes) {
         self.in_frustum.clear();
         self.in_frustum.extend(
             mesh.clusters
                 .iter()
-                .map(|c| !crate::view::box_outside(&planes, c.min, c.max, CULL_PADDING)),
+                .map(|c| !crate::view::box_outside(planes, c.min, c.max, CULL_PADDING)),
         );
-        if self.drawn.len() != mesh.clusters.len() {
+        if self.drawn.len() != mesh.meshlets.len() {
             self.drawn.clear();
             self.drawn
-                .resize_with(mesh.clusters.len(), || AtomicBool::new(false));
+                .resize_with(mesh.meshlets.len(), || AtomicBool::new(false));
             self.has_history = false;
         }
     }
@@ -240,36 +249,54 @@ impl PassState {
     fn bin(
         &mut self,
         mesh: &ClusterMesh,
+        planes: &FrustumPlanes,
         projection: &Projection,
         target: Target,
         num_bands: usize,
         phase: Phase<'_>,
     ) -> usize {
         let history = self.has_history;
-        let mut hidden = 0;
-        self.selected.clear();
-        self.selected.extend(
-            mesh.clusters
-                .iter()
-                .zip(&self.in_frustum)
-                .zip(&self.drawn)
-                .map(|((cluster, &in_frustum), drawn)| {
+        // Per meshlet, in parallel cluster by cluster: inside the frustum (the cluster's box,
+        // then the meshlet's), and the phase's rule.
+        self.selected.resize(mesh.meshlets.len(), false);
+        let hidden: usize = mesh
+            .meshlets
+            .par_chunks(MESHLETS_PER_CLUSTER)
+            .zip(self.selected.par_chunks_mut(MESHLETS_PER_CLUSTER))
+            .zip(self.drawn.par_chunks(MESHLETS_PER_CLUSTER))
+            .zip(self.in_frustum.par_iter())
+            .map(|(((meshlets, selected), drawn), &in_frustum)| {
+                let mut hidden = 0;
+                for ((meshlet, selected), drawn) in meshlets.iter().zip(selected).zip(drawn) {
                     let drawn = drawn.load(Ordering::Relaxed);
-                    in_frustum
+                    let candidate = in_frustum
                         && match phase {
                             Phase::First => !history || drawn,
-                            Phase::Second(occlusion) => {
-                                let candidate = history && !drawn;
-                                let hide = candidate && occlusion.hidden(cluster.min, cluster.max);
-                                hidden += usize::from(hide);
-                                candidate && !hide
-                            }
+                            Phase::Second(_) => history && !drawn,
                         }
-                }),
-        );
+                        && !crate::view::box_outside(
+                            planes,
+                            meshlet.min,
+                            meshlet.max,
+                            CULL_PADDING,
+                        );
+                    let hide = candidate
+                        && matches!(phase, Phase::Second(o) if o.hidden(meshlet.min, meshlet.max));
+                    hidden += usize::from(hide);
+                    *selected = candidate && !hide;
+                }
+                hidden
+            })
+            .sum();
         if matches!(phase, Phase::Second(_)) {
             self.hidden = hidden;
         }
+        self.selected_clusters.clear();
+        self.selected_clusters.extend(
+            self.selected
+                .chunks(MESHLETS_PER_CLUSTER)
+                .map(|m| m.iter().any(|&s| s)),
+        );
         let count = self.selected.iter().filter(|&&s| s).count();
         self.screen
             .resize(mesh.positions.len(), ScreenVertex::default());
@@ -281,19 +308,27 @@ impl PassState {
             slices.push(slice);
             rest = tail;
         }
-        let selected = &self.selected;
+        let first = matches!(phase, Phase::First);
+        let selection = setup::Selection {
+            clusters: &self.selected_clusters,
+            meshlets: &self.selected,
+            transformed: (!first).then_some(&self.transformed[..]),
+        };
         slices
             .into_par_iter()
             .zip(self.bins.par_iter_mut())
             .enumerate()
             .for_each(|(job, (screen, bins))| {
                 bins.clear(num_bands);
-                setup::bin_job(mesh, job, selected, screen, bins, projection, target);
+                setup::bin_job(mesh, job, &selection, screen, bins, projection, target);
             });
+        if first {
+            self.transformed.clone_from(&self.selected_clusters);
+        }
         count
     }
 
-    /// Forgets which clusters won pixels, before the winners of this frame are recorded.
+    /// Forgets which meshlets won pixels, before the winners of this frame are recorded.
     fn start_recording(&mut self) {
         for drawn in &self.drawn {
             drawn.store(false, Ordering::Relaxed);
@@ -301,17 +336,17 @@ impl PassState {
         self.has_history = true;
     }
 
-    /// Records the clusters of the winners `triangles` (drawing orders) of pixels with
+    /// Records the meshlets of the winners `triangles` (drawing orders) of pixels with
     /// `inv_w > 0`.
     fn record(&self, inv_w: &[f32], triangles: &[u32]) {
         let mut last = usize::MAX;
         for (&z, &t) in inv_w.iter().zip(triangles) {
-            let cluster = t as usize / TRIANGLES_PER_CLUSTER;
-            if z > 0.0 && cluster != last {
-                if let Some(drawn) = self.drawn.get(cluster) {
+            let meshlet = t as usize / TRIANGLES_PER_MESHLET;
+            if z > 0.0 && meshlet != last {
+                if let Some(drawn) = self.drawn.get(meshlet) {
                     drawn.store(true, Ordering::Relaxed);
                 }
-                last = cluster;
+                last = meshlet;
             }
         }
     }
@@ -349,10 +384,10 @@ impl CpuRenderer {
         })
     }
 
-    /// Clusters of the semantic and the colour mesh in the frustum that the last frame left
+    /// Meshlets of the semantic and the colour mesh in the frustum that the last frame left
     /// out as hidden behind its first phase (`occlusion.rs`).
     #[cfg(test)]
-    pub(crate) fn hidden_clusters(&self) -> usize {
+    pub(crate) fn hidden_meshlets(&self) -> usize {
         self.semantic.hidden + self.color.hidden
     }
 
@@ -445,17 +480,19 @@ impl CpuRenderer {
         let inv_far = projection.inv_far;
 
         // Phase 1: the clusters that won pixels in the last frame, then each band's depth tiles.
-        semantic.cull(&scene.semantic, view);
+        let planes = view.frustum_planes();
+        semantic.cull(&scene.semantic, &planes);
         semantic.bin(
             &scene.semantic,
+            &planes,
             &projection,
             target,
             num_bands,
             Phase::First,
         );
         if let Some(mesh) = color_pass {
-            color.cull(mesh, view);
-            color.bin(mesh, &projection, target, num_bands, Phase::First);
+            color.cull(mesh, &planes);
+            color.bin(mesh, &planes, &projection, target, num_bands, Phase::First);
         }
         let tiles = semantic_tiles.reset(width, num_bands, BAND_ROWS);
         let tiles_of_color = color_tiles.reset(
@@ -492,6 +529,7 @@ impl CpuRenderer {
         };
         let mut drawn_second = semantic.bin(
             &scene.semantic,
+            &planes,
             &projection,
             Target {
                 occluders: Some(semantic_tiles),
@@ -504,6 +542,7 @@ impl CpuRenderer {
         if let Some(mesh) = color_pass {
             drawn_second += color.bin(
                 mesh,
+                &planes,
                 &projection,
                 Target {
                     occluders: Some(color_tiles),

@@ -1,16 +1,17 @@
 //! Occlusion culling between two rasterisation phases, exact by construction of the depth test.
 //!
-//! Phase 1 rasterises the clusters that held a winning pixel in the previous frame (all of them
-//! on a first frame); each band then records, per tile of [`TILE_COLUMNS`] x `BAND_ROWS` pixels,
-//! the least 1 / w of its pixels (0 when a pixel is still empty). Phase 2 rasterises the other
-//! clusters in the frustum unless a cluster is certainly hidden: every fragment it could make
-//! has a 1 / w below the tile minimum of every tile its screen rectangle touches, so it loses
-//! the depth test at every pixel whatever the phase-1 triangles there (the final 1 / w of a
-//! pixel is never below its phase-1 value). Since the depth test keeps the greatest 1 / w and of
-//! those the earliest drawn whatever the order of the fragments, splitting the clusters into two
-//! phases and leaving out hidden ones gives the frame bit for bit.
+//! Phase 1 rasterises the meshlets (runs of 32 triangles) that held a winning pixel in the
+//! previous frame (all of them on a first frame); each band then records, per tile of
+//! [`TILE_COLUMNS`] x `BAND_ROWS` pixels, the least 1 / w of its pixels (0 when a pixel is still
+//! empty). Phase 2 rasterises the other meshlets in the frustum unless a meshlet is certainly
+//! hidden: every fragment it could make has a 1 / w below the tile minimum of every tile its
+//! screen rectangle touches, so it loses the depth test at every pixel whatever the phase-1
+//! triangles there (the final 1 / w of a pixel is never below its phase-1 value). Since the
+//! depth test keeps the greatest 1 / w and of those the earliest drawn whatever the order of the
+//! fragments, splitting the meshlets into two phases and leaving out hidden ones gives the frame
+//! bit for bit.
 //!
-//! The bound on a cluster's fragments: the camera z of its (padded) bounding box, least at a
+//! The bound on a meshlet's fragments: the camera z of its (padded) bounding box, least at a
 //! corner since z is affine, gives the greatest 1 / w of any point of its triangles. A fragment's
 //! 1 / w comes from the plane through the unsnapped corners evaluated at a pixel centre inside
 //! the snapped triangle, so it can exceed the corners' values by the plane's slope times the
@@ -18,17 +19,17 @@
 //! relative margin [`MARGIN`]: for a plane at distance `c` from the camera centre the slope is at
 //! most `1 / (f c)` per pixel (`f` the focal length in pixels), so the margin fails only for a
 //! triangle whose plane passes within `0.0028 / (f MARGIN (1 / w))` of the camera centre: 4 um
-//! at f = 480 px for a cluster 10 m away (`docs/cpu-renderer.md`, "Occlusion culling").
+//! at f = 480 px for a surface 10 m away (`docs/cpu-renderer.md`, "Occlusion culling").
 
 use glam::{DMat4, DVec4, Vec3};
 
 /// Columns of a depth tile (its rows are a band's).
 pub(crate) const TILE_COLUMNS: usize = 16;
 
-/// Relative margin on a cluster's greatest 1 / w before it is compared with the tiles.
+/// Relative margin on a meshlet's greatest 1 / w before it is compared with the tiles.
 const MARGIN: f64 = 1.0 / 64.0;
 
-/// Padding of the cluster boxes, metres, for the f32 rounding of the vertex transform.
+/// Padding of the meshlet boxes, metres, for the f32 rounding of the vertex transform.
 const PADDING: f64 = 1e-3;
 
 /// Per band, per tile of `TILE_COLUMNS` columns: the least 1 / w of the tile's pixels after
@@ -88,7 +89,7 @@ pub(crate) struct Occlusion<'a> {
 }
 
 impl Occlusion<'_> {
-    /// Whether the cluster with bounding box `min`, `max` is certainly hidden by the phase-1
+    /// Whether the meshlet with bounding box `min`, `max` is certainly hidden by the phase-1
     /// depth (see the module's text); `false` when any corner is nearer than the near plane.
     pub(crate) fn hidden(&self, min: Vec3, max: Vec3) -> bool {
         let (min, max) = (min.as_dvec3() - PADDING, max.as_dvec3() + PADDING);

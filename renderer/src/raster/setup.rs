@@ -3,7 +3,7 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
-use super::clusters::ClusterMesh;
+use super::clusters::{ClusterMesh, TRIANGLES_PER_MESHLET};
 use super::occlusion::DepthTiles;
 
 /// Sub-pixel precision: 8 bits (1/256 pixel), as Mesa's llvmpipe/lavapipe snaps vertices.
@@ -410,13 +410,21 @@ fn push_clipped(
     }
 }
 
-/// Transforms the vertices of the visible clusters of one job into `screen` (the job's vertex
-/// range) and bins their triangles, each with its index in the cluster mesh (its drawing order)
-/// as payload.
+/// What a phase draws: per cluster whether it holds a drawn meshlet, per meshlet whether it is
+/// drawn, and in the second phase the clusters whose vertices the first phase transformed.
+pub(crate) struct Selection<'a> {
+    pub clusters: &'a [bool],
+    pub meshlets: &'a [bool],
+    pub transformed: Option<&'a [bool]>,
+}
+
+/// Transforms the vertices of the selected clusters of one job into `screen` (the job's vertex
+/// range; unless already transformed this frame) and bins the triangles of their selected
+/// meshlets, each with its index in the cluster mesh (its drawing order) as payload.
 pub(crate) fn bin_job(
     mesh: &ClusterMesh,
     job: usize,
-    visible: &[bool],
+    selection: &Selection,
     screen: &mut [ScreenVertex],
     bins: &mut JobBins,
     projection: &Projection,
@@ -425,29 +433,52 @@ pub(crate) fn bin_job(
     let (clusters, vertices) = &mesh.jobs[job];
     let base = vertices.start;
     for c in clusters.clone() {
-        if !visible[c] {
+        if !selection.clusters[c] {
             continue;
         }
         let cluster = &mesh.clusters[c];
-        for v in cluster.vertices.clone() {
-            screen[v - base] = projection.vertex(mesh.positions[v]);
+        if !selection.transformed.is_some_and(|t| t[c]) {
+            for v in cluster.vertices.clone() {
+                screen[v - base] = projection.vertex(mesh.positions[v]);
+            }
         }
-        for t in cluster.triangles.clone() {
-            let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
-            let payload = t as u32;
-            if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
-                push_triangle(
-                    bins,
-                    [a.fx, b.fx, c.fx],
-                    [a.fy, b.fy, c.fy],
-                    [a.inv_w, b.inv_w, c.inv_w],
-                    [(a.sx, a.sy), (b.sx, b.sy), (c.sx, c.sy)],
-                    payload,
-                    target,
-                );
-            } else if a.w >= projection.near || b.w >= projection.near || c.w >= projection.near {
-                push_clipped(bins, [a, b, c], payload, projection, target);
+        for (m, triangles) in meshlets_of(cluster.triangles.clone()) {
+            if !selection.meshlets[m] {
+                continue;
+            }
+            for t in triangles {
+                let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
+                let payload = t as u32;
+                if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
+                    push_triangle(
+                        bins,
+                        [a.fx, b.fx, c.fx],
+                        [a.fy, b.fy, c.fy],
+                        [a.inv_w, b.inv_w, c.inv_w],
+                        [(a.sx, a.sy), (b.sx, b.sy), (c.sx, c.sy)],
+                        payload,
+                        target,
+                    );
+                } else if a.w >= projection.near || b.w >= projection.near || c.w >= projection.near
+                {
+                    push_clipped(bins, [a, b, c], payload, projection, target);
+                }
             }
         }
     }
+}
+
+/// The meshlets of a cluster's triangle range: (meshlet index, its triangles).
+fn meshlets_of(
+    triangles: std::ops::Range<usize>,
+) -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+    triangles
+        .clone()
+        .step_by(TRIANGLES_PER_MESHLET)
+        .map(move |start| {
+            (
+                start / TRIANGLES_PER_MESHLET,
+                start..(start + TRIANGLES_PER_MESHLET).min(triangles.end),
+            )
+        })
 }

@@ -336,10 +336,10 @@ fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
             };
             let view = CameraView::with_habitat_clip(k, pose);
             let a = along_path.render(scene, &view, outputs).expect("render");
-            hidden += along_path.hidden_clusters();
+            hidden += along_path.hidden_meshlets();
             let mut fresh = CpuRenderer::new(k.width, k.height).expect("valid size");
             let b = fresh.render(scene, &view, outputs).expect("render");
-            assert_eq!(fresh.hidden_clusters(), 0, "no history, nothing left out");
+            assert_eq!(fresh.hidden_meshlets(), 0, "no history, nothing left out");
             assert_same_frames(&a, &b, &format!("{what}, step {step}"));
         }
         assert!(hidden > 0, "{what}: no cluster was left out");
