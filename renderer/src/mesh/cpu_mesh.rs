@@ -39,11 +39,24 @@ pub struct MeshBounds {
 impl MeshBounds {
     /// The bounds of `points`, `None` if there are none.
     pub fn from_points(points: &[Vec3]) -> Option<Self> {
-        let first = *points.first()?;
-        let (min, max) = points
-            .iter()
-            .fold((first, first), |(min, max), &p| (min.min(p), max.max(p)));
+        Self::enclosing(points.iter().copied())
+    }
+
+    /// The bounds of the points `points` yields, `None` if it yields none.
+    pub fn enclosing(points: impl IntoIterator<Item = Vec3>) -> Option<Self> {
+        let mut points = points.into_iter();
+        let first = points.next()?;
+        let (min, max) = points.fold((first, first), |(min, max), p| (min.min(p), max.max(p)));
         Some(Self { min, max })
+    }
+
+    /// The smallest box holding both boxes.
+    #[must_use]
+    pub fn union(self, other: Self) -> Self {
+        Self {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
     }
 
     /// Centre of the box.

@@ -74,12 +74,7 @@ impl ReplicaQuadMesh {
 
     /// Bounding box of the vertex positions, `None` without vertices.
     pub fn bounds(&self) -> Option<MeshBounds> {
-        let first = Vec3::from_array(*self.positions.first()?);
-        let (min, max) = self.positions.iter().fold((first, first), |(min, max), p| {
-            let p = Vec3::from_array(*p);
-            (min.min(p), max.max(p))
-        });
-        Some(MeshBounds { min, max })
+        MeshBounds::enclosing(self.positions.iter().map(|&p| Vec3::from_array(p)))
     }
 
     /// The centroid (mean of the four corners, summed in f64) of every quad, in file order.

@@ -6,6 +6,7 @@ use std::ops::Range;
 use glam::Vec3;
 use rayon::prelude::*;
 
+use crate::mesh::MeshBounds;
 use crate::spatial::spatial_order;
 
 /// Triangles per cluster (a culling unit).
@@ -32,15 +33,8 @@ pub(crate) struct Cluster {
     pub triangles: Range<usize>,
     /// Vertices `positions[range]` used by the cluster's triangles (no other cluster uses them).
     pub vertices: Range<usize>,
-    pub min: Vec3,
-    pub max: Vec3,
-}
-
-/// The bounding box of a meshlet's triangles.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Meshlet {
-    pub min: Vec3,
-    pub max: Vec3,
+    /// The union of its meshlets' boxes.
+    pub bounds: MeshBounds,
 }
 
 /// A triangle mesh in cluster order: every cluster owns a contiguous range of triangles and of
@@ -55,8 +49,9 @@ pub(crate) struct ClusterMesh {
     /// Per triangle: the instance id (semantic mesh) or the source triangle (colour meshes).
     pub payload: Vec<u32>,
     pub clusters: Vec<Cluster>,
-    /// Meshlet `m` holds triangles `m * TRIANGLES_PER_MESHLET ..` (at most that many).
-    pub meshlets: Vec<Meshlet>,
+    /// The box of meshlet `m`, which holds triangles `m * TRIANGLES_PER_MESHLET ..` (at most
+    /// that many).
+    pub meshlets: Vec<MeshBounds>,
     /// Consecutive clusters binned by one parallel job, with their vertex range.
     pub jobs: Vec<(Range<usize>, Range<usize>)>,
 }
@@ -79,19 +74,16 @@ impl ClusterMesh {
             payload: Vec::with_capacity(order.len()),
             ..Self::default()
         };
+        let mut ranges = Vec::with_capacity(order.len().div_ceil(TRIANGLES_PER_CLUSTER));
         for (c, chunk) in order.chunks(TRIANGLES_PER_CLUSTER).enumerate() {
             let c = c as u32;
             let first_triangle = mesh.triangles.len();
             let first_vertex = mesh.positions.len();
-            let mut min = Vec3::splat(f32::INFINITY);
-            let mut max = Vec3::splat(f32::NEG_INFINITY);
             for &t in chunk {
                 let triangle = corners(t).map(|v| {
                     let slot = &mut local[v as usize];
                     if slot.0 != c {
                         let p = positions[v as usize];
-                        min = min.min(p);
-                        max = max.max(p);
                         *slot = (c, mesh.positions.len() as u32);
                         mesh.positions.push(p);
                         if let Some(colors) = colors {
@@ -103,27 +95,35 @@ impl ClusterMesh {
                 mesh.triangles.push(triangle);
                 mesh.payload.push(payload(t));
             }
-            mesh.clusters.push(Cluster {
-                triangles: first_triangle..mesh.triangles.len(),
-                vertices: first_vertex..mesh.positions.len(),
-                min,
-                max,
-            });
+            ranges.push((
+                first_triangle..mesh.triangles.len(),
+                first_vertex..mesh.positions.len(),
+            ));
         }
+        // A chunk of triangles has corners, so every box exists.
+        let empty = MeshBounds {
+            min: Vec3::splat(f32::INFINITY),
+            max: Vec3::splat(f32::NEG_INFINITY),
+        };
         mesh.meshlets = mesh
             .triangles
             .par_chunks(TRIANGLES_PER_MESHLET)
             .map(|triangles| {
-                let mut meshlet = Meshlet {
-                    min: Vec3::splat(f32::INFINITY),
-                    max: Vec3::splat(f32::NEG_INFINITY),
-                };
-                for &v in triangles.iter().flatten() {
-                    let p = mesh.positions[v as usize];
-                    meshlet.min = meshlet.min.min(p);
-                    meshlet.max = meshlet.max.max(p);
+                let corners = triangles.iter().flatten();
+                MeshBounds::enclosing(corners.map(|&v| mesh.positions[v as usize])).unwrap_or(empty)
+            })
+            .collect();
+        mesh.clusters = ranges
+            .into_iter()
+            .map(|(triangles, vertices)| {
+                let meshlets = &mesh.meshlets[triangles.start / TRIANGLES_PER_MESHLET
+                    ..triangles.end.div_ceil(TRIANGLES_PER_MESHLET)];
+                let bounds = meshlets.iter().copied().reduce(MeshBounds::union);
+                Cluster {
+                    triangles,
+                    vertices,
+                    bounds: bounds.unwrap_or(empty),
                 }
-                meshlet
             })
             .collect();
         let num_clusters = mesh.clusters.len();

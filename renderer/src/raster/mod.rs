@@ -233,9 +233,9 @@ impl PassState {
     fn cull(&mut self, mesh: &ClusterMesh, planes: &FrustumPlanes) {
         self.in_frustum.clear();
         self.in_frustum.extend(
-            mesh.clusters
-                .iter()
-                .map(|c| !crate::view::box_outside(planes, c.min, c.max, CULL_PADDING)),
+            mesh.clusters.iter().map(|c| {
+                !crate::view::box_outside(planes, c.bounds.min, c.bounds.max, CULL_PADDING)
+            }),
         );
         if self.drawn.len() != mesh.meshlets.len() {
             self.drawn.clear();
@@ -245,7 +245,7 @@ impl PassState {
         }
     }
 
-    /// Selects the clusters of `phase` and bins them; returns how many were selected.
+    /// Selects the meshlets of `phase` and bins them; returns how many were selected.
     fn bin(
         &mut self,
         mesh: &ClusterMesh,
@@ -479,7 +479,7 @@ impl CpuRenderer {
         let band_len = BAND_ROWS * width;
         let inv_far = projection.inv_far;
 
-        // Phase 1: the clusters that won pixels in the last frame, then each band's depth tiles.
+        // Phase 1: the meshlets that won pixels in the last frame, then each band's depth tiles.
         let planes = view.frustum_planes();
         semantic.cull(&scene.semantic, &planes);
         semantic.bin(
@@ -519,7 +519,7 @@ impl CpuRenderer {
         });
         drop(bands);
 
-        // Phase 2: the other clusters in the frustum, unless hidden behind phase 1's depth.
+        // Phase 2: the other meshlets in the frustum, unless hidden behind phase 1's depth.
         let occlusion = |tiles| Occlusion {
             clip_from_world: projection.clip_from_world.as_dmat4(),
             width: self.width,
