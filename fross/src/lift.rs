@@ -583,6 +583,25 @@ mod tests {
         }
     }
 
+    /// A frame at the identity pose with [`intrinsics`] and a 192 x 144 depth image.
+    fn frame<'a>(
+        objects: &'a [FrameObject],
+        relationships: &'a [FrameRelationship],
+        depth: &'a [f64],
+    ) -> Frame<'a> {
+        Frame {
+            objects,
+            relationships,
+            depth: DepthImage {
+                width: 192,
+                height: 144,
+                depth_meters: depth,
+            },
+            pose: Pose::IDENTITY,
+            intrinsics: intrinsics(),
+        }
+    }
+
     #[test]
     fn the_integer_central_half_is_the_real_number_rule() {
         // The rule of docs/fross-spec.md section 2, in f64: trunc(c -+ s/4).
@@ -631,17 +650,7 @@ mod tests {
                     predicate: j,
                 })
                 .collect();
-            let frame = Frame {
-                objects: &objects,
-                relationships: &relationships,
-                depth: DepthImage {
-                    width: 192,
-                    height: 144,
-                    depth_meters: &depth,
-                },
-                pose: Pose::IDENTITY,
-                intrinsics: intrinsics(),
-            };
+            let frame = frame(&objects, &relationships, &depth);
             let lifted = lift_frame(&frame, JacobianMode::Published, SampleCountMode::Real);
             assert_eq!(lifted.objects.len(), count - count.div_ceil(3), "{count}");
             let expected: Vec<FrameRelationship> = (0..count as u32 - 1)
@@ -710,17 +719,8 @@ mod tests {
         // Before clipping, a 2e9 x 2e9 box sampled (1e9 / 50)^2 = 4e14 points.
         let depth = vec![1.0; 192 * 144];
         let object = FrameObject::from_corners(0, [-1e9, -1e9, 1e9, 1e9]);
-        let frame = Frame {
-            objects: &[object],
-            relationships: &[],
-            depth: DepthImage {
-                width: 192,
-                height: 144,
-                depth_meters: &depth,
-            },
-            pose: Pose::IDENTITY,
-            intrinsics: intrinsics(),
-        };
+        let objects = [object];
+        let frame = frame(&objects, &[], &depth);
         for mode in [SampleCountMode::Real, SampleCountMode::Published] {
             let lifted = lift_frame(&frame, JacobianMode::Published, mode);
             assert_eq!(lifted.objects.len(), 1);

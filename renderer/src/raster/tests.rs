@@ -299,8 +299,8 @@ fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
     // A finely cut back wall (z = 3, 2 x 48 x 48 triangles: nine clusters), a near occluder over
     // the left 60 of 96 columns (z = 1.2) and the jumble of overlapping quads (ties in depth):
     // rendering a path with one renderer (each frame's first phase is the last frame's winning
-    // clusters, the rest tested against its depth tiles) must give what a fresh renderer (no
-    // history: everything drawn) gives, bit for bit, while some clusters are left out.
+    // meshlets, the rest tested against its depth tiles) must give what a fresh renderer (no
+    // history: everything drawn) gives, bit for bit, while some meshlets are left out.
     let k = hfov_90(96, 64);
     let mut mesh = jumble(200);
     grid(&mut mesh, &k, (-20.0, 116.0), (-20.0, 84.0), 3.0, 48);
@@ -342,18 +342,18 @@ fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
             assert_eq!(fresh.hidden_meshlets(), 0, "no history, nothing left out");
             assert_same_frames(&a, &b, &format!("{what}, step {step}"));
         }
-        assert!(hidden > 0, "{what}: no cluster was left out");
+        assert!(hidden > 0, "{what}: no meshlet was left out");
     }
 }
 
 #[test]
 fn a_surface_revealed_between_frames_is_drawn() {
     // A back wall of two triangles (z = 3) fills the view; a finely cut patch (z = 2.5, 40 x 40
-    // quads: several clusters) is hidden behind a near card (z = 1) in the first view. Moving the
-    // camera 0.5 m sideways shifts the card by f t / z = 24 pixels and the patch by 9.6, so a
-    // strip of the patch appears in front of the wall. The patch's clusters won no pixel in the
-    // first frame and the wall (first phase) covers their tiles, so only the depth bound keeps
-    // them: the second frame must equal a fresh render (where the strip is visible).
+    // quads: several clusters, 100 meshlets) is hidden behind a near card (z = 1) in the first
+    // view. Moving the camera 0.5 m sideways shifts the card by f t / z = 24 pixels and the patch
+    // by 9.6, so a strip of the patch appears in front of the wall. The patch's meshlets won no
+    // pixel in the first frame and the wall (first phase) covers their tiles, so only the depth
+    // bound keeps them: the second frame must equal a fresh render (where the strip is visible).
     let k = hfov_90(96, 64);
     let mut mesh = CpuMesh::default();
     rect(&mut mesh, &k, (-200.0, 300.0), (-200.0, 300.0), 3.0, 1);
