@@ -146,7 +146,7 @@ struct ClassGrid {
 pub(crate) struct CandidateIndex {
     /// `4 L (1 + MARGIN)`, or `None` when nothing is pruned.
     radius_factor: Option<f64>,
-    /// Per slot: its trace and place (one array, so that a node costs one page in the TLB).
+    /// Per slot: its trace and place (one array: one cache line per node, not two).
     nodes: Vec<NodeEntry>,
     grids: KeyMap<u32, ClassGrid>,
     scratch: Vec<u32>,
