@@ -50,6 +50,12 @@
 //! at most 24 nodes has no grid: its query scans the class with the pair test, and its
 //! insertions and removals cost one trace; the grid is built from the class's nodes by the
 //! first query after the class outgrows that.
+//!
+//! Three things keep a re-detection (a new node that merges into an existing one at once) cheap
+//! in a class with a grid: the frame's new nodes wait in a pending list that the class's queries
+//! also scan, and enter the grid only if they survive the frame; the merge survivor is rewritten
+//! in place when it stays in its cell; and a query visits only the cells inside the box of
+//! occupied cell coordinates.
 
 use crate::gaussian::Gaussian;
 use crate::hashing::KeyMap;
@@ -92,6 +98,9 @@ enum Place {
     Regular { key: CellKey, position: u32 },
     /// In the irregular list of its class's grid.
     Irregular { position: u32 },
+    /// Added by the current frame to a class that has a grid, not in the grid yet: at
+    /// `position` in the index's pending list until [`CandidateIndex::insert_pending`].
+    Pending { position: u32 },
 }
 
 /// Per slot: the trace of a regular node (NaN for an irregular one; stale for free slots) and
@@ -133,6 +142,11 @@ struct ClassGrid {
     inserts: usize,
     regular: usize,
     cells: KeyMap<CellKey, Vec<Entry>>,
+    /// The box of cell coordinates of every insertion since the grid was built (it never
+    /// shrinks before a rebuild): queries visit only the cells inside it. A room's nodes fill
+    /// one or two cells in height, so a query's cube would otherwise look up many empty cells
+    /// above and below (docs/fross-performance.md section 4).
+    occupied: [[i64; 3]; 2],
     irregular: Vec<u32>,
     /// Emptied cell lists, reused by new cells (no allocation when a node moves between cells
     /// or the grid is rebuilt).
@@ -149,6 +163,10 @@ pub(crate) struct CandidateIndex {
     /// Per slot: its trace and place (one array: one cache line per node, not two).
     nodes: Vec<NodeEntry>,
     grids: KeyMap<u32, ClassGrid>,
+    /// The current frame's new nodes of classes with a grid, (class, slot): queries scan them
+    /// besides the grid. Most new nodes are re-detections that merge at once, so they are
+    /// never inserted into a grid and removed again (docs/fross-performance.md section 4).
+    pending: Vec<(u32, u32)>,
     scratch: Vec<u32>,
 }
 
@@ -213,15 +231,22 @@ fn key_of(cell: [i64; 3]) -> CellKey {
 }
 
 impl ClassGrid {
-    /// Appends `entry` to the list of cell `key` (a spare list for a new cell).
-    fn push(&mut self, key: CellKey, entry: Entry) -> u32 {
+    /// Appends `entry` to the list of cell `cell`, whose key is returned with the entry's
+    /// position (a spare list for a new cell).
+    fn push(&mut self, cell: [i64; 3], entry: Entry) -> (CellKey, u32) {
+        let [lo, hi] = &mut self.occupied;
+        for a in 0..3 {
+            lo[a] = lo[a].min(cell[a]);
+            hi[a] = hi[a].max(cell[a]);
+        }
+        let key = key_of(cell);
         let spare = &mut self.spare;
         let list = self
             .cells
             .entry(key)
             .or_insert_with(|| spare.pop().unwrap_or_default());
         list.push(entry);
-        (list.len() - 1) as u32
+        (key, (list.len() - 1) as u32)
     }
 }
 
@@ -238,6 +263,7 @@ impl CandidateIndex {
             radius_factor,
             nodes: Vec::new(),
             grids: KeyMap::default(),
+            pending: Vec::new(),
             scratch: Vec::new(),
         }
     }
@@ -279,20 +305,103 @@ impl CandidateIndex {
         }
     }
 
+    /// Adds a node of the current frame: like [`Self::insert`], except that in a class with a
+    /// grid the node waits in the pending list (found by every query of its class) until
+    /// [`Self::insert_pending`], which the graph calls once the frame's merges are done.
+    pub(crate) fn insert_new(&mut self, slot: u32, class: u32, gaussians: &[Gaussian]) {
+        if self.radius_factor.is_none() {
+            return;
+        }
+        let s = slot as usize;
+        if self.nodes.len() <= s {
+            self.nodes.resize(s + 1, NodeEntry::default());
+        }
+        let place = if self.grids.contains_key(&class) {
+            self.pending.push((class, slot));
+            Place::Pending {
+                position: (self.pending.len() - 1) as u32,
+            }
+        } else {
+            Place::Absent
+        };
+        self.nodes[s] = NodeEntry {
+            trace: regular_trace(&gaussians[s]).unwrap_or(f64::NAN),
+            place,
+        };
+    }
+
+    /// Moves the pending nodes (those of the frame still live) into their class grids.
+    pub(crate) fn insert_pending(&mut self, gaussians: &[Gaussian]) {
+        let Some(factor) = self.radius_factor else {
+            return;
+        };
+        for (class, slot) in self.pending.drain(..) {
+            self.nodes[slot as usize].place = Place::Absent;
+            if let Some(grid) = self.grids.get_mut(&class) {
+                grid_insert(
+                    grid,
+                    &mut self.nodes,
+                    &mut self.scratch,
+                    slot,
+                    factor,
+                    gaussians,
+                );
+            }
+        }
+    }
+
+    /// Takes the node in `slot` of class `class` to its new Gaussian `gaussians[slot]` (a merge
+    /// survivor): what [`Self::remove`] then [`Self::insert`] do, but a regular node that stays
+    /// regular and in its cell is rewritten where it is (one cell lookup instead of a removal
+    /// and an insertion, and no insertion counted towards the next rebuild: the cell lists are
+    /// unchanged). Per re-detection the merge survivor moves this way, most often within its
+    /// cell (docs/fross-performance.md section 4).
+    pub(crate) fn update(&mut self, slot: u32, class: u32, gaussians: &[Gaussian]) {
+        let s = slot as usize;
+        if let (Some(node), Some(grid)) = (self.nodes.get_mut(s), self.grids.get_mut(&class))
+            && let Place::Regular { key, position } = node.place
+            && let Some(trace) = regular_trace(&gaussians[s])
+            && trace <= 4.0 * grid.built_trace
+        {
+            let mean = gaussians[s].mean;
+            if key_of(cell_of(mean, grid.inverse_edge)) == key
+                && let Some(entry) = grid
+                    .cells
+                    .get_mut(&key)
+                    .and_then(|list| list.get_mut(position as usize))
+            {
+                *entry = Entry { mean, trace, slot };
+                node.trace = trace;
+                grid.max_trace = grid.max_trace.max(trace);
+                return;
+            }
+        }
+        self.remove(slot, class);
+        self.insert(slot, class, gaussians);
+    }
+
     /// Removes the node in `slot` of class `class`.
     pub(crate) fn remove(&mut self, slot: u32, class: u32) {
         let Some(node) = self.nodes.get_mut(slot as usize) else {
             return;
         };
         let old = std::mem::take(&mut node.place);
-        if matches!(old, Place::Absent) {
-            return;
+        match old {
+            Place::Absent => return,
+            Place::Pending { position } => {
+                self.pending.swap_remove(position as usize);
+                if let Some(&(_, moved)) = self.pending.get(position as usize) {
+                    self.nodes[moved as usize].place = Place::Pending { position };
+                }
+                return;
+            }
+            _ => {}
         }
         let Some(grid) = self.grids.get_mut(&class) else {
             return;
         };
         match old {
-            Place::Absent => {}
+            Place::Absent | Place::Pending { .. } => {}
             Place::Irregular { position } => {
                 grid.irregular.swap_remove(position as usize);
                 if let Some(&moved) = grid.irregular.get(position as usize) {
@@ -352,30 +461,44 @@ impl CandidateIndex {
             }
             return;
         }
-        if !self.grids.contains_key(&class) {
-            let mut grid = ClassGrid::default();
-            let mut regular = std::mem::take(&mut self.scratch);
-            regular.clear();
-            for &k in members {
-                if self.nodes[k as usize].trace.is_nan() {
-                    self.nodes[k as usize].place = Place::Irregular {
-                        position: grid.irregular.len() as u32,
-                    };
-                    grid.irregular.push(k);
-                } else {
-                    regular.push(k);
+        // One lookup of the class grid, built here from `members` the first time.
+        let grid = match self.grids.entry(class) {
+            std::collections::hash_map::Entry::Occupied(entry) => entry.into_mut(),
+            std::collections::hash_map::Entry::Vacant(entry) => {
+                let mut grid = ClassGrid::default();
+                let mut regular = std::mem::take(&mut self.scratch);
+                regular.clear();
+                for &k in members {
+                    let node = &mut self.nodes[k as usize];
+                    if node.trace.is_nan() {
+                        node.place = Place::Irregular {
+                            position: grid.irregular.len() as u32,
+                        };
+                        grid.irregular.push(k);
+                    } else {
+                        regular.push(k);
+                    }
                 }
+                grid.regular = regular.len();
+                rebuild(&mut grid, &mut self.nodes, &regular, factor, gaussians);
+                self.scratch = regular;
+                entry.insert(grid)
             }
-            grid.regular = regular.len();
-            rebuild(&mut grid, &mut self.nodes, &regular, factor, gaussians);
-            self.scratch = regular;
-            self.grids.insert(class, grid);
-        }
-        let Some(grid) = self.grids.get(&class) else {
-            return;
         };
+        let grid = &*grid;
         for &k in &grid.irregular {
             visit(k);
+        }
+        for &(c, k) in &self.pending {
+            if c == class && k != i {
+                let trace_k = self.nodes[k as usize].trace;
+                if trace_k.is_nan()
+                    || (gaussians[k as usize].mean - mean).length_squared()
+                        < factor * (trace + trace_k)
+                {
+                    visit(k);
+                }
+            }
         }
         let mut test = |e: &Entry| {
             if e.slot != i && (e.mean - mean).length_squared() < factor * (trace + e.trace) {
@@ -383,9 +506,14 @@ impl CandidateIndex {
             }
         };
         let half_width = (factor * (trace + grid.max_trace)).sqrt();
+        let [occupied_lo, occupied_hi] = grid.occupied;
         let lo = cell_of(mean - half_width, grid.inverse_edge);
         let hi = cell_of(mean + half_width, grid.inverse_edge);
-        let span = |a: usize| (hi[a] - lo[a] + 1).max(0);
+        let lo: [i64; 3] = std::array::from_fn(|a| lo[a].max(occupied_lo[a]));
+        let hi: [i64; 3] = std::array::from_fn(|a| hi[a].min(occupied_hi[a]));
+        // Empty (0) when the cube misses the occupied box, which is empty itself when the grid
+        // holds no regular node (then `lo` is `i64::MAX` and `hi` `i64::MIN`).
+        let span = |a: usize| if hi[a] < lo[a] { 0 } else { hi[a] - lo[a] + 1 };
         let spans = [span(0), span(1), span(2)];
         // Scan the occupied cells when that is cheaper, or when packed keys would repeat.
         if spans.iter().any(|&s| s >= KEY_PERIOD)
@@ -440,8 +568,10 @@ fn grid_insert(
         return;
     }
     let mean = gaussians[s].mean;
-    let key = key_of(cell_of(mean, grid.inverse_edge));
-    let position = grid.push(key, Entry { mean, trace, slot });
+    let (key, position) = grid.push(
+        cell_of(mean, grid.inverse_edge),
+        Entry { mean, trace, slot },
+    );
     nodes[s].place = Place::Regular { key, position };
 }
 
@@ -466,11 +596,14 @@ fn rebuild(
     grid.built_trace = max_trace;
     grid.inverse_edge = 1.0 / (2.0 * (factor * 2.0 * max_trace).sqrt()).max(MIN_CELL);
     grid.inserts = 0;
+    grid.occupied = [[i64::MAX; 3], [i64::MIN; 3]];
     for &slot in regular {
         let mean = gaussians[slot as usize].mean;
-        let key = key_of(cell_of(mean, grid.inverse_edge));
         let trace = nodes[slot as usize].trace;
-        let position = grid.push(key, Entry { mean, trace, slot });
+        let (key, position) = grid.push(
+            cell_of(mean, grid.inverse_edge),
+            Entry { mean, trace, slot },
+        );
         nodes[slot as usize].place = Place::Regular { key, position };
     }
 }
@@ -511,8 +644,8 @@ mod tests {
     }
 
     /// Every same-class node whose computed distance is below the threshold, or NaN, is
-    /// visited, through insertions, merges (remove + insert with a new Gaussian), removals and
-    /// rebuilds; for thresholds from 0.05 to 0.99 (and 1.0, where nothing is pruned).
+    /// visited, through insertions (pending or direct), merges (in-place updates, or remove +
+    /// insert with a new Gaussian), removals and rebuilds; for thresholds from 0.05 to 0.99 (and 1.0, where nothing is pruned).
     #[test]
     fn visits_every_node_that_may_merge() {
         let mut rng = Rng(0x1234_5678_9abc_def1);
@@ -534,16 +667,40 @@ mod tests {
                     gaussians.push(gaussian(&mut rng));
                     classes.push((rng.next() * 3.0) as u32);
                     alive.push(true);
-                    index.insert(slot, classes[slot as usize], &gaussians);
+                    // As a frame's new node (pending while the class has a grid) or directly.
+                    if rng.next() < 0.5 {
+                        index.insert_new(slot, classes[slot as usize], &gaussians);
+                    } else {
+                        index.insert(slot, classes[slot as usize], &gaussians);
+                    }
                 } else {
                     let slot = live[(rng.next() * live.len() as f64) as usize];
-                    index.remove(slot, classes[slot as usize]);
-                    if action < 0.85 {
+                    let class = classes[slot as usize];
+                    if action < 0.7 {
+                        // A merge survivor: a small move (mostly within its cell), sometimes
+                        // a much larger covariance (past the rebuild bound).
+                        let g = gaussians[slot as usize];
+                        let grow = if rng.next() < 0.2 { 8.0 } else { 1.05 };
+                        gaussians[slot as usize] = Gaussian::new(
+                            g.mean + DVec3::new(rng.next(), rng.next(), rng.next()) * 0.01,
+                            g.covariance * grow,
+                        );
+                        index.update(slot, class, &gaussians);
+                    } else if action < 0.85 {
                         gaussians[slot as usize] = gaussian(&mut rng);
-                        index.insert(slot, classes[slot as usize], &gaussians);
+                        if action < 0.78 {
+                            index.update(slot, class, &gaussians);
+                        } else {
+                            index.remove(slot, class);
+                            index.insert(slot, class, &gaussians);
+                        }
                     } else {
+                        index.remove(slot, class);
                         alive[slot as usize] = false;
                     }
+                }
+                if step % 7 == 0 {
+                    index.insert_pending(&gaussians);
                 }
                 if step % 13 != 0 {
                     continue;

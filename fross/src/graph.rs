@@ -425,6 +425,7 @@ impl SceneGraph {
         // adding them first and moving them with every merge would put them, without creating
         // and moving the frame's edges.
         self.merge_new_nodes(&mut stats);
+        self.candidates.insert_pending(&self.gaussians);
         for t in 0..self.triplets.len() {
             let (s, o, p) = self.triplets[t];
             let (s, o) = (self.surviving_slot(s), self.surviving_slot(o));
@@ -472,7 +473,7 @@ impl SceneGraph {
         members.push(slot);
         self.gaussians[s] = gaussian;
         self.slots[s].determinant = determinant(&gaussian.covariance);
-        self.candidates.insert(slot, class, &self.gaussians);
+        self.candidates.insert_new(slot, class, &self.gaussians);
         self.next_id += 1;
         self.live += 1;
         slot
@@ -618,8 +619,7 @@ impl SceneGraph {
         self.slots[ku].determinant = determinant(&merged.covariance);
         let class = self.slots[ku].class;
         self.candidates.remove(i, class);
-        self.candidates.remove(k, class);
-        self.candidates.insert(k, class, &self.gaussians);
+        self.candidates.update(k, class, &self.gaussians);
 
         // Points: i's before k's, moving the shorter list.
         let mut points_i = std::mem::take(&mut self.slots[iu].points);
