@@ -11,7 +11,7 @@ use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
 /// Perspective-correct barycentric weights of the pixel centre `(sx, sy)` in the triangle with
 /// homogeneous corners `v`: the weights `b` with `sum b_i V_i` projecting onto the pixel,
 /// `b ~ adj(V) (sx, sy, 1)`, normalised to sum 1. Valid whatever the corners' side of the camera.
-#[inline]
+#[cfg(test)]
 pub(crate) fn barycentrics(v: &[ScreenVertex; 3], sx: f32, sy: f32) -> [f32; 3] {
     let p = |i: usize| glam::Vec3::new(v[i].hx, v[i].hy, v[i].w);
     let s = glam::Vec3::new(sx, sy, 1.0);
@@ -73,7 +73,7 @@ impl Shading<'_> {
         let mut pixel = [0usize; CHUNK];
         let mut triangle = [0u32; CHUNK];
         let mut corners = [[0u32; 3]; CHUNK];
-        let mut weights = [[0f32; 3]; CHUNK];
+        let mut lanes = Lanes::default();
         let mut next = 0;
         loop {
             let mut n = 0;
@@ -100,11 +100,8 @@ impl Shading<'_> {
                     }
                 }
             }
-            for ((b, &i), c) in weights.iter_mut().zip(&pixel[..n]).zip(&corners) {
-                let (px, py) = (i % width, first_row + i / width);
-                let v = c.map(|c| screen[c as usize]);
-                *b = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
-            }
+            lanes.barycentrics(&pixel[..n], &corners[..n], screen, width, first_row);
+            let weights = &lanes.weights;
             match texels {
                 None => {
                     if let Some(twins) = twins {
@@ -112,7 +109,8 @@ impl Shading<'_> {
                             *t = twins.color_of_semantic[*t as usize];
                         }
                     }
-                    for ((&i, &t), b) in pixel[..n].iter().zip(&triangle).zip(&weights) {
+                    for (k, (&i, &t)) in pixel[..n].iter().zip(&triangle).enumerate() {
+                        let b = [weights[0][k], weights[1][k], weights[2][k]];
                         let c = mesh.triangles[t as usize].map(|c| mesh.colors[c as usize]);
                         let out = &mut rgb[3 * i..3 * i + 3];
                         for (channel, o) in out.iter_mut().enumerate() {
@@ -134,19 +132,147 @@ impl Shading<'_> {
                         touched ^= texels.touch((source / 2) as usize);
                     }
                     std::hint::black_box(touched);
-                    for ((&i, &source), b) in pixel[..n].iter().zip(&triangle).zip(&weights) {
-                        // Corner uvs of ptex.wgsl: 0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1).
-                        let uv: [[f32; 2]; 3] = if source % 2 == 0 {
-                            [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
-                        } else {
-                            [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-                        };
-                        let u = b[0] * uv[0][0] + b[1] * uv[1][0] + b[2] * uv[2][0];
-                        let w = b[0] * uv[0][1] + b[1] * uv[1][1] + b[2] * uv[2][1];
-                        rgb[3 * i..3 * i + 3]
-                            .copy_from_slice(&texels.shade((source / 2) as usize, [u, w]));
+                    lanes.texel_coordinates(&triangle[..n], texels.tile_size as f32);
+                    for (k, &source) in triangle[..n].iter().enumerate() {
+                        let (t, f) = texels.footprint((source / 2) as usize, [lanes.qx[k], lanes.qy[k]]);
+                        for (corner, t) in t.iter().enumerate() {
+                            for c in 0..3 {
+                                lanes.texels[corner][c][k] = t[c];
+                            }
+                        }
+                        lanes.fx[k] = f[0];
+                        lanes.fy[k] = f[1];
+                    }
+                    lanes.tone(texels.tone);
+                    for (k, &i) in pixel[..n].iter().enumerate() {
+                        let out = &mut rgb[3 * i..3 * i + 3];
+                        for (c, o) in out.iter_mut().enumerate() {
+                            *o = texels.curve.map(lanes.saturated[c][k]);
+                        }
                     }
                 }
+            }
+        }
+    }
+}
+
+/// The arithmetic of a chunk's pixels, as arrays over the chunk (structure of arrays): the
+/// loops over all `CHUNK` lanes have no branches, so the compiler runs them on SIMD registers,
+/// several pixels per instruction. The operations and their order are those of the per-pixel
+/// formulas ([`barycentrics`], `fs_main` of `ptex.wgsl`), so the results are the same bits; lanes
+/// past the chunk's pixels hold values that are computed and not used.
+struct Lanes {
+    hx: [[f32; CHUNK]; 3],
+    hy: [[f32; CHUNK]; 3],
+    w: [[f32; CHUNK]; 3],
+    sx: [f32; CHUNK],
+    sy: [f32; CHUNK],
+    weights: [[f32; CHUNK]; 3],
+    /// PTex: `uv S - 1/2`.
+    qx: [f32; CHUNK],
+    qy: [f32; CHUNK],
+    /// PTex: the footprint's texels (corner 00, 10, 01, 11; channel) and weights.
+    texels: [[[f32; CHUNK]; 3]; 4],
+    fx: [f32; CHUNK],
+    fy: [f32; CHUNK],
+    /// PTex: the tone-mapped value before the final curve, per channel.
+    saturated: [[f32; CHUNK]; 3],
+}
+
+impl Default for Lanes {
+    fn default() -> Self {
+        Self {
+            hx: [[0.0; CHUNK]; 3],
+            hy: [[0.0; CHUNK]; 3],
+            w: [[0.0; CHUNK]; 3],
+            sx: [0.0; CHUNK],
+            sy: [0.0; CHUNK],
+            weights: [[0.0; CHUNK]; 3],
+            qx: [0.0; CHUNK],
+            qy: [0.0; CHUNK],
+            texels: [[[0.0; CHUNK]; 3]; 4],
+            fx: [0.0; CHUNK],
+            fy: [0.0; CHUNK],
+            saturated: [[0.0; CHUNK]; 3],
+        }
+    }
+}
+
+impl Lanes {
+    /// [`barycentrics`] of every pixel (`pixel` indices in the band) in its winner's corners.
+    #[inline]
+    fn barycentrics(
+        &mut self,
+        pixel: &[usize],
+        corners: &[[u32; 3]],
+        screen: &[ScreenVertex],
+        width: usize,
+        first_row: usize,
+    ) {
+        for (k, (&i, c)) in pixel.iter().zip(corners).enumerate() {
+            for j in 0..3 {
+                let v = screen[c[j] as usize];
+                self.hx[j][k] = v.hx;
+                self.hy[j][k] = v.hy;
+                self.w[j][k] = v.w;
+            }
+            self.sx[k] = (i % width) as f32 + 0.5;
+            self.sy[k] = (first_row + i / width) as f32 + 0.5;
+        }
+        let (hx, hy, w) = (&self.hx, &self.hy, &self.w);
+        for k in 0..CHUNK {
+            // b_i = (p_(i+1) x p_(i+2)) . (sx, sy, 1), glam's cross and dot term by term.
+            let b = |a: usize, c: usize| {
+                let x = hy[a][k] * w[c][k] - hy[c][k] * w[a][k];
+                let y = w[a][k] * hx[c][k] - w[c][k] * hx[a][k];
+                let z = hx[a][k] * hy[c][k] - hx[c][k] * hy[a][k];
+                x * self.sx[k] + y * self.sy[k] + z * 1.0
+            };
+            let (b0, b1, b2) = (b(1, 2), b(2, 0), b(0, 1));
+            let sum = b0 + b1 + b2;
+            let degenerate = sum == 0.0 || !sum.is_finite();
+            self.weights[0][k] = if degenerate { 1.0 / 3.0 } else { b0 / sum };
+            self.weights[1][k] = if degenerate { 1.0 / 3.0 } else { b1 / sum };
+            self.weights[2][k] = if degenerate { 1.0 / 3.0 } else { b2 / sum };
+        }
+    }
+
+    /// PTex: `uv S - 1/2` of every pixel, from its weights and the corner uvs of `ptex.wgsl`
+    /// (0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1); triangles (0, 1, 2) for even `source`, (0, 2, 3)
+    /// for odd).
+    #[inline]
+    fn texel_coordinates(&mut self, sources: &[u32], tile_size: f32) {
+        let mut odd = [0.0f32; CHUNK];
+        for (o, &source) in odd.iter_mut().zip(sources) {
+            *o = (source % 2) as f32;
+        }
+        for k in 0..CHUNK {
+            let [b0, b1, b2] = [self.weights[0][k], self.weights[1][k], self.weights[2][k]];
+            let even = 1.0 - odd[k];
+            let u = b0 * 0.0 + b1 * 1.0 + b2 * even;
+            let v = b0 * 0.0 + b1 * odd[k] + b2 * 1.0;
+            self.qx[k] = u * tile_size - 0.5;
+            self.qy[k] = v * tile_size - 0.5;
+        }
+    }
+
+    /// PTex: the bilinear texel and the tone mapping before its final curve
+    /// (docs/replica-format.md 4.6, in the shader's order of operations).
+    #[inline]
+    fn tone(&mut self, tone: ToneMapping) {
+        let t = &self.texels;
+        for k in 0..CHUNK {
+            // WGSL mix(a, b, t) = a (1 - t) + b t.
+            let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;
+            let (fx, fy) = (self.fx[k], self.fy[k]);
+            let c: [f32; 3] = std::array::from_fn(|c| {
+                mix(mix(t[0][c][k], t[1][c][k], fx), mix(t[2][c][k], t[3][c][k], fx), fy)
+                    * tone.exposure
+            });
+            let luminance =
+                (c[0] * c[0] * 0.299 + c[1] * c[1] * 0.587 + c[2] * c[2] * 0.114).sqrt();
+            for (channel, &v) in c.iter().enumerate() {
+                self.saturated[channel][k] = luminance + (v - luminance) * tone.saturation;
             }
         }
     }
@@ -292,15 +418,16 @@ impl PtexTexels {
         tiles.get(first).copied().unwrap_or(0)
     }
 
-    /// The 8-bit colour of quad `quad` at `uv` (`fs_main` of `ptex.wgsl`).
-    pub(crate) fn shade(&self, quad: usize, uv: [f32; 2]) -> [u8; 3] {
+    /// The bilinear footprint of quad `quad` at `(qx, qy) = uv S - 1/2` (`fs_main` of
+    /// `ptex.wgsl`): its four texels (00, 10, 01, 11) and the weights `(fx, fy)`.
+    #[inline]
+    fn footprint(&self, quad: usize, [qx, qy]: [f32; 2]) -> ([[f32; 3]; 4], [f32; 2]) {
         let Some(&(sub, face)) = self.quad_faces.get(quad) else {
-            return [0; 3];
+            return ([[0.0; 3]; 4], [0.0; 2]);
         };
         let sub = sub as usize;
         let s = self.tile_size as i32;
         let sf = self.tile_size as f32;
-        let (qx, qy) = (uv[0] * sf - 0.5, uv[1] * sf - 0.5);
         // floor without a libm call: the values are > -1 inside the quad (uv in [0, 1]); others
         // (rounding at silhouettes) go through the general path below.
         let floor = |q: f32| {
@@ -348,17 +475,7 @@ impl PtexTexels {
                 ]
             }
         };
-        // WGSL mix(a, b, t) = a (1 - t) + b t.
-        let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;
-        let texel: [f32; 3] =
-            std::array::from_fn(|c| mix(mix(t00[c], t10[c], fx), mix(t01[c], t11[c], fx), fy));
-        // Tone mapping (docs/replica-format.md 4.6), in the shader's order of operations.
-        let c = texel.map(|v| v * self.tone.exposure);
-        let luminance = (c[0] * c[0] * 0.299 + c[1] * c[1] * 0.587 + c[2] * c[2] * 0.114).sqrt();
-        c.map(|v| {
-            let saturated = luminance + (v - luminance) * self.tone.saturation;
-            self.curve.map(saturated)
-        })
+        ([t00, t10, t01, t11], [fx, fy])
     }
 }
 
