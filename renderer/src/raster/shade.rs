@@ -134,10 +134,11 @@ impl Shading<'_> {
                     std::hint::black_box(touched);
                     lanes.texel_coordinates(&triangle[..n], texels.tile_size as f32);
                     for (k, &source) in triangle[..n].iter().enumerate() {
-                        let (t, f) = texels.footprint((source / 2) as usize, [lanes.qx[k], lanes.qy[k]]);
-                        for (corner, t) in t.iter().enumerate() {
-                            for c in 0..3 {
-                                lanes.texels[corner][c][k] = t[c];
+                        let (t, f) =
+                            texels.footprint((source / 2) as usize, [lanes.qx[k], lanes.qy[k]]);
+                        for (lane, texel) in lanes.texels.iter_mut().zip(t) {
+                            for (channel, value) in lane.iter_mut().zip(texel) {
+                                channel[k] = value;
                             }
                         }
                         lanes.fx[k] = f[0];
@@ -246,11 +247,11 @@ impl Lanes {
         for (o, &source) in odd.iter_mut().zip(sources) {
             *o = (source % 2) as f32;
         }
-        for k in 0..CHUNK {
+        for (k, &odd) in odd.iter().enumerate() {
             let [b0, b1, b2] = [self.weights[0][k], self.weights[1][k], self.weights[2][k]];
-            let even = 1.0 - odd[k];
+            let even = 1.0 - odd;
             let u = b0 * 0.0 + b1 * 1.0 + b2 * even;
-            let v = b0 * 0.0 + b1 * odd[k] + b2 * 1.0;
+            let v = b0 * 0.0 + b1 * odd + b2 * 1.0;
             self.qx[k] = u * tile_size - 0.5;
             self.qy[k] = v * tile_size - 0.5;
         }
@@ -266,8 +267,11 @@ impl Lanes {
             let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;
             let (fx, fy) = (self.fx[k], self.fy[k]);
             let c: [f32; 3] = std::array::from_fn(|c| {
-                mix(mix(t[0][c][k], t[1][c][k], fx), mix(t[2][c][k], t[3][c][k], fx), fy)
-                    * tone.exposure
+                mix(
+                    mix(t[0][c][k], t[1][c][k], fx),
+                    mix(t[2][c][k], t[3][c][k], fx),
+                    fy,
+                ) * tone.exposure
             });
             let luminance =
                 (c[0] * c[0] * 0.299 + c[1] * c[1] * 0.587 + c[2] * c[2] * 0.114).sqrt();
@@ -505,6 +509,96 @@ mod tests {
         assert_eq!(curve.map(-1.0), 0);
         assert_eq!(curve.map(f32::NAN), 0);
         assert_eq!(curve.map(1e9), 255);
+    }
+
+    #[test]
+    fn lanes_compute_the_per_pixel_barycentrics_bit_for_bit() {
+        // The per-pixel formula is the reference; corners from a fixed xorshift sequence over
+        // many magnitudes and signs (behind-the-camera w too), some degenerate (repeated
+        // corners: sum 0), and a chunk that is not full.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 40) as f32 / (1u64 << 24) as f32;
+            (unit - 0.3) * 10f32.powi((state % 5) as i32)
+        };
+        let screen: Vec<ScreenVertex> = (0..64)
+            .map(|_| ScreenVertex {
+                hx: next(),
+                hy: next(),
+                w: next(),
+                ..ScreenVertex::default()
+            })
+            .collect();
+        let width = 7;
+        for round in 0..50usize {
+            let n = CHUNK - round % 5;
+            let pixel: Vec<usize> = (0..n).map(|k| (round * 31 + k * 3) % 200).collect();
+            let corners: Vec<[u32; 3]> = (0..n)
+                .map(|k| {
+                    let a = ((round * 7 + k * 5) % 64) as u32;
+                    let b = if k % 9 == 0 {
+                        a
+                    } else {
+                        ((round + k * 11) % 64) as u32
+                    };
+                    [a, b, ((round * 3 + k * 13) % 64) as u32]
+                })
+                .collect();
+            let mut lanes = Lanes::default();
+            lanes.barycentrics(&pixel, &corners, &screen, width, 16 * round);
+            for k in 0..n {
+                let v = corners[k].map(|c| screen[c as usize]);
+                let (px, py) = (pixel[k] % width, 16 * round + pixel[k] / width);
+                let want = barycentrics(&v, px as f32 + 0.5, py as f32 + 0.5);
+                for (j, want) in want.iter().enumerate() {
+                    assert_eq!(
+                        lanes.weights[j][k].to_bits(),
+                        want.to_bits(),
+                        "round {round}, lane {k}, weight {j}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lanes_tone_map_as_the_shader_orders_it() {
+        // The reference is fs_main's order of operations written per pixel (mix, exposure,
+        // luminance, saturation), compared bit for bit.
+        let tone = ToneMapping::HABITAT;
+        let mut lanes = Lanes::default();
+        let value = |k: usize, i: usize| ((k * 37 + i * 11) % 101) as f32 * 0.73 + 0.01;
+        for k in 0..CHUNK {
+            for (corner, texel) in lanes.texels.iter_mut().enumerate() {
+                for (c, channel) in texel.iter_mut().enumerate() {
+                    channel[k] = value(k, 3 * corner + c);
+                }
+            }
+            lanes.fx[k] = (k as f32 / CHUNK as f32).fract();
+            lanes.fy[k] = ((k * 7) as f32 / CHUNK as f32).fract();
+        }
+        lanes.tone(tone);
+        for k in 0..CHUNK {
+            let t = |corner: usize, c: usize| lanes.texels[corner][c][k];
+            let mix = |a: f32, b: f32, t: f32| a * (1.0 - t) + b * t;
+            let (fx, fy) = (lanes.fx[k], lanes.fy[k]);
+            let texel: [f32; 3] = std::array::from_fn(|c| {
+                mix(mix(t(0, c), t(1, c), fx), mix(t(2, c), t(3, c), fx), fy)
+            });
+            let c = texel.map(|v| v * tone.exposure);
+            let l = (c[0] * c[0] * 0.299 + c[1] * c[1] * 0.587 + c[2] * c[2] * 0.114).sqrt();
+            for (channel, &v) in c.iter().enumerate() {
+                let want = l + (v - l) * tone.saturation;
+                assert_eq!(
+                    lanes.saturated[channel][k].to_bits(),
+                    want.to_bits(),
+                    "lane {k}"
+                );
+            }
+        }
     }
 
     #[test]
