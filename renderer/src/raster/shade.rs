@@ -25,6 +25,17 @@ pub(crate) fn barycentrics(v: &[ScreenVertex; 3], sx: f32, sy: f32) -> [f32; 3] 
     [b0 / sum, b1 / sum, b2 / sum]
 }
 
+/// `value.round().clamp(0.0, 255.0) as u8` (NaN to 0) without the libm call that `round` is
+/// on baseline x86-64 (three per pixel were about a tenth of a vertex-coloured frame): for
+/// `0.5 <= v < 255`, `v + 0.5` is exact or rounds up only across a power of two, so truncating
+/// it is `round(v)` (checked next to every half-integer in the tests); below 0.5 the result is
+/// 0, from 255 up it is 255. Branch-free, so it vectorises.
+#[inline]
+fn round_to_u8(value: f32) -> u8 {
+    let rounded = (value.clamp(0.5, 255.0) + 0.5) as u8;
+    if value >= 0.5 { rounded } else { 0 }
+}
+
 /// The colour source prepared for the CPU.
 #[derive(Debug)]
 pub(crate) enum CpuColor {
@@ -101,7 +112,6 @@ impl Shading<'_> {
                 }
             }
             lanes.barycentrics(&pixel[..n], &corners[..n], screen, width, first_row);
-            let weights = &lanes.weights;
             match texels {
                 None => {
                     if let Some(twins) = twins {
@@ -109,15 +119,20 @@ impl Shading<'_> {
                             *t = twins.color_of_semantic[*t as usize];
                         }
                     }
-                    for (k, (&i, &t)) in pixel[..n].iter().zip(&triangle).enumerate() {
-                        let b = [weights[0][k], weights[1][k], weights[2][k]];
-                        let c = mesh.triangles[t as usize].map(|c| mesh.colors[c as usize]);
+                    for (k, &t) in triangle[..n].iter().enumerate() {
+                        let corners = mesh.triangles[t as usize];
+                        for (lane, &c) in lanes.corner_colors.iter_mut().zip(&corners) {
+                            let color = mesh.colors[c as usize];
+                            for (channel, &value) in lane.iter_mut().zip(&color) {
+                                channel[k] = f32::from(value);
+                            }
+                        }
+                    }
+                    lanes.vertex_colors();
+                    for (k, &i) in pixel[..n].iter().enumerate() {
                         let out = &mut rgb[3 * i..3 * i + 3];
-                        for (channel, o) in out.iter_mut().enumerate() {
-                            let value = b[0] * f32::from(c[0][channel])
-                                + b[1] * f32::from(c[1][channel])
-                                + b[2] * f32::from(c[2][channel]);
-                            *o = value.round().clamp(0.0, 255.0) as u8;
+                        for (o, channel) in out.iter_mut().zip(&lanes.rgb) {
+                            *o = channel[k];
                         }
                     }
                 }
@@ -178,6 +193,9 @@ struct Lanes {
     fy: [f32; CHUNK],
     /// PTex: the tone-mapped value before the final curve, per channel.
     saturated: [[f32; CHUNK]; 3],
+    /// Vertex colours: the winner's corner colours (corner, channel) and the result.
+    corner_colors: [[[f32; CHUNK]; 3]; 3],
+    rgb: [[u8; CHUNK]; 3],
 }
 
 impl Default for Lanes {
@@ -195,6 +213,8 @@ impl Default for Lanes {
             fx: [0.0; CHUNK],
             fy: [0.0; CHUNK],
             saturated: [[0.0; CHUNK]; 3],
+            corner_colors: [[[0.0; CHUNK]; 3]; 3],
+            rgb: [[0; CHUNK]; 3],
         }
     }
 }
@@ -254,6 +274,20 @@ impl Lanes {
             let v = b0 * 0.0 + b1 * odd + b2 * 1.0;
             self.qx[k] = u * tile_size - 0.5;
             self.qy[k] = v * tile_size - 0.5;
+        }
+    }
+
+    /// Vertex colours: `round(sum b_i c_i)` clamped to 0..=255, per channel.
+    #[inline]
+    fn vertex_colors(&mut self) {
+        let (b, c) = (&self.weights, &self.corner_colors);
+        for (channel, out) in self.rgb.iter_mut().enumerate() {
+            for (k, o) in out.iter_mut().enumerate() {
+                let value = b[0][k] * c[0][channel][k]
+                    + b[1][k] * c[1][channel][k]
+                    + b[2][k] * c[2][channel][k];
+                *o = round_to_u8(value);
+            }
         }
     }
 
@@ -599,6 +633,41 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn round_to_u8_is_round_then_clamp() {
+        // The reference is the std formula. Every f32 within 4096 steps of each half-integer
+        // from -0.5 to 255.5 and of 0 and 255, a sweep over [-300, 300], and the specials.
+        let want = |v: f32| v.round().clamp(0.0, 255.0) as u8;
+        let mut checked = 0;
+        for k in -1..=511 {
+            let centre = k as f32 * 0.5;
+            for step in -4096i32..=4096 {
+                let bits = centre.to_bits() as i64 + i64::from(step);
+                let Ok(bits) = u32::try_from(bits) else {
+                    continue;
+                };
+                let v = f32::from_bits(bits);
+                assert_eq!(round_to_u8(v), want(v), "{v:e}");
+                checked += 1;
+            }
+        }
+        for i in -300_000..=300_000 {
+            let v = i as f32 / 1000.0;
+            assert_eq!(round_to_u8(v), want(v), "{v:e}");
+        }
+        for v in [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            f32::MAX,
+            f32::MIN,
+        ] {
+            assert_eq!(round_to_u8(v), want(v), "{v:e}");
+        }
+        assert!(checked > 4_000_000);
     }
 
     #[test]
