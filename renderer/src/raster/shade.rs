@@ -644,7 +644,7 @@ mod tests {
         for k in -1..=511 {
             let centre = k as f32 * 0.5;
             for step in -4096i32..=4096 {
-                let bits = centre.to_bits() as i64 + i64::from(step);
+                let bits = i64::from(centre.to_bits()) + i64::from(step);
                 let Ok(bits) = u32::try_from(bits) else {
                     continue;
                 };
