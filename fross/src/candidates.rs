@@ -145,7 +145,7 @@ struct ClassGrid {
     /// The box of cell coordinates of every insertion since the grid was built (it never
     /// shrinks before a rebuild): queries visit only the cells inside it. A room's nodes fill
     /// one or two cells in height, so a query's cube would otherwise look up many empty cells
-    /// above and below (docs/fross-performance.md section 4).
+    /// above and below (docs/fross-performance.md section 5).
     occupied: [[i64; 3]; 2],
     irregular: Vec<u32>,
     /// Emptied cell lists, reused by new cells (no allocation when a node moves between cells
@@ -165,7 +165,7 @@ pub(crate) struct CandidateIndex {
     grids: KeyMap<u32, ClassGrid>,
     /// The current frame's new nodes of classes with a grid, (class, slot): queries scan them
     /// besides the grid. Most new nodes are re-detections that merge at once, so they are
-    /// never inserted into a grid and removed again (docs/fross-performance.md section 4).
+    /// never inserted into a grid and removed again (docs/fross-performance.md section 5).
     pending: Vec<(u32, u32)>,
     scratch: Vec<u32>,
 }
@@ -355,7 +355,7 @@ impl CandidateIndex {
     /// regular and in its cell is rewritten where it is (one cell lookup instead of a removal
     /// and an insertion, and no insertion counted towards the next rebuild: the cell lists are
     /// unchanged). Per re-detection the merge survivor moves this way, most often within its
-    /// cell (docs/fross-performance.md section 4).
+    /// cell (docs/fross-performance.md section 5).
     pub(crate) fn update(&mut self, slot: u32, class: u32, gaussians: &[Gaussian]) {
         let s = slot as usize;
         if let (Some(node), Some(grid)) = (self.nodes.get_mut(s), self.grids.get_mut(&class))
