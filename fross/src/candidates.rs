@@ -285,14 +285,24 @@ impl CandidateIndex {
         let Some(factor) = self.radius_factor else {
             return;
         };
+        self.set_entry(slot, Place::Absent, gaussians);
+        self.insert_into_grid(slot, class, factor, gaussians);
+    }
+
+    /// Records the trace of the node in `slot` and its place (the slot's entry created if new).
+    fn set_entry(&mut self, slot: u32, place: Place, gaussians: &[Gaussian]) {
         let s = slot as usize;
         if self.nodes.len() <= s {
             self.nodes.resize(s + 1, NodeEntry::default());
         }
         self.nodes[s] = NodeEntry {
             trace: regular_trace(&gaussians[s]).unwrap_or(f64::NAN),
-            place: Place::Absent,
+            place,
         };
+    }
+
+    /// Adds the node in `slot` (its entry set) to its class's grid, if the class has one.
+    fn insert_into_grid(&mut self, slot: u32, class: u32, factor: f64, gaussians: &[Gaussian]) {
         if let Some(grid) = self.grids.get_mut(&class) {
             grid_insert(
                 grid,
@@ -312,10 +322,6 @@ impl CandidateIndex {
         if self.radius_factor.is_none() {
             return;
         }
-        let s = slot as usize;
-        if self.nodes.len() <= s {
-            self.nodes.resize(s + 1, NodeEntry::default());
-        }
         let place = if self.grids.contains_key(&class) {
             self.pending.push((class, slot));
             Place::Pending {
@@ -324,10 +330,7 @@ impl CandidateIndex {
         } else {
             Place::Absent
         };
-        self.nodes[s] = NodeEntry {
-            trace: regular_trace(&gaussians[s]).unwrap_or(f64::NAN),
-            place,
-        };
+        self.set_entry(slot, place, gaussians);
     }
 
     /// Moves the pending nodes (those of the frame still live) into their class grids.
@@ -335,19 +338,13 @@ impl CandidateIndex {
         let Some(factor) = self.radius_factor else {
             return;
         };
-        for (class, slot) in self.pending.drain(..) {
+        let mut pending = std::mem::take(&mut self.pending);
+        for (class, slot) in pending.drain(..) {
             self.nodes[slot as usize].place = Place::Absent;
-            if let Some(grid) = self.grids.get_mut(&class) {
-                grid_insert(
-                    grid,
-                    &mut self.nodes,
-                    &mut self.scratch,
-                    slot,
-                    factor,
-                    gaussians,
-                );
-            }
+            self.insert_into_grid(slot, class, factor, gaussians);
         }
+        // The list's capacity is kept for the next frame.
+        self.pending = pending;
     }
 
     /// Takes the node in `slot` of class `class` to its new Gaussian `gaussians[slot]` (a merge
@@ -446,16 +443,15 @@ impl CandidateIndex {
             return;
         };
         let mean = gaussians[i as usize].mean;
-        let nodes = &self.nodes;
         // The pair bound; irregular nodes (NaN trace) are always candidates.
-        let may_merge = |k: u32| {
+        let may_merge = |nodes: &[NodeEntry], k: u32| {
             let trace_k = nodes[k as usize].trace;
             trace_k.is_nan()
                 || (gaussians[k as usize].mean - mean).length_squared() < factor * (trace + trace_k)
         };
         if members.len() <= SCAN_CLASS_SIZE {
             for &k in members {
-                if k != i && may_merge(k) {
+                if k != i && may_merge(&self.nodes, k) {
                     visit(k);
                 }
             }
@@ -490,14 +486,8 @@ impl CandidateIndex {
             visit(k);
         }
         for &(c, k) in &self.pending {
-            if c == class && k != i {
-                let trace_k = self.nodes[k as usize].trace;
-                if trace_k.is_nan()
-                    || (gaussians[k as usize].mean - mean).length_squared()
-                        < factor * (trace + trace_k)
-                {
-                    visit(k);
-                }
+            if c == class && k != i && may_merge(&self.nodes, k) {
+                visit(k);
             }
         }
         let mut test = |e: &Entry| {
