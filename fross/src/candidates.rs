@@ -635,7 +635,8 @@ mod tests {
 
     /// Every same-class node whose computed distance is below the threshold, or NaN, is
     /// visited, through insertions (pending or direct), merges (in-place updates, or remove +
-    /// insert with a new Gaussian), removals and rebuilds; for thresholds from 0.05 to 0.99 (and 1.0, where nothing is pruned).
+    /// insert with a new Gaussian), removals and rebuilds; for thresholds from 0.05 to 0.99
+    /// (and 1.0, where nothing is pruned).
     #[test]
     fn visits_every_node_that_may_merge() {
         let mut rng = Rng(0x1234_5678_9abc_def1);

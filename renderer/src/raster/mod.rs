@@ -25,9 +25,10 @@
 //!   triangles) of the others drawn in two phases: those that won pixels in the renderer's last
 //!   frame, then the rest unless outside the frustum or certainly hidden behind the first
 //!   phase's depth (`occlusion.rs`; the frame is the same bit for bit). The vertices of the
-//!   clusters holding drawn meshlets are transformed (once per frame) with the same f32 `clip_from_world` as
-//!   the vertex shader, snapped to 1/256 pixel (as lavapipe does) and their triangles set up
-//!   (fixed-point edges, the plane of 1 / z), in parallel jobs of consecutive clusters.
+//!   clusters holding drawn meshlets are transformed (once per frame) with the same f32
+//!   `clip_from_world` as the vertex shader, snapped to 1/256 pixel (as lavapipe does) and
+//!   their triangles set up (fixed-point edges, the plane of 1 / z), in parallel jobs of
+//!   consecutive clusters.
 //!   Triangles reaching behind the near plane or far outside the image are clipped first. A
 //!   triangle whose pixel box is at most 2 x 2 pixels is resolved into the fragments of the
 //!   centres it covers; larger ones are binned into bands of 16 rows.
