@@ -81,7 +81,10 @@ impl Device {
     #[must_use]
     pub fn description(&self) -> String {
         match self {
-            Self::Cpu { reason } => format!("{CPU_RENDERER_NAME}; {reason}"),
+            Self::Cpu { reason } => format!(
+                "{CPU_RENDERER_NAME}, triangle setup in {}; {reason}",
+                crate::raster::setup_instruction_set()
+            ),
             #[cfg(feature = "gpu")]
             Self::Gpu(ctx) => format!("GPU adapter {}", ctx.adapter_name()),
         }

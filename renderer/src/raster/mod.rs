@@ -43,10 +43,12 @@
 //!   fetch and tone mapping of `ptex.wgsl`. The background is black, depth 0, id 0.
 
 mod clusters;
+mod isa;
 mod occlusion;
 mod rasterize;
 mod setup;
 mod shade;
+mod small;
 #[cfg(test)]
 mod tests;
 
@@ -58,6 +60,7 @@ use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFram
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clusters::{ClusterMesh, MESHLETS_PER_CLUSTER, TRIANGLES_PER_MESHLET, TwinOrder};
+use isa::Isa;
 use occlusion::{DepthTiles, Occlusion};
 use rasterize::{BandArea, Single, Twins, rasterize_band};
 use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
@@ -68,6 +71,15 @@ pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
 
 /// Largest image side of the CPU renderer, pixels.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// The instruction set the CPU renderer's triangle setup runs in on this machine: `"AVX2"`
+/// when the CPU has it (x86-64), else `"baseline"` (the build's own target); set the
+/// environment variable `REPLICA_SSG_CPU_ISA=baseline` to force the baseline. Both give the
+/// same frames bit for bit (`docs/cpu-renderer.md`).
+#[must_use]
+pub fn setup_instruction_set() -> &'static str {
+    Isa::detect().name()
+}
 
 /// Padding of cluster boxes for the f32 rounding of vertices, metres (as the GPU path).
 const CULL_PADDING: f64 = 1e-3;
@@ -246,7 +258,12 @@ impl PassState {
         }
     }
 
-    /// Selects the meshlets of `phase` and bins them; returns how many were selected.
+    /// Selects the meshlets of `phase` and bins them (the setup in the instruction set `isa`);
+    /// returns how many were selected.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the frame's camera, image and phase, each passed through to the jobs"
+    )]
     fn bin(
         &mut self,
         mesh: &ClusterMesh,
@@ -255,6 +272,7 @@ impl PassState {
         target: Target,
         num_bands: usize,
         phase: Phase<'_>,
+        isa: Isa,
     ) -> usize {
         let history = self.has_history;
         // Per meshlet, in parallel cluster by cluster: inside the frustum (the cluster's box,
@@ -320,8 +338,16 @@ impl PassState {
             .zip(self.bins.par_iter_mut())
             .enumerate()
             .for_each(|(job, (screen, bins))| {
-                bins.clear(num_bands);
-                setup::bin_job(mesh, job, &selection, screen, bins, projection, target);
+                isa.run(setup::BinJob {
+                    mesh,
+                    job,
+                    selection: &selection,
+                    screen,
+                    bins,
+                    projection,
+                    target,
+                    num_bands,
+                });
             });
         if first {
             self.transformed.clone_from(&self.selected_clusters);
@@ -364,6 +390,8 @@ pub struct CpuRenderer {
     color_triangle: Vec<u32>,
     semantic_tiles: DepthTiles,
     color_tiles: DepthTiles,
+    /// The instruction set the triangle setup runs in (`isa.rs`).
+    isa: Isa,
 }
 
 impl CpuRenderer {
@@ -382,7 +410,14 @@ impl CpuRenderer {
             color_triangle: Vec::new(),
             semantic_tiles: DepthTiles::default(),
             color_tiles: DepthTiles::default(),
+            isa: Isa::detect(),
         })
+    }
+
+    /// Runs the triangle setup in the baseline instruction set (for tests comparing the two).
+    #[cfg(test)]
+    pub(crate) fn use_baseline(&mut self) {
+        self.isa = Isa::BASELINE;
     }
 
     /// Meshlets of the semantic and the colour mesh in the frustum that the last frame left
@@ -473,8 +508,10 @@ impl CpuRenderer {
             color_triangle,
             semantic_tiles,
             color_tiles,
+            isa,
             ..
         } = self;
+        let isa = *isa;
         reset(color_inv_w, color_pixels, 0.0);
         reset(color_triangle, color_pixels, 0);
         let band_len = BAND_ROWS * width;
@@ -490,10 +527,19 @@ impl CpuRenderer {
             target,
             num_bands,
             Phase::First,
+            isa,
         );
         if let Some(mesh) = color_pass {
             color.cull(mesh, &planes);
-            color.bin(mesh, &planes, &projection, target, num_bands, Phase::First);
+            color.bin(
+                mesh,
+                &planes,
+                &projection,
+                target,
+                num_bands,
+                Phase::First,
+                isa,
+            );
         }
         let tiles = semantic_tiles.reset(width, num_bands, BAND_ROWS);
         let tiles_of_color = color_tiles.reset(
@@ -538,6 +584,7 @@ impl CpuRenderer {
             },
             num_bands,
             Phase::Second(&occlusion(semantic_tiles)),
+            isa,
         );
         semantic.start_recording();
         if let Some(mesh) = color_pass {
@@ -551,6 +598,7 @@ impl CpuRenderer {
                 },
                 num_bands,
                 Phase::Second(&occlusion(color_tiles)),
+                isa,
             );
             color.start_recording();
         }

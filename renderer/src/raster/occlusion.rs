@@ -21,6 +21,11 @@
 //! triangle whose plane passes within `0.0028 / (f MARGIN (1 / w))` of the camera centre: 4 um
 //! at f = 480 px for a surface 10 m away (`docs/cpu-renderer.md`, "Occlusion culling").
 
+#![expect(
+    clippy::inline_always,
+    reason = "the occlusion test of each triangle is part of the setup compiled into the AVX2 copy of `isa.rs`"
+)]
+
 use glam::{DMat4, DVec4, Vec3};
 
 /// Columns of a depth tile (its rows are a band's).
@@ -56,6 +61,7 @@ impl DepthTiles {
     /// Whether fragments of at most `inv_w` (before the margin) in the pixel rectangle `rect`
     /// (first and last column and row, inside the image) are hidden behind every tile it
     /// touches: `inv_w (1 + MARGIN)` below each tile's least 1 / w.
+    #[inline(always)]
     pub(crate) fn hides(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
         let inv_w = inv_w * (1.0 + MARGIN as f32);
         let (t0, t1) = (x0 / TILE_COLUMNS, x1 / TILE_COLUMNS);

@@ -1,10 +1,17 @@
 //! Per frame: vertices to screen space, triangle setup (fixed-point edges, top-left rule, the
 //! plane of 1 / z), clipping at the near plane and the guard band, and binning into bands.
 
+#![expect(
+    clippy::inline_always,
+    reason = "the triangle setup is compiled into the AVX2 copy of `isa.rs` only where inlined"
+)]
+
 use glam::{Mat4, Vec3, Vec4};
 
 use super::clusters::{ClusterMesh, TRIANGLES_PER_MESHLET};
+use super::isa::Work;
 use super::occlusion::DepthTiles;
+use super::small::{Lane, SmallTriangles};
 
 /// Sub-pixel precision: 8 bits (1/256 pixel), as Mesa's llvmpipe/lavapipe snaps vertices.
 pub(crate) const SUBPIXEL_BITS: u32 = 8;
@@ -36,7 +43,7 @@ pub(crate) struct ScreenVertex {
 
 /// Rounds a framebuffer coordinate (pixels) to 1/256 pixel, to nearest (ties to even), without a
 /// libm call: adding and subtracting 1.5 * 2^52 rounds an f64 to an integer.
-#[inline]
+#[inline(always)]
 fn snap(pixels: f32) -> i32 {
     const MAGIC: f64 = 6_755_399_441_055_744.0;
     ((f64::from(pixels) * f64::from(SUBPIXEL) + MAGIC) - MAGIC) as i32
@@ -54,7 +61,7 @@ pub(crate) struct Projection {
 }
 
 impl Projection {
-    #[inline]
+    #[inline(always)]
     pub(crate) fn vertex(&self, p: Vec3) -> ScreenVertex {
         let c: Vec4 = self.clip_from_world * p.extend(1.0);
         let w = c.w;
@@ -144,7 +151,7 @@ impl JobBins {
 /// Edge function of edge a -> b: `(dx, dy, bias)` with the value at point p
 /// `dx (p.y - a.y) - dy (p.x - a.x) + bias`, positive inside (corners with positive area), the
 /// bias minus one when the edge is neither a top nor a left edge, so that `>= 0` is coverage.
-#[inline]
+#[inline(always)]
 pub(crate) fn edge(ax: i32, ay: i32, bx: i32, by: i32) -> (i64, i64, i64) {
     let dx = i64::from(bx) - i64::from(ax);
     let dy = i64::from(by) - i64::from(ay);
@@ -156,7 +163,7 @@ pub(crate) fn edge(ax: i32, ay: i32, bx: i32, by: i32) -> (i64, i64, i64) {
 
 /// The plane of 1 / w in pixel units from the unsnapped corners `exact`: its value at the centre
 /// of pixel (px0, py0) and its steps per pixel in x and y.
-#[inline]
+#[inline(always)]
 fn inv_w_plane(inv_w: [f32; 3], exact: [(f32, f32); 3], px0: i64, py0: i64) -> (f32, f32, f32) {
     // From the unsnapped corners, as attributes are interpolated on the GPU: snapping moves a
     // corner by up to 1/512 pixel, which at grazing angles would move the depth by far more than
@@ -196,8 +203,8 @@ pub(crate) struct Target<'a> {
 /// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the
 /// image, and pushes it into the bands it overlaps; a triangle whose pixel box is at most 2 x 2
 /// pixels is resolved here into the fragments of the centres it covers.
-#[inline]
-fn push_triangle(
+#[inline(always)]
+pub(super) fn push_triangle(
     bins: &mut JobBins,
     mut x: [i32; 3],
     mut y: [i32; 3],
@@ -274,7 +281,7 @@ fn push_triangle(
     clippy::too_many_arguments,
     reason = "the hot path of binning: plain values, no struct to build per triangle"
 )]
-#[inline]
+#[inline(always)]
 fn push_fragments(
     bins: &mut JobBins,
     x: [i32; 3],
@@ -418,10 +425,43 @@ pub(crate) struct Selection<'a> {
     pub transformed: Option<&'a [bool]>,
 }
 
+/// One job of [`bin_job`], as a unit of work for an instruction set (`isa.rs`): the bins are
+/// cleared, then filled.
+pub(crate) struct BinJob<'a> {
+    pub mesh: &'a ClusterMesh,
+    pub job: usize,
+    pub selection: &'a Selection<'a>,
+    pub screen: &'a mut [ScreenVertex],
+    pub bins: &'a mut JobBins,
+    pub projection: &'a Projection,
+    pub target: Target<'a>,
+    pub num_bands: usize,
+}
+
+impl Work for BinJob<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        self.bins.clear(self.num_bands);
+        bin_job(
+            self.mesh,
+            self.job,
+            self.selection,
+            self.screen,
+            self.bins,
+            self.projection,
+            self.target,
+        );
+    }
+}
+
 /// Transforms the vertices of the selected clusters of one job into `screen` (the job's vertex
 /// range; unless already transformed this frame) and bins the triangles of their selected
-/// meshlets, each with its index in the cluster mesh (its drawing order) as payload.
-pub(crate) fn bin_job(
+/// meshlets, each with its index in the cluster mesh (its drawing order) as payload. Inlined
+/// into the instruction set's copy of the per-frame work (`isa.rs`).
+#[inline(always)]
+fn bin_job(
     mesh: &ClusterMesh,
     job: usize,
     selection: &Selection,
@@ -432,6 +472,7 @@ pub(crate) fn bin_job(
 ) {
     let (clusters, vertices) = &mesh.jobs[job];
     let base = vertices.start;
+    let mut small = SmallTriangles::default();
     for c in clusters.clone() {
         if !selection.clusters[c] {
             continue;
@@ -446,7 +487,17 @@ pub(crate) fn bin_job(
             if !selection.meshlets[m] {
                 continue;
             }
-            for t in triangles {
+            let n = small.load(
+                triangles
+                    .clone()
+                    .map(|t| mesh.triangles[t].map(|i| screen[i as usize - base])),
+            );
+            small.set_up(target);
+            small.push(n, |k| (triangles.start + k) as u32, bins, target);
+            for (k, t) in triangles.enumerate() {
+                if small.lane(k) == Lane::Done {
+                    continue;
+                }
                 let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
                 let payload = t as u32;
                 if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {

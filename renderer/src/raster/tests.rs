@@ -389,3 +389,36 @@ fn a_surface_revealed_between_frames_is_drawn() {
     );
     assert_same_frames(&second, &fresh, "after the move");
 }
+
+#[test]
+fn the_baseline_and_the_detected_instruction_set_give_the_same_frames() {
+    // The triangle setup runs in the instruction set the CPU has (`isa.rs`: AVX2 on most x86-64
+    // machines, as on CI); forced to the baseline it must give the same frames bit for bit. A
+    // fine grid (sub-pixel to 2-pixel triangles: the lanes of `small.rs`) behind the jumble of
+    // larger overlapping quads (the per-triangle path), along a short path so that both phases
+    // and the occlusion test run. On a CPU without AVX2 both renderers run the baseline.
+    let k = hfov_90(96, 64);
+    let mut mesh = jumble(150);
+    grid(&mut mesh, &k, (-20.0, 116.0), (-20.0, 84.0), 3.0, 120);
+    let scene = CpuScene::new(&mesh, ColorSource::VertexColors(&mesh)).expect("valid mesh");
+    let mut detected = CpuRenderer::new(k.width, k.height).expect("valid size");
+    let mut baseline = CpuRenderer::new(k.width, k.height).expect("valid size");
+    baseline.use_baseline();
+    for step in 0..6 {
+        let pose = Pose {
+            rotation: glam::DMat3::from_rotation_y(0.07 * f64::from(step)),
+            translation: DVec3::new(0.1 * f64::from(step), 0.05, -0.2 * f64::from(step)),
+        };
+        let view = CameraView::with_habitat_clip(k, pose);
+        for outputs in [Outputs::ALL, Outputs::DEPTH_INSTANCE] {
+            let a = detected.render(&scene, &view, outputs).expect("render");
+            let b = baseline.render(&scene, &view, outputs).expect("render");
+            assert!(a.depth_meters.iter().filter(|&&d| d > 0.0).count() > 4000);
+            assert_same_frames(
+                &a,
+                &b,
+                &format!("step {step}, {}", super::setup_instruction_set()),
+            );
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! The instruction set the CPU renderer's triangle setup is compiled for, chosen at run time.
+//!
+//! The build targets baseline x86-64 (SSE2), on which the lanes of `small.rs` lack 32-bit
+//! integer multiplies, minima and maxima and hold four `i32` or two `f64` per instruction. The
+//! setup (`setup::bin_job` and all it inlines) is therefore also compiled for AVX2 (eight `i32`,
+//! four `f64`), and the renderer runs that copy when the CPU has it (nearly every x86-64 CPU
+//! since 2013 or 2015). FMA is deliberately not enabled: Rust never fuses a multiply and an add
+//! on its own, and the frames must be the same bits on every machine; both copies perform the
+//! same IEEE operations in the same order, and the tests compare them. `docs/cpu-renderer.md`,
+//! "Changes of 18 December, night", has the measurements, and the compiler bug this met.
+
+#![expect(
+    clippy::inline_always,
+    reason = "`Isa::run` must put its work in the caller"
+)]
+
+/// The environment variable that forces the baseline copy (`REPLICA_SSG_CPU_ISA=baseline`).
+pub(crate) const ISA_VARIABLE: &str = "REPLICA_SSG_CPU_ISA";
+
+/// Which copy of the per-frame work runs (the field is private so that the AVX2 copy can only be
+/// chosen by [`Isa::detect`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Isa {
+    avx2: bool,
+}
+
+impl Isa {
+    /// The build's own target (baseline x86-64, or any other architecture).
+    pub(crate) const BASELINE: Self = Self { avx2: false };
+
+    /// The best the running CPU supports: AVX2 with BMI1/2, LZCNT and POPCNT when it has them
+    /// all (x86-64 only), else the baseline; the baseline also when the environment variable
+    /// [`ISA_VARIABLE`] is `baseline` (to rule the AVX2 copy out when in doubt).
+    pub(crate) fn detect() -> Self {
+        if std::env::var_os(ISA_VARIABLE).is_some_and(|v| v == "baseline") {
+            return Self::BASELINE;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("bmi1")
+            && std::arch::is_x86_feature_detected!("bmi2")
+            && std::arch::is_x86_feature_detected!("lzcnt")
+            && std::arch::is_x86_feature_detected!("popcnt")
+        {
+            return Self { avx2: true };
+        }
+        Self::BASELINE
+    }
+
+    /// A name for reports.
+    pub(crate) fn name(self) -> &'static str {
+        if self.avx2 { "AVX2" } else { "baseline" }
+    }
+
+    /// Runs `work` compiled for this instruction set: its `#[inline(always)]` [`Work::run`]
+    /// and the functions that one inlines are compiled into the AVX2 copy.
+    #[inline(always)]
+    pub(crate) fn run<W: Work>(self, work: W) -> W::Output {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            #[expect(
+                unsafe_code,
+                reason = "calling the AVX2 copy, after checking the CPU has it"
+            )]
+            // SAFETY: `avx2` is only set by `detect`, after checking at run time that the CPU has
+            // every feature `with_avx2` is compiled for.
+            return unsafe { with_avx2(work) };
+        }
+        work.run()
+    }
+}
+
+/// A piece of per-frame work that [`Isa::run`] can compile for an instruction set. `run` must be
+/// `#[inline(always)]` (a closure would not do: the compiler may keep its body out of line, in
+/// the baseline instruction set).
+pub(crate) trait Work {
+    type Output;
+    fn run(self) -> Self::Output;
+}
+
+/// `work`, compiled with AVX2 (and the bit-manipulation extensions that come with it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+fn with_avx2<W: Work>(work: W) -> W::Output {
+    work.run()
+}

@@ -1,0 +1,529 @@
+//! Set-up of a meshlet's small triangles in lanes: the coverage of triangles whose pixel box is
+//! at most 4 x 4 pixels (nine in ten of the triangles of a finely tessellated mesh), computed for
+//! the meshlet's 32 triangles at once in arrays over the meshlet (structure of arrays, loops
+//! without branches, so that the compiler runs several triangles per SIMD instruction), and
+//! turned into fragments. The integer edge values, the plane of 1 / w and the fragments' 1 / w are
+//! those of the per-triangle path (`push_triangle`, and `rasterize.rs` for boxes above 2 x 2),
+//! operation for operation, so the frame is the same bit for bit (`docs/cpu-renderer.md`,
+//! "Changes of 18 December, night").
+
+#![expect(
+    clippy::inline_always,
+    reason = "the lanes are compiled into the AVX2 copy of `isa.rs` only where inlined"
+)]
+#![expect(
+    clippy::needless_bitwise_bool,
+    clippy::needless_range_loop,
+    reason = "lanes: loops over the lane index of several arrays, without branches"
+)]
+
+use super::clusters::TRIANGLES_PER_MESHLET;
+use super::setup::{BAND_ROWS, Fragment, JobBins, SUBPIXEL_BITS, ScreenVertex, Target};
+
+/// Lanes: one per triangle of a meshlet.
+const LANES: usize = TRIANGLES_PER_MESHLET;
+
+/// Largest pixel box side handled in lanes.
+const BOX_SIDE: usize = 4;
+
+/// Spans of corners, on both axes, below which every edge value at the box's centres fits in
+/// `i32` (as `is_small` of `rasterize.rs`): 32 pixels in 1/256 pixel.
+const SPAN_LIMIT: i32 = 32 << SUBPIXEL_BITS;
+
+/// What became of a lane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Lane {
+    /// Set up here (its fragments pushed, or none: zero area, no centre covered).
+    Done,
+    /// For the per-triangle path: a corner unusable directly (behind the near plane or
+    /// beyond the guard band), a corner span of 32 pixels or more, or a box above 4 x 4.
+    General,
+}
+
+/// Per corner and lane: the snapped fixed-point position, 1 / w and the unsnapped position.
+#[derive(Clone, Copy)]
+struct Corners {
+    x: [[i32; LANES]; 3],
+    y: [[i32; LANES]; 3],
+    inv_w: [[f32; LANES]; 3],
+    sx: [[f32; LANES]; 3],
+    sy: [[f32; LANES]; 3],
+}
+
+/// `out`: the corners of `v` with corners 1 and 2 swapped in the lanes that `flip`.
+#[inline(always)]
+fn order<T: Copy>(out: &mut [[T; LANES]; 3], v: &[[T; LANES]; 3], flip: &[bool; LANES]) {
+    out[0] = v[0];
+    for k in 0..LANES {
+        out[1][k] = if flip[k] { v[2][k] } else { v[1][k] };
+        out[2][k] = if flip[k] { v[1][k] } else { v[2][k] };
+    }
+}
+
+/// The arrays of one meshlet's triangles.
+pub(crate) struct SmallTriangles {
+    /// The corners as loaded.
+    loaded: Corners,
+    /// The corners with positive area: corners 1 and 2 swapped where the area is negative, as
+    /// the per-triangle path does. Written by a pass of its own rather than swapped in place:
+    /// rustc 1.95's AVX2 copy of an in-place swap of five such arrays left the fifth unswapped
+    /// (`docs/cpu-renderer.md`, "Changes of 18 December, night").
+    ordered: Corners,
+    /// All three corners usable directly.
+    usable: [bool; LANES],
+    /// Pixel box (first column and row) and its size less one.
+    px0: [i32; LANES],
+    py0: [i32; LANES],
+    /// Covered centres of the box, bit `4 r + c` for column `px0 + c`, row `py0 + r`.
+    covered: [u32; LANES],
+    /// Eligible for this path (see [`Lane`]).
+    small: [bool; LANES],
+    /// The plane of 1 / w: at the centre of pixel (px0, py0), and its steps.
+    plane: [[f32; LANES]; 3],
+    /// The corners' greatest 1 / w (for the occlusion test).
+    nearest: [f32; LANES],
+    px1: [i32; LANES],
+    py1: [i32; LANES],
+    /// The centres of the box, as bits of `covered`.
+    in_box: [u32; LANES],
+}
+
+impl Default for SmallTriangles {
+    fn default() -> Self {
+        let corners = Corners {
+            x: [[0; LANES]; 3],
+            y: [[0; LANES]; 3],
+            inv_w: [[0.0; LANES]; 3],
+            sx: [[0.0; LANES]; 3],
+            sy: [[0.0; LANES]; 3],
+        };
+        Self {
+            loaded: corners,
+            ordered: corners,
+            usable: [false; LANES],
+            px0: [0; LANES],
+            py0: [0; LANES],
+            covered: [0; LANES],
+            small: [false; LANES],
+            plane: [[0.0; LANES]; 3],
+            nearest: [0.0; LANES],
+            px1: [0; LANES],
+            py1: [0; LANES],
+            in_box: [0; LANES],
+        }
+    }
+}
+
+impl SmallTriangles {
+    /// Loads the corners of up to [`LANES`] triangles.
+    #[inline(always)]
+    pub(crate) fn load(&mut self, corners: impl Iterator<Item = [ScreenVertex; 3]>) -> usize {
+        let mut n = 0;
+        for (k, c) in corners.enumerate().take(LANES) {
+            let l = &mut self.loaded;
+            for (j, v) in c.iter().enumerate() {
+                l.x[j][k] = v.fx;
+                l.y[j][k] = v.fy;
+                l.inv_w[j][k] = v.inv_w;
+                l.sx[j][k] = v.sx;
+                l.sy[j][k] = v.sy;
+            }
+            self.usable[k] = c.iter().all(|v| v.fx != i32::MIN);
+            n = k + 1;
+        }
+        n
+    }
+
+    /// Sets up the loaded lanes: pixel box, coverage of its centres, plane of 1 / w. Each pass
+    /// is a loop over the lanes without branches (selects only), so that it vectorises.
+    #[inline(always)]
+    pub(crate) fn set_up(&mut self, target: Target) {
+        self.boxes(target);
+        self.coverage();
+        self.plane_and_nearest();
+    }
+
+    /// Area sign (corners 1 and 2 swapped where negative, as the per-triangle path does),
+    /// pixel box and eligibility.
+    #[inline(always)]
+    fn boxes(&mut self, target: Target) {
+        let (width, height) = (target.width as i32, target.height as i32);
+        let one = 1i32 << SUBPIXEL_BITS;
+        let half = one / 2;
+        let l = &self.loaded;
+        let mut flip = [false; LANES];
+        for k in 0..LANES {
+            let (x0, x1, x2) = (l.x[0][k], l.x[1][k], l.x[2][k]);
+            let (y0, y1, y2) = (l.y[0][k], l.y[1][k], l.y[2][k]);
+            let (lo_x, hi_x) = (x0.min(x1).min(x2), x0.max(x1).max(x2));
+            let (lo_y, hi_y) = (y0.min(y1).min(y2), y0.max(y1).max(y2));
+            let (span_x, span_y) = (hi_x.wrapping_sub(lo_x), hi_y.wrapping_sub(lo_y));
+            let span_ok =
+                (span_x < SPAN_LIMIT) & (span_y < SPAN_LIMIT) & (span_x >= 0) & (span_y >= 0);
+            // Exact in i32 when the spans are below the limit (products below 2^26).
+            let area = (x1.wrapping_sub(x0))
+                .wrapping_mul(y2.wrapping_sub(y0))
+                .wrapping_sub((x2.wrapping_sub(x0)).wrapping_mul(y1.wrapping_sub(y0)));
+            // Pixel centres (i + 1/2) * 256 inside [lo, hi] (floor division by 256), clipped.
+            let px0 = (lo_x.wrapping_sub(half).wrapping_add(one - 1) >> SUBPIXEL_BITS).max(0);
+            let px1 = (hi_x.wrapping_sub(half) >> SUBPIXEL_BITS).min(width - 1);
+            let py0 = (lo_y.wrapping_sub(half).wrapping_add(one - 1) >> SUBPIXEL_BITS).max(0);
+            let py1 = (hi_y.wrapping_sub(half) >> SUBPIXEL_BITS).min(height - 1);
+            let (columns, rows) = (px1.wrapping_sub(px0), py1.wrapping_sub(py0));
+            let fits = (columns < BOX_SIDE as i32) & (rows < BOX_SIDE as i32);
+            let empty = (area == 0) | (columns < 0) | (rows < 0);
+            self.small[k] = self.usable[k] & span_ok & (fits | empty);
+            // The box's centres as a mask (bit 4 r + c), none for an empty box or zero area.
+            let column_bits = (2u32 << columns.clamp(0, 3)) - 1;
+            let row_bits = (1u32 << (4 * (rows.clamp(0, 3) + 1))) - 1;
+            let in_box = (column_bits * 0x1111) & row_bits;
+            self.in_box[k] = if empty { 0 } else { in_box };
+            self.px0[k] = px0;
+            self.py0[k] = py0;
+            self.px1[k] = px1;
+            self.py1[k] = py1;
+            flip[k] = area < 0;
+        }
+        let o = &mut self.ordered;
+        order(&mut o.x, &l.x, &flip);
+        order(&mut o.y, &l.y, &flip);
+        order(&mut o.inv_w, &l.inv_w, &flip);
+        order(&mut o.sx, &l.sx, &flip);
+        order(&mut o.sy, &l.sy, &flip);
+    }
+
+    /// The covered centres of each lane's box: edge functions in i32 (`setup::edge`, exact for
+    /// spans below the limit) stepped over the 4 x 4 centres from the box's first one.
+    #[inline(always)]
+    fn coverage(&mut self) {
+        let one = 1i32 << SUBPIXEL_BITS;
+        let half = one / 2;
+        let mut e = [[0i32; LANES]; 3];
+        let mut step_x = [[0i32; LANES]; 3];
+        let mut step_y = [[0i32; LANES]; 3];
+        for i in 0..3 {
+            let (a, b) = (i, (i + 1) % 3);
+            for k in 0..LANES {
+                let o = &self.ordered;
+                let (xa, ya) = (o.x[a][k], o.y[a][k]);
+                let dx = o.x[b][k].wrapping_sub(xa);
+                let dy = o.y[b][k].wrapping_sub(ya);
+                // Top-left rule: a left edge goes up, a top edge is horizontal going right.
+                let top_left = (dy < 0) | ((dy == 0) & (dx > 0));
+                let bias = i32::from(top_left) - 1;
+                let cx = self.px0[k].wrapping_mul(one).wrapping_add(half);
+                let cy = self.py0[k].wrapping_mul(one).wrapping_add(half);
+                e[i][k] = dx
+                    .wrapping_mul(cy.wrapping_sub(ya))
+                    .wrapping_sub(dy.wrapping_mul(cx.wrapping_sub(xa)))
+                    .wrapping_add(bias);
+                step_x[i][k] = 0i32.wrapping_sub(dy.wrapping_mul(one));
+                step_y[i][k] = dx.wrapping_mul(one);
+            }
+        }
+        // Bits of the centres outside some edge (sign bit of the OR of the three values).
+        let mut outside = [0u32; LANES];
+        for r in 0..BOX_SIDE {
+            let mut col = e;
+            for c in 0..BOX_SIDE {
+                let bit = 4 * r + c;
+                for k in 0..LANES {
+                    let v = col[0][k] | col[1][k] | col[2][k];
+                    outside[k] |= ((v as u32) >> 31) << bit;
+                    for i in 0..3 {
+                        col[i][k] = col[i][k].wrapping_add(step_x[i][k]);
+                    }
+                }
+            }
+            for i in 0..3 {
+                for k in 0..LANES {
+                    e[i][k] = e[i][k].wrapping_add(step_y[i][k]);
+                }
+            }
+        }
+        for k in 0..LANES {
+            self.covered[k] = !outside[k] & self.in_box[k];
+        }
+    }
+
+    /// The plane of 1 / w through the unsnapped corners (`setup::inv_w_plane`, in f64, in the
+    /// per-triangle path's order of corners and operations, so the same bits) and the corners'
+    /// greatest 1 / w, per lane.
+    #[inline(always)]
+    fn plane_and_nearest(&mut self) {
+        for k in 0..LANES {
+            let o = &self.ordered;
+            let pick = |v: &[[f32; LANES]; 3]| [v[0][k], v[1][k], v[2][k]];
+            let (inv_w, sx, sy) = (pick(&o.inv_w), pick(&o.sx), pick(&o.sy));
+            let (ex0, ey0) = (f64::from(sx[0]), f64::from(sy[0]));
+            let (dx1, dy1) = (f64::from(sx[1]) - ex0, f64::from(sy[1]) - ey0);
+            let (dx2, dy2) = (f64::from(sx[2]) - ex0, f64::from(sy[2]) - ey0);
+            let (d1, d2) = (
+                f64::from(inv_w[1]) - f64::from(inv_w[0]),
+                f64::from(inv_w[2]) - f64::from(inv_w[0]),
+            );
+            let exact_area = dx1 * dy2 - dx2 * dy1;
+            let degenerate = exact_area == 0.0;
+            let divisor = if degenerate { 1.0 } else { exact_area };
+            let gx = (d1 * dy2 - d2 * dy1) / divisor;
+            let gy = (d2 * dx1 - d1 * dx2) / divisor;
+            let (gx, gy) = if degenerate { (0.0, 0.0) } else { (gx, gy) };
+            let at_origin = f64::from(inv_w[0])
+                + gx * (f64::from(self.px0[k]) + 0.5 - ex0)
+                + gy * (f64::from(self.py0[k]) + 0.5 - ey0);
+            self.plane[0][k] = at_origin as f32;
+            self.plane[1][k] = gx as f32;
+            self.plane[2][k] = gy as f32;
+            self.nearest[k] = inv_w[0].max(inv_w[1]).max(inv_w[2]);
+        }
+    }
+
+    /// What became of lane `k` after [`set_up`](Self::set_up).
+    #[inline(always)]
+    pub(crate) fn lane(&self, k: usize) -> Lane {
+        if self.small[k] {
+            Lane::Done
+        } else {
+            Lane::General
+        }
+    }
+
+    /// Pushes the fragments of the small lanes among the first `n` (`payload(k)` the drawing
+    /// order of lane `k`), after the occlusion test of the second phase.
+    #[inline(always)]
+    pub(crate) fn push(
+        &self,
+        n: usize,
+        payload: impl Fn(usize) -> u32,
+        bins: &mut JobBins,
+        target: Target,
+    ) {
+        let rows = BAND_ROWS as i32;
+        let width = target.width as i32;
+        for k in 0..n {
+            let mut covered = self.covered[k];
+            if !self.small[k] || covered == 0 {
+                continue;
+            }
+            let (px0, py0) = (self.px0[k], self.py0[k]);
+            if let Some(tiles) = target.occluders {
+                let rect = [px0, self.px1[k], py0, self.py1[k]].map(|v| v as usize);
+                if tiles.hides(rect, self.nearest[k]) {
+                    continue;
+                }
+            }
+            let [at_origin, gx, gy] = [self.plane[0][k], self.plane[1][k], self.plane[2][k]];
+            let payload = payload(k);
+            while covered != 0 {
+                let bit = covered.trailing_zeros() as i32;
+                covered &= covered - 1;
+                let (c, r) = (bit % 4, bit / 4);
+                // As the band rasteriser: the row's value first, then the step along the row.
+                let row_inv_w = at_origin + gy * r as f32;
+                let z = row_inv_w + gx * c as f32;
+                if z >= target.inv_far {
+                    let (px, py) = (px0 + c, py0 + r);
+                    bins.fragments[(py / rows) as usize].push(Fragment {
+                        pixel: ((py % rows) * width + px) as u32,
+                        inv_w: z,
+                        payload,
+                    });
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::isa::Isa;
+    use crate::raster::occlusion::{DepthTiles, fill_band};
+    use crate::raster::rasterize::{BandArea, Single, rasterize_band};
+    use crate::raster::setup::push_triangle;
+
+    const WIDTH: u32 = 61;
+    const HEIGHT: u32 = 45;
+
+    /// Triangles of every kind the lanes meet, from a fixed xorshift sequence: tiny and up to
+    /// 40 pixels wide, both orientations, on and beyond the image borders, degenerate ones
+    /// (repeated or collinear corners), corners on exact pixel centres and edges.
+    fn triangles(seed: u64, n: usize) -> Vec<[ScreenVertex; 3]> {
+        let mut state = seed;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        (0..n)
+            .map(|t| {
+                let size = [0.8, 2.0, 4.5, 12.0, 40.0][t % 5];
+                let (bx, by) = (
+                    (next() % 800) as f32 / 10.0 - 10.0,
+                    (next() % 600) as f32 / 10.0 - 8.0,
+                );
+                let mut corner = |_| {
+                    let on_grid = next() % 4 == 0;
+                    let mut offset = || {
+                        let v = (next() % 10_000) as f32 / 10_000.0 * size;
+                        if on_grid { v.round() + 0.5 } else { v }
+                    };
+                    let (sx, sy) = (bx + offset(), by + offset());
+                    let w = 0.5 + (next() % 1000) as f32 / 100.0;
+                    ScreenVertex {
+                        hx: sx * w,
+                        hy: sy * w,
+                        w,
+                        fx: (sx * 256.0).round() as i32,
+                        fy: (sy * 256.0).round() as i32,
+                        inv_w: 1.0 / w,
+                        sx,
+                        sy,
+                    }
+                };
+                let mut c: [ScreenVertex; 3] = std::array::from_fn(&mut corner);
+                match t % 23 {
+                    0 => c[2] = c[0],
+                    1 => {
+                        // Collinear: the midpoint of the other two.
+                        c[2].fx = (c[0].fx + c[1].fx) / 2;
+                        c[2].fy = (c[0].fy + c[1].fy) / 2;
+                    }
+                    _ => {}
+                }
+                c
+            })
+            .collect()
+    }
+
+    /// The band buffers (1 / w bits and winners) after rasterising `bins`.
+    fn raster(bins: &JobBins) -> Vec<(u32, u32)> {
+        let width = WIDTH as usize;
+        let mut out = Vec::new();
+        for band in 0..(HEIGHT as usize).div_ceil(BAND_ROWS) {
+            let rows = BAND_ROWS.min(HEIGHT as usize - band * BAND_ROWS);
+            let mut inv_w = vec![0.0f32; rows * width];
+            let mut ids = vec![0u32; rows * width];
+            let area = BandArea {
+                band,
+                first_row: band * BAND_ROWS,
+                width,
+                rows,
+                inv_far: 0.01,
+            };
+            let mut pixels = Single {
+                inv_w: &mut inv_w,
+                ids: &mut ids,
+            };
+            rasterize_band(std::slice::from_ref(bins), area, &mut pixels);
+            out.extend(inv_w.iter().map(|v| v.to_bits()).zip(ids));
+        }
+        out
+    }
+
+    #[test]
+    fn lanes_give_the_fragments_of_the_per_triangle_path_in_both_instruction_sets() {
+        // The reference is the per-triangle path (`push_triangle`, with the band rasteriser
+        // for boxes above 2 x 2); the lanes must give the same band buffers bit for bit, with
+        // and without occluding depth tiles, in the baseline and the detected instruction set
+        // (the same on a CPU without AVX2).
+        let num_bands = (HEIGHT as usize).div_ceil(BAND_ROWS);
+        let mut occluding = DepthTiles::default();
+        let tiles = occluding.reset(WIDTH as usize, num_bands, BAND_ROWS);
+        let depth: Vec<f32> = (0..WIDTH as usize * HEIGHT as usize)
+            .map(|i| {
+                if i % 7 == 0 {
+                    0.0
+                } else {
+                    0.05 + (i % 13) as f32 * 0.04
+                }
+            })
+            .collect();
+        let band_len = BAND_ROWS * WIDTH as usize;
+        for (band, pixels) in tiles
+            .chunks_mut(WIDTH.div_ceil(16) as usize)
+            .zip(depth.chunks(band_len))
+        {
+            fill_band(band, pixels, WIDTH as usize);
+        }
+        let (mut done, mut general) = (0, 0);
+        for occluders in [None, Some(&occluding)] {
+            let target = Target {
+                width: WIDTH,
+                height: HEIGHT,
+                inv_far: 0.01,
+                occluders,
+            };
+            for (seed, isa) in [
+                (1u64, Isa::BASELINE),
+                (1, Isa::detect()),
+                (7, Isa::detect()),
+            ] {
+                let all = triangles(0x9e37_79b9_7f4a_7c15 ^ seed, 40 * LANES + 5);
+                let mut want = JobBins::default();
+                let mut got = JobBins::default();
+                want.clear(num_bands);
+                got.clear(num_bands);
+                for (t, c) in all.iter().enumerate() {
+                    push_triangle(
+                        &mut want,
+                        c.map(|v| v.fx),
+                        c.map(|v| v.fy),
+                        c.map(|v| v.inv_w),
+                        c.map(|v| (v.sx, v.sy)),
+                        t as u32,
+                        target,
+                    );
+                }
+                for (chunk, corners) in all.chunks(LANES).enumerate() {
+                    struct SetUp<'a>(&'a mut SmallTriangles, &'a [[ScreenVertex; 3]], Target<'a>);
+                    impl crate::raster::isa::Work for SetUp<'_> {
+                        type Output = usize;
+                        #[inline(always)]
+                        fn run(self) -> usize {
+                            let n = self.0.load(self.1.iter().copied());
+                            self.0.set_up(self.2);
+                            n
+                        }
+                    }
+                    let mut lanes = SmallTriangles::default();
+                    let n = isa.run(SetUp(&mut lanes, corners, target));
+                    assert_eq!(n, corners.len());
+                    let first = chunk * LANES;
+                    lanes.push(n, |k| (first + k) as u32, &mut got, target);
+                    for (k, c) in corners.iter().enumerate() {
+                        if lanes.lane(k) == Lane::Done {
+                            done += 1;
+                            continue;
+                        }
+                        general += 1;
+                        push_triangle(
+                            &mut got,
+                            c.map(|v| v.fx),
+                            c.map(|v| v.fy),
+                            c.map(|v| v.inv_w),
+                            c.map(|v| (v.sx, v.sy)),
+                            (first + k) as u32,
+                            target,
+                        );
+                    }
+                }
+                let (want, got) = (raster(&want), raster(&got));
+                assert!(
+                    want.iter().filter(|p| p.0 != 0).count() > 500,
+                    "too few pixels hit"
+                );
+                assert!(
+                    want == got,
+                    "seed {seed}, {isa:?}, occluders {}",
+                    occluders.is_some()
+                );
+            }
+        }
+        assert!(
+            done > 2 * general && general > 100,
+            "{done} lanes done, {general} general"
+        );
+    }
+}
