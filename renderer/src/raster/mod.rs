@@ -42,6 +42,7 @@
 //!   from its nearest triangle (perspective-correct barycentrics): vertex colours, or the PTex
 //!   fetch and tone mapping of `ptex.wgsl`. The background is black, depth 0, id 0.
 
+mod bins;
 mod clusters;
 mod isa;
 mod occlusion;
@@ -59,11 +60,12 @@ use crate::ptex::ToneMapping;
 use crate::{CameraView, ColorSource, CpuMesh, Outputs, RenderError, RenderedFrame};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use bins::{BAND_ROWS, JobBins, ScreenVertex, Target};
 use clusters::{ClusterMesh, MESHLETS_PER_CLUSTER, TRIANGLES_PER_MESHLET, TwinOrder};
 use isa::Isa;
 use occlusion::{DepthTiles, Occlusion};
 use rasterize::{BandArea, Single, Twins, rasterize_band};
-use setup::{BAND_ROWS, JobBins, Projection, ScreenVertex, Target};
+use setup::Projection;
 use shade::{CpuColor, PtexTexels, Shading};
 
 /// The name the CPU renderer reports where the GPU path names its adapter.

@@ -4,8 +4,8 @@
 
 use half::f16;
 
+use super::bins::ScreenVertex;
 use super::clusters::{ClusterMesh, TwinOrder};
-use super::setup::ScreenVertex;
 use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
 
 /// Perspective-correct barycentric weights of the pixel centre `(sx, sy)` in the triangle with

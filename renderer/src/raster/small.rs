@@ -17,8 +17,8 @@
     reason = "lanes: loops over the lane index of several arrays, without branches"
 )]
 
+use super::bins::{BAND_ROWS, Fragment, JobBins, SUBPIXEL_BITS, ScreenVertex, Target};
 use super::clusters::TRIANGLES_PER_MESHLET;
-use super::setup::{BAND_ROWS, Fragment, JobBins, SUBPIXEL_BITS, ScreenVertex, Target};
 
 /// Lanes: one per triangle of a meshlet.
 const LANES: usize = TRIANGLES_PER_MESHLET;
