@@ -2,7 +2,7 @@
 //!
 //! The build targets baseline x86-64 (SSE2), on which the lanes of `small.rs` lack 32-bit
 //! integer multiplies, minima and maxima and hold four `i32` or two `f64` per instruction. The
-//! setup (`setup::bin_job` and all it inlines) is therefore also compiled for AVX2 (eight `i32`,
+//! setup (`setup::BinJob` and all it inlines) is therefore also compiled for AVX2 (eight `i32`,
 //! four `f64`), and the renderer runs that copy when the CPU has it (nearly every x86-64 CPU
 //! since 2013 or 2015). FMA is deliberately not enabled: Rust never fuses a multiply and an add
 //! on its own, and the frames must be the same bits on every machine; both copies perform the

@@ -8,8 +8,7 @@
 
 use std::ops::{Add, AddAssign, BitOr, Mul, Sub};
 
-use super::bins::{BAND_ROWS, JobBins, SUBPIXEL_BITS, Triangle};
-use super::setup::edge;
+use super::bins::{BAND_ROWS, JobBins, SUBPIXEL_BITS, Triangle, edge};
 
 /// The buffers of one band that the depth test writes: per pixel 1 / w and the payload of the
 /// nearest fragment, and for twin meshes the colour winner.

@@ -8,7 +8,9 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
-use super::bins::{BAND_ROWS, Fragment, JobBins, SUBPIXEL_BITS, ScreenVertex, Target, Triangle};
+use super::bins::{
+    BAND_ROWS, JobBins, SUBPIXEL_BITS, ScreenVertex, Target, Triangle, edge, inv_w_plane,
+};
 use super::clusters::{ClusterMesh, TRIANGLES_PER_MESHLET};
 use super::isa::Work;
 use super::small::{Lane, SmallTriangles};
@@ -72,47 +74,6 @@ impl Projection {
         }
         v
     }
-}
-
-/// Edge function of edge a -> b: `(dx, dy, bias)` with the value at point p
-/// `dx (p.y - a.y) - dy (p.x - a.x) + bias`, positive inside (corners with positive area), the
-/// bias minus one when the edge is neither a top nor a left edge, so that `>= 0` is coverage.
-#[inline(always)]
-pub(crate) fn edge(ax: i32, ay: i32, bx: i32, by: i32) -> (i64, i64, i64) {
-    let dx = i64::from(bx) - i64::from(ax);
-    let dy = i64::from(by) - i64::from(ay);
-    // Top-left rule in framebuffer coordinates (y down): a left edge goes up (dy < 0), a top edge
-    // is horizontal going right.
-    let top_left = dy < 0 || (dy == 0 && dx > 0);
-    (dx, dy, if top_left { 0 } else { -1 })
-}
-
-/// The plane of 1 / w in pixel units from the unsnapped corners `exact`: its value at the centre
-/// of pixel (px0, py0) and its steps per pixel in x and y.
-#[inline(always)]
-fn inv_w_plane(inv_w: [f32; 3], exact: [(f32, f32); 3], px0: i64, py0: i64) -> (f32, f32, f32) {
-    // From the unsnapped corners, as attributes are interpolated on the GPU: snapping moves a
-    // corner by up to 1/512 pixel, which at grazing angles would move the depth by far more than
-    // the f32 precision of the GPU's interpolated depth.
-    let (x0, y0) = (f64::from(exact[0].0), f64::from(exact[0].1));
-    let (dx1, dy1) = (f64::from(exact[1].0) - x0, f64::from(exact[1].1) - y0);
-    let (dx2, dy2) = (f64::from(exact[2].0) - x0, f64::from(exact[2].1) - y0);
-    let (d1, d2) = (
-        f64::from(inv_w[1]) - f64::from(inv_w[0]),
-        f64::from(inv_w[2]) - f64::from(inv_w[0]),
-    );
-    let exact_area = dx1 * dy2 - dx2 * dy1;
-    let (gx, gy) = if exact_area == 0.0 {
-        (0.0, 0.0)
-    } else {
-        (
-            (d1 * dy2 - d2 * dy1) / exact_area,
-            (d2 * dx1 - d1 * dx2) / exact_area,
-        )
-    };
-    let at_origin =
-        f64::from(inv_w[0]) + gx * (px0 as f64 + 0.5 - x0) + gy * (py0 as f64 + 0.5 - y0);
-    (at_origin as f32, gx as f32, gy as f32)
 }
 
 /// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the
@@ -229,19 +190,11 @@ fn push_fragments(
         return;
     }
     let (at_origin, gx, gy) = inv_w_plane(inv_w, exact, px0, py0);
-    let rows = BAND_ROWS as i64;
-    let width = i64::from(target.width);
     for &(px, py) in &covered[..n] {
         // As the band rasteriser: the row's value first, then the step along the row.
         let row_inv_w = at_origin + gy * (py - py0) as f32;
         let z = row_inv_w + gx * (px - px0) as f32;
-        if z >= target.inv_far {
-            bins.fragments[(py / rows) as usize].push(Fragment {
-                pixel: ((py % rows) * width + px) as u32,
-                inv_w: z,
-                payload,
-            });
-        }
+        bins.push_fragment(px as usize, py as usize, z, payload, target);
     }
 }
 
@@ -340,8 +293,11 @@ pub(crate) struct Selection<'a> {
     pub transformed: Option<&'a [bool]>,
 }
 
-/// One job of [`bin_job`], as a unit of work for an instruction set (`isa.rs`): the bins are
-/// cleared, then filled.
+/// One job of the setup, as a unit of work for an instruction set (`isa.rs`): the bins are
+/// cleared, then the vertices of the job's selected clusters are transformed into `screen` (the
+/// job's vertex range; unless already transformed this frame) and the triangles of their
+/// selected meshlets binned, each with its index in the cluster mesh (its drawing order) as
+/// payload.
 pub(crate) struct BinJob<'a> {
     pub mesh: &'a ClusterMesh,
     pub job: usize,
@@ -358,76 +314,63 @@ impl Work for BinJob<'_> {
 
     #[inline(always)]
     fn run(self) {
-        self.bins.clear(self.num_bands);
-        bin_job(
-            self.mesh,
-            self.job,
-            self.selection,
-            self.screen,
-            self.bins,
-            self.projection,
-            self.target,
-        );
-    }
-}
-
-/// Transforms the vertices of the selected clusters of one job into `screen` (the job's vertex
-/// range; unless already transformed this frame) and bins the triangles of their selected
-/// meshlets, each with its index in the cluster mesh (its drawing order) as payload. Inlined
-/// into the instruction set's copy of the per-frame work (`isa.rs`).
-#[inline(always)]
-fn bin_job(
-    mesh: &ClusterMesh,
-    job: usize,
-    selection: &Selection,
-    screen: &mut [ScreenVertex],
-    bins: &mut JobBins,
-    projection: &Projection,
-    target: Target,
-) {
-    let (clusters, vertices) = &mesh.jobs[job];
-    let base = vertices.start;
-    let mut small = SmallTriangles::default();
-    for c in clusters.clone() {
-        if !selection.clusters[c] {
-            continue;
-        }
-        let cluster = &mesh.clusters[c];
-        if !selection.transformed.is_some_and(|t| t[c]) {
-            for v in cluster.vertices.clone() {
-                screen[v - base] = projection.vertex(mesh.positions[v]);
-            }
-        }
-        for (m, triangles) in meshlets_of(cluster.triangles.clone()) {
-            if !selection.meshlets[m] {
+        let BinJob {
+            mesh,
+            job,
+            selection,
+            screen,
+            bins,
+            projection,
+            target,
+            num_bands,
+        } = self;
+        bins.clear(num_bands);
+        let (clusters, vertices) = &mesh.jobs[job];
+        let base = vertices.start;
+        let mut small = SmallTriangles::default();
+        for c in clusters.clone() {
+            if !selection.clusters[c] {
                 continue;
             }
-            let n = small.load(
-                triangles
-                    .clone()
-                    .map(|t| mesh.triangles[t].map(|i| screen[i as usize - base])),
-            );
-            small.set_up(target);
-            small.push(n, |k| (triangles.start + k) as u32, bins, target);
-            for (k, t) in triangles.enumerate() {
-                if small.lane(k) == Lane::Done {
+            let cluster = &mesh.clusters[c];
+            if !selection.transformed.is_some_and(|t| t[c]) {
+                for v in cluster.vertices.clone() {
+                    screen[v - base] = projection.vertex(mesh.positions[v]);
+                }
+            }
+            for (m, triangles) in meshlets_of(cluster.triangles.clone()) {
+                if !selection.meshlets[m] {
                     continue;
                 }
-                let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
-                let payload = t as u32;
-                if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
-                    push_triangle(
-                        bins,
-                        [a.fx, b.fx, c.fx],
-                        [a.fy, b.fy, c.fy],
-                        [a.inv_w, b.inv_w, c.inv_w],
-                        [(a.sx, a.sy), (b.sx, b.sy), (c.sx, c.sy)],
-                        payload,
-                        target,
-                    );
-                } else if a.w >= projection.near || b.w >= projection.near || c.w >= projection.near
-                {
-                    push_clipped(bins, [a, b, c], payload, projection, target);
+                let n = small.load(
+                    triangles
+                        .clone()
+                        .map(|t| mesh.triangles[t].map(|i| screen[i as usize - base])),
+                );
+                small.set_up(target);
+                small.push(n, |k| (triangles.start + k) as u32, bins, target);
+                for (k, t) in triangles.enumerate() {
+                    if small.lane(k) == Lane::Done {
+                        continue;
+                    }
+                    let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
+                    let payload = t as u32;
+                    if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {
+                        push_triangle(
+                            bins,
+                            [a.fx, b.fx, c.fx],
+                            [a.fy, b.fy, c.fy],
+                            [a.inv_w, b.inv_w, c.inv_w],
+                            [(a.sx, a.sy), (b.sx, b.sy), (c.sx, c.sy)],
+                            payload,
+                            target,
+                        );
+                    } else if a.w >= projection.near
+                        || b.w >= projection.near
+                        || c.w >= projection.near
+                    {
+                        push_clipped(bins, [a, b, c], payload, projection, target);
+                    }
                 }
             }
         }

@@ -17,7 +17,7 @@
     reason = "lanes: loops over the lane index of several arrays, without branches"
 )]
 
-use super::bins::{BAND_ROWS, Fragment, JobBins, SUBPIXEL_BITS, ScreenVertex, Target};
+use super::bins::{JobBins, SUBPIXEL_BITS, ScreenVertex, Target, edge, inv_w_plane};
 use super::clusters::TRIANGLES_PER_MESHLET;
 
 /// Lanes: one per triangle of a meshlet.
@@ -192,8 +192,8 @@ impl SmallTriangles {
         order(&mut o.sy, &l.sy, &flip);
     }
 
-    /// The covered centres of each lane's box: edge functions in i32 (`setup::edge`, exact for
-    /// spans below the limit) stepped over the 4 x 4 centres from the box's first one.
+    /// The covered centres of each lane's box: the edge functions of `setup::edge`, in i32 (exact
+    /// for spans below the limit), stepped over the 4 x 4 centres from the box's first one.
     #[inline(always)]
     fn coverage(&mut self) {
         let one = 1i32 << SUBPIXEL_BITS;
@@ -206,11 +206,9 @@ impl SmallTriangles {
             for k in 0..LANES {
                 let o = &self.ordered;
                 let (xa, ya) = (o.x[a][k], o.y[a][k]);
-                let dx = o.x[b][k].wrapping_sub(xa);
-                let dy = o.y[b][k].wrapping_sub(ya);
-                // Top-left rule: a left edge goes up, a top edge is horizontal going right.
-                let top_left = (dy < 0) | ((dy == 0) & (dx > 0));
-                let bias = i32::from(top_left) - 1;
+                // In i64 (no overflow whatever the lane), narrowed: exact for small lanes.
+                let (dx, dy, bias) = edge(xa, ya, o.x[b][k], o.y[b][k]);
+                let (dx, dy, bias) = (dx as i32, dy as i32, bias as i32);
                 let cx = self.px0[k].wrapping_mul(one).wrapping_add(half);
                 let cy = self.py0[k].wrapping_mul(one).wrapping_add(half);
                 e[i][k] = dx
@@ -246,34 +244,21 @@ impl SmallTriangles {
         }
     }
 
-    /// The plane of 1 / w through the unsnapped corners (`setup::inv_w_plane`, in f64, in the
-    /// per-triangle path's order of corners and operations, so the same bits) and the corners'
-    /// greatest 1 / w, per lane.
+    /// The plane of 1 / w through the unsnapped corners (`setup::inv_w_plane`, from the corners
+    /// in the per-triangle path's order, so the same bits) and the corners' greatest 1 / w, per
+    /// lane.
     #[inline(always)]
     fn plane_and_nearest(&mut self) {
         for k in 0..LANES {
             let o = &self.ordered;
             let pick = |v: &[[f32; LANES]; 3]| [v[0][k], v[1][k], v[2][k]];
             let (inv_w, sx, sy) = (pick(&o.inv_w), pick(&o.sx), pick(&o.sy));
-            let (ex0, ey0) = (f64::from(sx[0]), f64::from(sy[0]));
-            let (dx1, dy1) = (f64::from(sx[1]) - ex0, f64::from(sy[1]) - ey0);
-            let (dx2, dy2) = (f64::from(sx[2]) - ex0, f64::from(sy[2]) - ey0);
-            let (d1, d2) = (
-                f64::from(inv_w[1]) - f64::from(inv_w[0]),
-                f64::from(inv_w[2]) - f64::from(inv_w[0]),
-            );
-            let exact_area = dx1 * dy2 - dx2 * dy1;
-            let degenerate = exact_area == 0.0;
-            let divisor = if degenerate { 1.0 } else { exact_area };
-            let gx = (d1 * dy2 - d2 * dy1) / divisor;
-            let gy = (d2 * dx1 - d1 * dx2) / divisor;
-            let (gx, gy) = if degenerate { (0.0, 0.0) } else { (gx, gy) };
-            let at_origin = f64::from(inv_w[0])
-                + gx * (f64::from(self.px0[k]) + 0.5 - ex0)
-                + gy * (f64::from(self.py0[k]) + 0.5 - ey0);
-            self.plane[0][k] = at_origin as f32;
-            self.plane[1][k] = gx as f32;
-            self.plane[2][k] = gy as f32;
+            let exact = [(sx[0], sy[0]), (sx[1], sy[1]), (sx[2], sy[2])];
+            let (px0, py0) = (i64::from(self.px0[k]), i64::from(self.py0[k]));
+            let (at_origin, gx, gy) = inv_w_plane(inv_w, exact, px0, py0);
+            self.plane[0][k] = at_origin;
+            self.plane[1][k] = gx;
+            self.plane[2][k] = gy;
             self.nearest[k] = inv_w[0].max(inv_w[1]).max(inv_w[2]);
         }
     }
@@ -298,8 +283,6 @@ impl SmallTriangles {
         bins: &mut JobBins,
         target: Target,
     ) {
-        let rows = BAND_ROWS as i32;
-        let width = target.width as i32;
         for k in 0..n {
             let mut covered = self.covered[k];
             if !self.small[k] || covered == 0 {
@@ -321,14 +304,7 @@ impl SmallTriangles {
                 // As the band rasteriser: the row's value first, then the step along the row.
                 let row_inv_w = at_origin + gy * r as f32;
                 let z = row_inv_w + gx * c as f32;
-                if z >= target.inv_far {
-                    let (px, py) = (px0 + c, py0 + r);
-                    bins.fragments[(py / rows) as usize].push(Fragment {
-                        pixel: ((py % rows) * width + px) as u32,
-                        inv_w: z,
-                        payload,
-                    });
-                }
+                bins.push_fragment((px0 + c) as usize, (py0 + r) as usize, z, payload, target);
             }
         }
     }
@@ -337,6 +313,7 @@ impl SmallTriangles {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::raster::bins::BAND_ROWS;
     use crate::raster::isa::Isa;
     use crate::raster::occlusion::{DepthTiles, fill_band};
     use crate::raster::rasterize::{BandArea, Single, rasterize_band};
@@ -395,6 +372,19 @@ mod tests {
                 c
             })
             .collect()
+    }
+
+    /// Triangle `t` with corners `c` through the per-triangle path.
+    fn per_triangle(bins: &mut JobBins, c: &[ScreenVertex; 3], t: usize, target: Target) {
+        push_triangle(
+            bins,
+            c.map(|v| v.fx),
+            c.map(|v| v.fy),
+            c.map(|v| v.inv_w),
+            c.map(|v| (v.sx, v.sy)),
+            t as u32,
+            target,
+        );
     }
 
     /// The band buffers (1 / w bits and winners) after rasterising `bins`.
@@ -466,15 +456,7 @@ mod tests {
                 want.clear(num_bands);
                 got.clear(num_bands);
                 for (t, c) in all.iter().enumerate() {
-                    push_triangle(
-                        &mut want,
-                        c.map(|v| v.fx),
-                        c.map(|v| v.fy),
-                        c.map(|v| v.inv_w),
-                        c.map(|v| (v.sx, v.sy)),
-                        t as u32,
-                        target,
-                    );
+                    per_triangle(&mut want, c, t, target);
                 }
                 for (chunk, corners) in all.chunks(LANES).enumerate() {
                     struct SetUp<'a>(&'a mut SmallTriangles, &'a [[ScreenVertex; 3]], Target<'a>);
@@ -498,15 +480,7 @@ mod tests {
                             continue;
                         }
                         general += 1;
-                        push_triangle(
-                            &mut got,
-                            c.map(|v| v.fx),
-                            c.map(|v| v.fy),
-                            c.map(|v| v.inv_w),
-                            c.map(|v| (v.sx, v.sy)),
-                            (first + k) as u32,
-                            target,
-                        );
+                        per_triangle(&mut got, c, first + k, target);
                     }
                 }
                 let (want, got) = (raster(&want), raster(&got));
