@@ -82,8 +82,8 @@ impl Device {
     pub fn description(&self) -> String {
         match self {
             Self::Cpu { reason } => format!(
-                "{CPU_RENDERER_NAME}, triangle setup in {}; {reason}",
-                crate::raster::setup_instruction_set()
+                "{CPU_RENDERER_NAME}, triangle setup and shading in {}; {reason}",
+                crate::raster::instruction_set()
             ),
             #[cfg(feature = "gpu")]
             Self::Gpu(ctx) => format!("GPU adapter {}", ctx.adapter_name()),

@@ -168,10 +168,6 @@ impl ClusterMesh {
 pub(crate) struct TwinOrder {
     /// Per triangle of the first mesh, its twin's index (drawing order) in the second.
     pub color_of_semantic: Vec<u32>,
-    /// Per triangle of the first mesh, its twin's payload in the second (for PTex, the source
-    /// triangle whose tile colours it), so that shading needs no detour through the second
-    /// mesh's order.
-    pub color_payload: Vec<u32>,
 }
 
 impl TwinOrder {
@@ -210,13 +206,6 @@ impl TwinOrder {
             }
             color_of_semantic[*i as usize] = *j;
         }
-        let color_payload = color_of_semantic
-            .iter()
-            .map(|&j| second.payload[j as usize])
-            .collect();
-        Some(Self {
-            color_of_semantic,
-            color_payload,
-        })
+        Some(Self { color_of_semantic })
     }
 }

@@ -18,8 +18,9 @@
 //! (`docs/cpu-renderer.md` has the details and where the time goes.)
 //! - At load, every mesh is cut into clusters of 512 triangles in the GPU path's Morton order
 //!   ([`crate::spatial::spatial_order`]), each with its own vertices and bounding box; PTex
-//!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`.
-//!   When the colour mesh is made of the semantic mesh's triangles (twins: the same corner
+//!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`,
+//!   and their tiles are copied in that drawing order with a ring of neighbour texels resolved
+//!   through the adjacency (`texels.rs`), so that no pixel walks the adjacency. When the colour mesh is made of the semantic mesh's triangles (twins: the same corner
 //!   positions in the same order), one pass renders both.
 //! - Per frame, clusters outside the view frustum are skipped, and the meshlets (runs of 32
 //!   triangles) of the others drawn in two phases: those that won pixels in the renderer's last
@@ -52,6 +53,7 @@ mod shade;
 mod small;
 #[cfg(test)]
 mod tests;
+mod texels;
 
 use rayon::prelude::*;
 
@@ -66,7 +68,8 @@ use isa::Isa;
 use occlusion::{DepthTiles, Occlusion};
 use rasterize::{BandArea, Single, Twins, rasterize_band};
 use setup::Projection;
-use shade::{CpuColor, PtexTexels, Shading};
+use shade::{CpuColor, ShadeBand, Shading};
+use texels::PtexTexels;
 
 /// The name the CPU renderer reports where the GPU path names its adapter.
 pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
@@ -74,12 +77,13 @@ pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
 /// Largest image side of the CPU renderer, pixels.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
-/// The instruction set the CPU renderer's triangle setup runs in on this machine: `"AVX2"`
+/// The instruction set the CPU renderer's triangle setup and colour shading run in on this
+/// machine: `"AVX2"`
 /// when the CPU has it (x86-64), else `"baseline"` (the build's own target); set the
 /// environment variable `REPLICA_SSG_CPU_ISA=baseline` to force the baseline. Both give the
 /// same frames bit for bit (`docs/cpu-renderer.md`).
 #[must_use]
-pub fn setup_instruction_set() -> &'static str {
+pub fn instruction_set() -> &'static str {
     Isa::detect().name()
 }
 
@@ -135,13 +139,25 @@ impl CpuScene {
             )),
             ColorSource::Ptex(ptex) => {
                 // Quads by sub-mesh, each in Morton order of the centroids: the GPU's order.
-                let mut order = Vec::with_capacity(2 * ptex.quads.len());
-                for sub in &ptex.sub_meshes {
-                    for j in ptex.drawing_order(sub) {
-                        let quad = sub.faces[j as usize];
-                        order.extend([2 * quad, 2 * quad + 1]);
-                    }
+                // A quad's rank is its place in it, and a triangle's payload its slot,
+                // 2 rank + (0 for (v0, v1, v2), 1 for (v0, v2, v3)): texels.rs.
+                let quad_order: Vec<u32> = ptex
+                    .sub_meshes
+                    .iter()
+                    .flat_map(|sub| {
+                        ptex.drawing_order(sub)
+                            .into_iter()
+                            .map(|j| sub.faces[j as usize])
+                    })
+                    .collect();
+                let mut rank = vec![0u32; ptex.quads.len()];
+                for (r, &quad) in quad_order.iter().enumerate() {
+                    rank[quad as usize] = r as u32;
                 }
+                let order: Vec<u32> = quad_order
+                    .iter()
+                    .flat_map(|&quad| [2 * quad, 2 * quad + 1])
+                    .collect();
                 let mesh = ClusterMesh::build(
                     &ptex.positions,
                     None,
@@ -150,9 +166,10 @@ impl CpuScene {
                         let [a, b, c, d] = ptex.quads[(t / 2) as usize];
                         if t % 2 == 0 { [a, b, c] } else { [a, c, d] }
                     },
-                    |t| t,
+                    |t| 2 * rank[(t / 2) as usize] + t % 2,
                 );
-                CpuColor::Ptex(mesh, Box::new(PtexTexels::new(ptex, tone)))
+                let texels = PtexTexels::new(ptex, tone, &quad_order);
+                CpuColor::Ptex(mesh, Box::new(texels))
             }
         };
         let twins = match &color {
@@ -161,6 +178,8 @@ impl CpuScene {
                 TwinOrder::find(&semantic_clusters, mesh)
             }
         };
+        let mut color = color;
+        color.prepare_shading(&semantic_clusters, twins.as_ref());
         Ok(Self {
             semantic: semantic_clusters,
             color,
@@ -198,6 +217,7 @@ impl CpuScene {
     #[cfg(test)]
     pub(crate) fn without_twins(mut self) -> Self {
         self.twins = None;
+        self.color.prepare_shading(&self.semantic, None);
         self
     }
 
@@ -416,7 +436,8 @@ impl CpuRenderer {
         })
     }
 
-    /// Runs the triangle setup in the baseline instruction set (for tests comparing the two).
+    /// Runs the triangle setup and the shading in the baseline instruction set (for tests
+    /// comparing the two).
     #[cfg(test)]
     pub(crate) fn use_baseline(&mut self) {
         self.isa = Isa::BASELINE;
@@ -630,22 +651,24 @@ impl CpuRenderer {
             semantic.record(band.depth, band.ids);
             let first_row = band.index * BAND_ROWS;
             if let Some(twins) = twins {
-                shading.band(
+                isa.run(ShadeBand {
+                    shading: &shading,
                     first_row,
-                    band.depth,
-                    band.color_triangle,
-                    Some(twins),
-                    band.rgb,
-                );
+                    inv_w: band.depth,
+                    triangles: band.color_triangle,
+                    twins: Some(twins),
+                    rgb: band.rgb,
+                });
             } else if color_pass.is_some() {
                 color.record(band.color_inv_w, band.color_triangle);
-                shading.band(
+                isa.run(ShadeBand {
+                    shading: &shading,
                     first_row,
-                    band.color_inv_w,
-                    band.color_triangle,
-                    None,
-                    band.rgb,
-                );
+                    inv_w: band.color_inv_w,
+                    triangles: band.color_triangle,
+                    twins: None,
+                    rgb: band.rgb,
+                });
             }
             finish_semantic(semantic_payload, band.depth, band.ids);
         });

@@ -2,11 +2,15 @@
 //! from the homogeneous corners, then vertex colours or the PTex fetch of `ptex.wgsl` (bilinear
 //! at `uv S - 1/2` with neighbour-aware addressing, habitat's tone mapping, 8-bit UNORM).
 
-use half::f16;
+#![expect(
+    clippy::inline_always,
+    reason = "the shading is compiled into the AVX2 copy of `isa.rs` only where inlined"
+)]
 
 use super::bins::ScreenVertex;
 use super::clusters::{ClusterMesh, TwinOrder};
-use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
+use super::texels::{Located, PtexTexels, half_to_f32};
+use crate::ptex::ToneMapping;
 
 /// Perspective-correct barycentric weights of the pixel centre `(sx, sy)` in the triangle with
 /// homogeneous corners `v`: the weights `b` with `sum b_i V_i` projecting onto the pixel,
@@ -30,7 +34,7 @@ pub(crate) fn barycentrics(v: &[ScreenVertex; 3], sx: f32, sy: f32) -> [f32; 3] 
 /// `0.5 <= v < 255`, `v + 0.5` is exact or rounds up only across a power of two, so truncating
 /// it is `round(v)` (checked next to every half-integer in the tests); below 0.5 the result is
 /// 0, from 255 up it is 255. Branch-free, so it vectorises.
-#[inline]
+#[inline(always)]
 fn round_to_u8(value: f32) -> u8 {
     let rounded = (value.clamp(0.5, 255.0) + 0.5) as u8;
     if value >= 0.5 { rounded } else { 0 }
@@ -42,6 +46,30 @@ pub(crate) enum CpuColor {
     None,
     Vertex(ClusterMesh),
     Ptex(ClusterMesh, Box<PtexTexels>),
+}
+
+impl CpuColor {
+    /// Fills what the shading reads per triangle for the order it will read them in: with
+    /// `twins`, the semantic mesh's.
+    pub(crate) fn prepare_shading(&mut self, semantic: &ClusterMesh, twins: Option<&TwinOrder>) {
+        if let CpuColor::Ptex(mesh, texels) = self {
+            let record = |corners: [u32; 3], slot: u32| [corners[0], corners[1], corners[2], slot];
+            texels.records = match twins {
+                Some(twins) => semantic
+                    .triangles
+                    .iter()
+                    .zip(&twins.color_of_semantic)
+                    .map(|(&corners, &j)| record(corners, mesh.payload[j as usize]))
+                    .collect(),
+                None => mesh
+                    .triangles
+                    .iter()
+                    .zip(&mesh.payload)
+                    .map(|(&corners, &slot)| record(corners, slot))
+                    .collect(),
+            };
+        }
+    }
 }
 
 /// Pixels shaded together: their memory reads (triangle, corners, texels) are issued phase by
@@ -62,6 +90,7 @@ impl Shading<'_> {
     /// colour triangle `triangles[i]`, its drawing order in the colour mesh; with `twins`,
     /// `triangles[i]` is the drawing order of its twin in the semantic mesh, whose corners on
     /// screen are the same (the same positions, so the same values).
+    #[inline(always)]
     pub(crate) fn band(
         &self,
         first_row: usize,
@@ -84,34 +113,51 @@ impl Shading<'_> {
         let mut pixel = [0usize; CHUNK];
         let mut triangle = [0u32; CHUNK];
         let mut corners = [[0u32; 3]; CHUNK];
+        let mut located = [Located::default(); CHUNK];
         let mut lanes = Lanes::default();
         let mut next = 0;
+        // The pixel `next` is at (column, first_row + row), counted along (no division).
+        let (mut column, mut row) = (0u32, first_row as u32);
+        let width_u32 = width as u32;
         loop {
             let mut n = 0;
             while next < inv_w.len() && n < CHUNK {
                 if inv_w[next] > 0.0 {
                     pixel[n] = next;
                     triangle[n] = triangles[next];
+                    lanes.set_pixel(n, column, row);
                     n += 1;
                 }
                 next += 1;
+                column += 1;
+                if column == width_u32 {
+                    column = 0;
+                    row += 1;
+                }
             }
             if n == 0 {
                 return;
             }
-            match twins {
-                Some(_) => {
+            match (texels, twins) {
+                (Some(texels), _) => {
+                    for (c, t) in corners.iter_mut().zip(&mut triangle[..n]) {
+                        let [a, b, d, slot] = texels.records[*t as usize];
+                        *c = [a, b, d];
+                        *t = slot;
+                    }
+                }
+                (None, Some(_)) => {
                     for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
                         *c = self.semantic_triangles[t as usize];
                     }
                 }
-                None => {
+                (None, None) => {
                     for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
                         *c = mesh.triangles[t as usize];
                     }
                 }
             }
-            lanes.barycentrics(&pixel[..n], &corners[..n], screen, width, first_row);
+            lanes.barycentrics(&corners[..n], screen);
             match texels {
                 None => {
                     if let Some(twins) = twins {
@@ -137,21 +183,20 @@ impl Shading<'_> {
                     }
                 }
                 Some(texels) => {
-                    // The source triangle of each, then its tile (loaded ahead of the fetch).
-                    let sources = twins.map_or(&mesh.payload[..], |t| &t.color_payload[..]);
-                    for t in &mut triangle[..n] {
-                        *t = sources[*t as usize];
-                    }
+                    // `triangle` holds the slots (rank of the quad, odd triangle). The
+                    // footprints are located and their rows read ahead of the fetch, so that
+                    // the chunk's cache misses overlap.
+                    lanes.texel_coordinates(&triangle[..n], texels.tile_size() as f32);
                     let mut touched = 0;
-                    for &source in &triangle[..n] {
-                        touched ^= texels.touch((source / 2) as usize);
+                    for (k, &slot) in triangle[..n].iter().enumerate() {
+                        let at = texels.locate((slot / 2) as usize, [lanes.qx[k], lanes.qy[k]]);
+                        touched ^= texels.touch(&at);
+                        located[k] = at;
                     }
                     std::hint::black_box(touched);
-                    lanes.texel_coordinates(&triangle[..n], texels.tile_size as f32);
-                    for (k, &source) in triangle[..n].iter().enumerate() {
-                        let (t, f) =
-                            texels.footprint((source / 2) as usize, [lanes.qx[k], lanes.qy[k]]);
-                        for (lane, texel) in lanes.texels.iter_mut().zip(t) {
+                    for (k, &slot) in triangle[..n].iter().enumerate() {
+                        let (t, f) = texels.footprint((slot / 2) as usize, located[k]);
+                        for (lane, texel) in lanes.halves.iter_mut().zip(t) {
                             for (channel, value) in lane.iter_mut().zip(texel) {
                                 channel[k] = value;
                             }
@@ -159,6 +204,7 @@ impl Shading<'_> {
                         lanes.fx[k] = f[0];
                         lanes.fy[k] = f[1];
                     }
+                    lanes.widen_halves();
                     lanes.tone(texels.tone);
                     for (k, &i) in pixel[..n].iter().enumerate() {
                         let out = &mut rgb[3 * i..3 * i + 3];
@@ -169,6 +215,30 @@ impl Shading<'_> {
                 }
             }
         }
+    }
+}
+
+/// One band's shading as a piece of work for [`super::isa::Isa::run`].
+pub(crate) struct ShadeBand<'a, 'b> {
+    pub shading: &'a Shading<'b>,
+    pub first_row: usize,
+    pub inv_w: &'a [f32],
+    pub triangles: &'a [u32],
+    pub twins: Option<&'a TwinOrder>,
+    pub rgb: &'a mut [u8],
+}
+
+impl super::isa::Work for ShadeBand<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        self.shading.band(
+            self.first_row,
+            self.inv_w,
+            self.triangles,
+            self.twins,
+            self.rgb,
+        );
     }
 }
 
@@ -187,7 +257,9 @@ struct Lanes {
     /// PTex: `uv S - 1/2`.
     qx: [f32; CHUNK],
     qy: [f32; CHUNK],
-    /// PTex: the footprint's texels (corner 00, 10, 01, 11; channel) and weights.
+    /// PTex: the footprint's texels (corner 00, 10, 01, 11; channel) as read, then widened,
+    /// and the weights.
+    halves: [[[u16; CHUNK]; 3]; 4],
     texels: [[[f32; CHUNK]; 3]; 4],
     fx: [f32; CHUNK],
     fy: [f32; CHUNK],
@@ -209,6 +281,7 @@ impl Default for Lanes {
             weights: [[0.0; CHUNK]; 3],
             qx: [0.0; CHUNK],
             qy: [0.0; CHUNK],
+            halves: [[[0; CHUNK]; 3]; 4],
             texels: [[[0.0; CHUNK]; 3]; 4],
             fx: [0.0; CHUNK],
             fy: [0.0; CHUNK],
@@ -220,25 +293,24 @@ impl Default for Lanes {
 }
 
 impl Lanes {
-    /// [`barycentrics`] of every pixel (`pixel` indices in the band) in its winner's corners.
-    #[inline]
-    fn barycentrics(
-        &mut self,
-        pixel: &[usize],
-        corners: &[[u32; 3]],
-        screen: &[ScreenVertex],
-        width: usize,
-        first_row: usize,
-    ) {
-        for (k, (&i, c)) in pixel.iter().zip(corners).enumerate() {
+    /// Lane `k` shades pixel `(x, y)` of the image.
+    #[inline(always)]
+    fn set_pixel(&mut self, k: usize, x: u32, y: u32) {
+        self.sx[k] = x as f32 + 0.5;
+        self.sy[k] = y as f32 + 0.5;
+    }
+
+    /// [`barycentrics`] of every lane's pixel (see [`Self::set_pixel`]) in its winner's
+    /// corners.
+    #[inline(always)]
+    fn barycentrics(&mut self, corners: &[[u32; 3]], screen: &[ScreenVertex]) {
+        for (k, c) in corners.iter().enumerate() {
             for j in 0..3 {
                 let v = screen[c[j] as usize];
                 self.hx[j][k] = v.hx;
                 self.hy[j][k] = v.hy;
                 self.w[j][k] = v.w;
             }
-            self.sx[k] = (i % width) as f32 + 0.5;
-            self.sy[k] = (first_row + i / width) as f32 + 0.5;
         }
         let (hx, hy, w) = (&self.hx, &self.hy, &self.w);
         for k in 0..CHUNK {
@@ -259,13 +331,13 @@ impl Lanes {
     }
 
     /// PTex: `uv S - 1/2` of every pixel, from its weights and the corner uvs of `ptex.wgsl`
-    /// (0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1); triangles (0, 1, 2) for even `source`, (0, 2, 3)
-    /// for odd).
-    #[inline]
-    fn texel_coordinates(&mut self, sources: &[u32], tile_size: f32) {
+    /// (0 (0,0), 1 (1,0), 2 (1,1), 3 (0,1); triangles (0, 1, 2) for an even `slot`, (0, 2, 3)
+    /// for an odd one).
+    #[inline(always)]
+    fn texel_coordinates(&mut self, slots: &[u32], tile_size: f32) {
         let mut odd = [0.0f32; CHUNK];
-        for (o, &source) in odd.iter_mut().zip(sources) {
-            *o = (source % 2) as f32;
+        for (o, &slot) in odd.iter_mut().zip(slots) {
+            *o = (slot % 2) as f32;
         }
         for (k, &odd) in odd.iter().enumerate() {
             let [b0, b1, b2] = [self.weights[0][k], self.weights[1][k], self.weights[2][k]];
@@ -277,8 +349,20 @@ impl Lanes {
         }
     }
 
+    /// PTex: the footprints' half floats as `f32`.
+    #[inline(always)]
+    fn widen_halves(&mut self) {
+        for (texel, halves) in self.texels.iter_mut().zip(&self.halves) {
+            for (channel, halves) in texel.iter_mut().zip(halves) {
+                for (value, &h) in channel.iter_mut().zip(halves) {
+                    *value = half_to_f32(h);
+                }
+            }
+        }
+    }
+
     /// Vertex colours: `round(sum b_i c_i)` clamped to 0..=255, per channel.
-    #[inline]
+    #[inline(always)]
     fn vertex_colors(&mut self) {
         let (b, c) = (&self.weights, &self.corner_colors);
         for (channel, out) in self.rgb.iter_mut().enumerate() {
@@ -293,7 +377,7 @@ impl Lanes {
 
     /// PTex: the bilinear texel and the tone mapping before its final curve
     /// (docs/replica-format.md 4.6, in the shader's order of operations).
-    #[inline]
+    #[inline(always)]
     fn tone(&mut self, tone: ToneMapping) {
         let t = &self.texels;
         for k in 0..CHUNK {
@@ -316,234 +400,9 @@ impl Lanes {
     }
 }
 
-/// Buckets of the tone curve's lookup table.
-const TONE_BUCKETS: usize = 4096;
-
-/// The final `pow(c, gamma_exponent)`, `min(1)` and 8-bit rounding of the tone mapping as a
-/// table of thresholds: the output is `k` for `c` in `[T_(k-1), T_k)` with
-/// `T_k = ((k + 1/2) / 255)^(1 / gamma_exponent)`, found from a bucket table plus a few steps.
-#[derive(Clone, Debug)]
-pub(crate) struct ToneCurve {
-    thresholds: [f32; 255],
-    bucket_start: Vec<u8>,
-    bucket_scale: f32,
-}
-
-impl ToneCurve {
-    pub(crate) fn new(gamma_exponent: f32) -> Self {
-        let inverse = 1.0 / f64::from(gamma_exponent);
-        let thresholds: [f32; 255] =
-            std::array::from_fn(|k| ((k as f64 + 0.5) / 255.0).powf(inverse) as f32);
-        let top = thresholds[254];
-        let bucket_scale = TONE_BUCKETS as f32 / top;
-        let bucket_start = (0..TONE_BUCKETS)
-            .map(|b| {
-                let lo = b as f32 / bucket_scale;
-                thresholds.iter().filter(|&&t| t <= lo).count() as u8
-            })
-            .collect();
-        Self {
-            thresholds,
-            bucket_start,
-            bucket_scale,
-        }
-    }
-
-    /// `round(255 min(1, c^g))` for `c > 0`, 0 otherwise.
-    #[inline]
-    pub(crate) fn map(&self, c: f32) -> u8 {
-        if c.is_nan() || c <= 0.0 {
-            return 0;
-        }
-        let bucket = (c * self.bucket_scale) as usize;
-        let Some(&start) = self.bucket_start.get(bucket) else {
-            return 255;
-        };
-        let mut k = usize::from(start);
-        while k < 255 && c >= self.thresholds[k] {
-            k += 1;
-        }
-        k as u8
-    }
-}
-
-/// The PTex colour data in the layout the CPU fetch reads: per sub-mesh, the tiles of its faces
-/// one after the other (`S x S` RGB half floats each, rows top to bottom).
-#[derive(Clone, Debug)]
-pub(crate) struct PtexTexels {
-    tile_size: usize,
-    /// Per sub-mesh: (tiles, adjacency).
-    sub_meshes: Vec<(Vec<u16>, Vec<u32>)>,
-    /// Per quad of the PTex mesh: (sub-mesh, face id j).
-    pub quad_faces: Vec<(u32, u32)>,
-    half_to_f32: Vec<f32>,
-    tone: ToneMapping,
-    curve: ToneCurve,
-}
-
-impl PtexTexels {
-    pub(crate) fn new(ptex: &PtexScene, tone: ToneMapping) -> Self {
-        let s = ptex.tile_size as usize;
-        let mut quad_faces = vec![(0, 0); ptex.quads.len()];
-        let sub_meshes = ptex
-            .sub_meshes
-            .iter()
-            .enumerate()
-            .map(|(index, sub)| {
-                let per_row = sub.tiles_per_row(ptex.tile_size).max(1) as usize;
-                let dim = sub.atlas.dim() as usize;
-                let halves = sub.atlas.halves();
-                let mut tiles = vec![0u16; 3 * s * s * sub.faces.len()];
-                for (j, &face) in sub.faces.iter().enumerate() {
-                    quad_faces[face as usize] = (index as u32, j as u32);
-                    let (ox, oy) = ((j % per_row) * s, (j / per_row) * s);
-                    for ty in 0..s {
-                        let src = 3 * ((oy + ty) * dim + ox);
-                        let dst = 3 * (j * s * s + ty * s);
-                        if let Some(row) = halves.get(src..src + 3 * s) {
-                            tiles[dst..dst + 3 * s].copy_from_slice(row);
-                        }
-                    }
-                }
-                (tiles, sub.adjacency.clone())
-            })
-            .collect();
-        Self {
-            tile_size: s,
-            sub_meshes,
-            quad_faces,
-            half_to_f32: (0..=u16::MAX).map(|h| f16::from_bits(h).to_f32()).collect(),
-            tone,
-            curve: ToneCurve::new(tone.gamma_exponent),
-        }
-    }
-
-    #[inline]
-    fn texel(&self, tiles: &[u16], face: usize, x: usize, y: usize) -> [f32; 3] {
-        let s = self.tile_size;
-        let i = 3 * ((face * s + y) * s + x);
-        match tiles.get(i..i + 3) {
-            Some(t) => [
-                self.half_to_f32[usize::from(t[0])],
-                self.half_to_f32[usize::from(t[1])],
-                self.half_to_f32[usize::from(t[2])],
-            ],
-            None => [0.0; 3],
-        }
-    }
-
-    /// Texel (x, y), possibly outside the tile, of face `face` (`fetch_texel` of `ptex.wgsl`).
-    fn fetch(&self, sub: usize, face: u32, x: i32, y: i32) -> [f32; 3] {
-        let (tiles, adjacency) = &self.sub_meshes[sub];
-        let s = self.tile_size as i32;
-        let r = resolve_texel(adjacency, face, x, y, s);
-        self.texel(
-            tiles,
-            r.face as usize,
-            r.x.clamp(0, s - 1) as usize,
-            r.y.clamp(0, s - 1) as usize,
-        )
-    }
-
-    /// Reads the first texel of quad `quad`'s tile (to bring it into the cache early).
-    #[inline]
-    pub(crate) fn touch(&self, quad: usize) -> u16 {
-        let Some(&(sub, face)) = self.quad_faces.get(quad) else {
-            return 0;
-        };
-        let (tiles, _) = &self.sub_meshes[sub as usize];
-        let first = 3 * face as usize * self.tile_size * self.tile_size;
-        tiles.get(first).copied().unwrap_or(0)
-    }
-
-    /// The bilinear footprint of quad `quad` at `(qx, qy) = uv S - 1/2` (`fs_main` of
-    /// `ptex.wgsl`): its four texels (00, 10, 01, 11) and the weights `(fx, fy)`.
-    #[inline]
-    fn footprint(&self, quad: usize, [qx, qy]: [f32; 2]) -> ([[f32; 3]; 4], [f32; 2]) {
-        let Some(&(sub, face)) = self.quad_faces.get(quad) else {
-            return ([[0.0; 3]; 4], [0.0; 2]);
-        };
-        let sub = sub as usize;
-        let s = self.tile_size as i32;
-        let sf = self.tile_size as f32;
-        // floor without a libm call: the values are > -1 inside the quad (uv in [0, 1]); others
-        // (rounding at silhouettes) go through the general path below.
-        let floor = |q: f32| {
-            if q > -1.0 && q < sf {
-                (q + 1.0) as i32 - 1
-            } else {
-                q.floor() as i32
-            }
-        };
-        let (px, py) = (floor(qx), floor(qy));
-        let (fx, fy) = (qx - px as f32, qy - py as f32);
-        let (tiles, _) = &self.sub_meshes[sub];
-        let row = 3 * self.tile_size;
-        let first = 3 * ((face as usize * self.tile_size + py.max(0) as usize) * self.tile_size)
-            + 3 * px.max(0) as usize;
-        let fast = px >= 0 && py >= 0 && px <= s - 2 && py <= s - 2;
-        let [t00, t10, t01, t11] = match (
-            tiles.get(first..first + 6),
-            tiles.get(first + row..first + row + 6),
-        ) {
-            (Some(top), Some(bottom)) if fast => {
-                let f = |h: u16| self.half_to_f32[usize::from(h)];
-                [
-                    [f(top[0]), f(top[1]), f(top[2])],
-                    [f(top[3]), f(top[4]), f(top[5])],
-                    [f(bottom[0]), f(bottom[1]), f(bottom[2])],
-                    [f(bottom[3]), f(bottom[4]), f(bottom[5])],
-                ]
-            }
-            _ => {
-                // Texels inside the tile directly, the others through the adjacency (fetch
-                // resolves an inside texel to itself).
-                let at = |x: i32, y: i32| {
-                    if (0..s).contains(&x) && (0..s).contains(&y) {
-                        self.texel(tiles, face as usize, x as usize, y as usize)
-                    } else {
-                        self.fetch(sub, face, x, y)
-                    }
-                };
-                [
-                    at(px, py),
-                    at(px + 1, py),
-                    at(px, py + 1),
-                    at(px + 1, py + 1),
-                ]
-            }
-        };
-        ([t00, t10, t01, t11], [fx, fy])
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn tone_curve_matches_pow_and_rounding() {
-        // The reference is the formula itself: round(255 min(1, c^g)), c > 0.
-        let g = ToneMapping::HABITAT.gamma_exponent;
-        let curve = ToneCurve::new(g);
-        let mut off = 0;
-        for i in 0..200_000 {
-            let c = i as f32 / 100_000.0;
-            let want = if c > 0.0 {
-                (c.powf(g).min(1.0) * 255.0).round() as u8
-            } else {
-                0
-            };
-            let got = curve.map(c);
-            assert!(got.abs_diff(want) <= 1, "c {c}: {got} vs {want}");
-            off += usize::from(got != want);
-        }
-        // Only values within f32 rounding of a threshold may differ.
-        assert!(off < 20, "{off} values differ");
-        assert_eq!(curve.map(-1.0), 0);
-        assert_eq!(curve.map(f32::NAN), 0);
-        assert_eq!(curve.map(1e9), 255);
-    }
 
     #[test]
     fn lanes_compute_the_per_pixel_barycentrics_bit_for_bit() {
@@ -582,7 +441,10 @@ mod tests {
                 })
                 .collect();
             let mut lanes = Lanes::default();
-            lanes.barycentrics(&pixel, &corners, &screen, width, 16 * round);
+            for (k, &i) in pixel.iter().enumerate() {
+                lanes.set_pixel(k, (i % width) as u32, (16 * round + i / width) as u32);
+            }
+            lanes.barycentrics(&corners, &screen);
             for k in 0..n {
                 let v = corners[k].map(|c| screen[c as usize]);
                 let (px, py) = (pixel[k] % width, 16 * round + pixel[k] / width);

@@ -222,15 +222,11 @@ fn assert_same_frames(a: &crate::RenderedFrame, b: &crate::RenderedFrame, what: 
     assert!(a.rgb == b.rgb, "{what}: rgb differs");
 }
 
-#[test]
-fn twin_meshes_render_in_one_pass_as_in_two() {
-    // The one-pass path for a colour mesh made of the semantic mesh's triangles must give the
-    // two-pass result pixel for pixel, with the PTex quads drawn in another order (two
-    // sub-meshes of interleaved faces) so that ties between the overlapping surfaces break
-    // differently in the two meshes.
-    let mesh = jumble(120);
-    let quads = crate::ptex::quads_from_mesh(&mesh).expect("quads");
-    let tile = 2u32;
+/// PTex for the quads of `mesh` (made of quads): `tile x tile` texels per quad, numbered apart,
+/// in two sub-meshes of interleaved faces in reverse order (so that the PTex drawing order is
+/// not the semantic mesh's).
+fn ptex_of(mesh: &CpuMesh, tile: u32) -> crate::ptex::PtexScene {
+    let quads = crate::ptex::quads_from_mesh(mesh).expect("quads");
     let blocks: Vec<Vec<u32>> = (0..2)
         .map(|b| {
             (0..quads.len() as u32)
@@ -249,8 +245,18 @@ fn twin_meshes_render_in_one_pass_as_in_two() {
             crate::ptex::PtexAtlas::from_halves(dim, halves).expect("atlas")
         })
         .collect();
-    let ptex = crate::ptex::PtexScene::new(mesh.positions.clone(), quads, tile, blocks, atlases)
-        .expect("ptex scene");
+    crate::ptex::PtexScene::new(mesh.positions.clone(), quads, tile, blocks, atlases)
+        .expect("ptex scene")
+}
+
+#[test]
+fn twin_meshes_render_in_one_pass_as_in_two() {
+    // The one-pass path for a colour mesh made of the semantic mesh's triangles must give the
+    // two-pass result pixel for pixel, with the PTex quads drawn in another order (two
+    // sub-meshes of interleaved faces) so that ties between the overlapping surfaces break
+    // differently in the two meshes.
+    let mesh = jumble(120);
+    let ptex = ptex_of(&mesh, 2);
     let k = hfov_90(96, 64);
     let mut renderer = CpuRenderer::new(k.width, k.height).expect("valid size");
     for color in [ColorSource::VertexColors(&mesh), ColorSource::Ptex(&ptex)] {
@@ -392,33 +398,38 @@ fn a_surface_revealed_between_frames_is_drawn() {
 
 #[test]
 fn the_baseline_and_the_detected_instruction_set_give_the_same_frames() {
-    // The triangle setup runs in the instruction set the CPU has (`isa.rs`: AVX2 on most x86-64
-    // machines, as on CI); forced to the baseline it must give the same frames bit for bit. A
-    // fine grid (sub-pixel to 2-pixel triangles: the lanes of `small.rs`) behind the jumble of
-    // larger overlapping quads (the per-triangle path), along a short path so that both phases
-    // and the occlusion test run. On a CPU without AVX2 both renderers run the baseline.
+    // The triangle setup and the colour shading run in the instruction set the CPU has
+    // (`isa.rs`: AVX2 on most x86-64 machines, as on CI); forced to the baseline they must give
+    // the same frames bit for bit, with vertex colours and with PTex (tiles of 3 x 3 texels, so
+    // that footprints reach into the neighbours). A fine grid (sub-pixel to 2-pixel triangles:
+    // the lanes of `small.rs`) behind the jumble of larger overlapping quads (the per-triangle
+    // path), along a short path so that both phases and the occlusion test run. On a CPU
+    // without AVX2 both renderers run the baseline.
     let k = hfov_90(96, 64);
     let mut mesh = jumble(150);
     grid(&mut mesh, &k, (-20.0, 116.0), (-20.0, 84.0), 3.0, 120);
-    let scene = CpuScene::new(&mesh, ColorSource::VertexColors(&mesh)).expect("valid mesh");
-    let mut detected = CpuRenderer::new(k.width, k.height).expect("valid size");
-    let mut baseline = CpuRenderer::new(k.width, k.height).expect("valid size");
-    baseline.use_baseline();
-    for step in 0..6 {
-        let pose = Pose {
-            rotation: glam::DMat3::from_rotation_y(0.07 * f64::from(step)),
-            translation: DVec3::new(0.1 * f64::from(step), 0.05, -0.2 * f64::from(step)),
-        };
-        let view = CameraView::with_habitat_clip(k, pose);
-        for outputs in [Outputs::ALL, Outputs::DEPTH_INSTANCE] {
-            let a = detected.render(&scene, &view, outputs).expect("render");
-            let b = baseline.render(&scene, &view, outputs).expect("render");
-            assert!(a.depth_meters.iter().filter(|&&d| d > 0.0).count() > 4000);
-            assert_same_frames(
-                &a,
-                &b,
-                &format!("step {step}, {}", super::setup_instruction_set()),
-            );
+    let ptex = ptex_of(&mesh, 3);
+    for color in [ColorSource::VertexColors(&mesh), ColorSource::Ptex(&ptex)] {
+        let scene = CpuScene::new(&mesh, color).expect("valid mesh");
+        let mut detected = CpuRenderer::new(k.width, k.height).expect("valid size");
+        let mut baseline = CpuRenderer::new(k.width, k.height).expect("valid size");
+        baseline.use_baseline();
+        for step in 0..6 {
+            let pose = Pose {
+                rotation: glam::DMat3::from_rotation_y(0.07 * f64::from(step)),
+                translation: DVec3::new(0.1 * f64::from(step), 0.05, -0.2 * f64::from(step)),
+            };
+            let view = CameraView::with_habitat_clip(k, pose);
+            for outputs in [Outputs::ALL, Outputs::DEPTH_INSTANCE] {
+                let a = detected.render(&scene, &view, outputs).expect("render");
+                let b = baseline.render(&scene, &view, outputs).expect("render");
+                assert!(a.depth_meters.iter().filter(|&&d| d > 0.0).count() > 4000);
+                assert_same_frames(
+                    &a,
+                    &b,
+                    &format!("step {step}, {}", super::instruction_set()),
+                );
+            }
         }
     }
 }
