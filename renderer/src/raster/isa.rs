@@ -6,11 +6,11 @@
 //! the shading's lanes four `f32`. The setup (`setup::BinJob`) and the shading of a band
 //! (`shade::ShadeBand`), with all they inline, are therefore also compiled for AVX2 (eight
 //! `i32` or `f32`, four `f64`), and the renderer runs that copy when the CPU has it (nearly
-//! every x86-64 CPU since 2013 or 2015). FMA is deliberately not enabled: Rust never fuses a multiply and an add
-//! on its own, and the frames must be the same bits on every machine; both copies perform the
-//! same IEEE operations in the same order, and the tests compare them. `docs/cpu-renderer.md`,
-//! "Changes of 18 December, night" and "of 18 December, morning", has the measurements, and the
-//! compiler bug this met.
+//! every x86-64 CPU since 2013 or 2015). FMA is deliberately not enabled: Rust never fuses a
+//! multiply and an add on its own, and the frames must be the same bits on every machine; both
+//! copies perform the same IEEE operations in the same order, and the tests compare them.
+//! `docs/cpu-renderer.md`, "Changes of 18 December, night" and "Changes of 18 December,
+//! morning", has the measurements, and the compiler bug this met.
 
 #![expect(
     clippy::inline_always,

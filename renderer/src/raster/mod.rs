@@ -20,8 +20,9 @@
 //!   ([`crate::spatial::spatial_order`]), each with its own vertices and bounding box; PTex
 //!   quads become triangles (v0, v1, v2) and (v0, v2, v3) with the corner uvs of `ptex.wgsl`,
 //!   and their tiles are copied in that drawing order with a ring of neighbour texels resolved
-//!   through the adjacency (`texels.rs`), so that no pixel walks the adjacency. When the colour mesh is made of the semantic mesh's triangles (twins: the same corner
-//!   positions in the same order), one pass renders both.
+//!   through the adjacency (`texels.rs`), so that no pixel walks the adjacency. When the
+//!   colour mesh is made of the semantic mesh's triangles (twins: the same corner positions in
+//!   the same order), one pass renders both.
 //! - Per frame, clusters outside the view frustum are skipped, and the meshlets (runs of 32
 //!   triangles) of the others drawn in two phases: those that won pixels in the renderer's last
 //!   frame, then the rest unless outside the frustum or certainly hidden behind the first
@@ -78,10 +79,9 @@ pub const CPU_RENDERER_NAME: &str = "CPU rasteriser (renderer::raster)";
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
 /// The instruction set the CPU renderer's triangle setup and colour shading run in on this
-/// machine: `"AVX2"`
-/// when the CPU has it (x86-64), else `"baseline"` (the build's own target); set the
-/// environment variable `REPLICA_SSG_CPU_ISA=baseline` to force the baseline. Both give the
-/// same frames bit for bit (`docs/cpu-renderer.md`).
+/// machine: `"AVX2"` when the CPU has it (x86-64), else `"baseline"` (the build's own target);
+/// set the environment variable `REPLICA_SSG_CPU_ISA=baseline` to force the baseline. Both give
+/// the same frames bit for bit (`docs/cpu-renderer.md`).
 #[must_use]
 pub fn instruction_set() -> &'static str {
     Isa::detect().name()
