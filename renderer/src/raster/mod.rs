@@ -520,10 +520,11 @@ impl CpuRenderer {
 
         frame.width = self.width;
         frame.height = self.height;
-        reset(&mut frame.depth_meters, num_pixels, 0.0);
-        reset(&mut frame.instance_ids, num_pixels, 0);
+        // Sized here, cleared band by band in parallel (`Band::clear`, before phase 1).
+        sized(&mut frame.depth_meters, num_pixels);
+        sized(&mut frame.instance_ids, num_pixels);
         let color_pixels = if color_mesh.is_some() { num_pixels } else { 0 };
-        reset(&mut frame.rgb, 3 * color_pixels, 0);
+        sized(&mut frame.rgb, 3 * color_pixels);
         let Self {
             semantic,
             color,
@@ -535,8 +536,16 @@ impl CpuRenderer {
             ..
         } = self;
         let isa = *isa;
-        reset(color_inv_w, color_pixels, 0.0);
-        reset(color_triangle, color_pixels, 0);
+        // Twin meshes keep the colour winner's 1 / w in `depth`: no buffer of its own.
+        sized(
+            color_inv_w,
+            if color_pass.is_some() {
+                color_pixels
+            } else {
+                0
+            },
+        );
+        sized(color_triangle, color_pixels);
         let band_len = BAND_ROWS * width;
         let inv_far = projection.inv_far;
 
@@ -581,6 +590,7 @@ impl CpuRenderer {
         let (semantic_bins, color_bins) = (&semantic.bins, &color.bins);
         let color_bins = color_pass.map(|_| &color_bins[..]);
         bands.par_iter_mut().for_each(|band| {
+            band.clear();
             band.rasterize(semantic_bins, color_bins, twin_order, width, inv_far);
             occlusion::fill_band(band.semantic_tiles, band.depth, width);
             if color_pass.is_some() {
@@ -694,6 +704,15 @@ struct Band<'a> {
 }
 
 impl<'a> Band<'a> {
+    /// The band's pixels before anything is drawn: depth and 1 / w 0, no triangle (id 0), black.
+    fn clear(&mut self) {
+        self.depth.fill(0.0);
+        self.ids.fill(0);
+        self.color_inv_w.fill(0.0);
+        self.color_triangle.fill(0);
+        self.rgb.fill(0);
+    }
+
     /// Rasterises the binned triangles into the band: the semantic mesh's (with their twins'
     /// colour winners when `one_pass` gives the twins' drawing orders) and those of a colour
     /// pass of its own.
@@ -788,8 +807,8 @@ fn finish_semantic(payload: &[u32], depth: &mut [f32], ids: &mut [u32]) {
     }
 }
 
-/// Sets `buffer` to `len` copies of `value`, reusing its allocation.
-fn reset<T: Copy>(buffer: &mut Vec<T>, len: usize, value: T) {
-    buffer.clear();
-    buffer.resize(len, value);
+/// Sets `buffer` to `len` values (kept or default; cleared later by `Band::clear`), reusing its
+/// allocation.
+fn sized<T: Copy + Default>(buffer: &mut Vec<T>, len: usize) {
+    buffer.resize(len, T::default());
 }

@@ -433,3 +433,42 @@ fn the_baseline_and_the_detected_instruction_set_give_the_same_frames() {
         }
     }
 }
+
+#[test]
+fn a_reused_frame_is_cleared_where_the_next_view_hits_nothing() {
+    // The frame buffers are cleared band by band while rendering (`Band::clear`): a frame
+    // reused from a view that filled it must come out as a fresh render of the next view, here
+    // one that looks away from most of the scene (the reference is the fresh render).
+    let k = hfov_90(96, 64);
+    let mut mesh = jumble(150);
+    grid(&mut mesh, &k, (-20.0, 116.0), (-20.0, 84.0), 3.0, 40);
+    let scene = CpuScene::new(&mesh, ColorSource::VertexColors(&mesh)).expect("valid mesh");
+    let mut renderer = CpuRenderer::new(k.width, k.height).expect("valid size");
+    let full = CameraView::with_habitat_clip(k, Pose::IDENTITY);
+    let away = CameraView::with_habitat_clip(
+        k,
+        Pose {
+            rotation: glam::DMat3::from_rotation_y(1.2),
+            translation: DVec3::ZERO,
+        },
+    );
+    for outputs in [Outputs::ALL, Outputs::DEPTH_INSTANCE] {
+        let mut reused = renderer
+            .render(&scene, &full, Outputs::ALL)
+            .expect("render");
+        assert!(
+            reused.depth_meters.iter().all(|&d| d > 0.0),
+            "the first view fills the frame"
+        );
+        renderer
+            .render_into(&scene, &away, outputs, &mut reused)
+            .expect("render");
+        let fresh = renderer.render(&scene, &away, outputs).expect("render");
+        let empty = fresh.depth_meters.iter().filter(|&&d| d == 0.0).count();
+        assert!(
+            empty > 1000,
+            "the second view misses the scene on {empty} pixels"
+        );
+        assert_same_frames(&reused, &fresh, "reused frame");
+    }
+}
