@@ -46,7 +46,8 @@ pub(crate) struct ClusterMesh {
     pub colors: Vec<[u8; 3]>,
     /// Indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
-    /// Per triangle: the instance id (semantic mesh) or the source triangle (colour meshes).
+    /// Per triangle: the instance id (semantic mesh), the source triangle (vertex-colour mesh)
+    /// or the slot of its PTex tile, `2 rank + odd` (`texels.rs`).
     pub payload: Vec<u32>,
     pub clusters: Vec<Cluster>,
     /// The box of meshlet `m`, which holds triangles `m * TRIANGLES_PER_MESHLET ..` (at most

@@ -129,7 +129,7 @@ impl CpuScene {
             ClusterMesh::from_triangles(&semantic.positions, &semantic.triangles, None, |t| {
                 semantic.triangle_instance_ids[t as usize]
             });
-        let color = match color {
+        let mut color = match color {
             ColorSource::None => CpuColor::None,
             ColorSource::VertexColors(mesh) => CpuColor::Vertex(ClusterMesh::from_triangles(
                 &mesh.positions,
@@ -178,7 +178,6 @@ impl CpuScene {
                 TwinOrder::find(&semantic_clusters, mesh)
             }
         };
-        let mut color = color;
         color.prepare_shading(&semantic_clusters, twins.as_ref());
         Ok(Self {
             semantic: semantic_clusters,

@@ -99,13 +99,9 @@ impl PtexTexels {
                     let si = s as i32;
                     for y in -1..=si {
                         for x in -1..=si {
-                            let inside = (0..si).contains(&x) && (0..si).contains(&y);
-                            let r = if inside {
-                                (face, x, y)
-                            } else {
-                                let r = resolve_texel(&sub.adjacency, face, x, y, si);
-                                (r.face, r.x.clamp(0, si - 1), r.y.clamp(0, si - 1))
-                            };
+                            // A texel inside the tile resolves to itself.
+                            let r = resolve_texel(&sub.adjacency, face, x, y, si);
+                            let r = (r.face, r.x.clamp(0, si - 1), r.y.clamp(0, si - 1));
                             let at = 3 * ((y + 1) as usize * side + (x + 1) as usize);
                             tile[at..at + 3].copy_from_slice(&atlas_texel(
                                 ptex,
