@@ -87,3 +87,30 @@ pub(crate) trait Work {
 fn with_avx2<W: Work>(work: W) -> W::Output {
     work.run()
 }
+
+/// Asks the CPU to bring the cache line of `data[index]` into its caches, without waiting for
+/// it: a load would hold up the instructions after it until the line arrived, a prefetch
+/// retires at once, so that many misses are in flight while the work goes on
+/// (`docs/cpu-renderer.md`, "Changes of 18 December, day"). An `index` beyond `data` is
+/// harmless (nothing is read); on other architectures it does nothing.
+#[inline(always)]
+pub(crate) fn prefetch<T>(data: &[T], index: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let address = data.as_ptr().wrapping_add(index).cast::<i8>();
+        #[expect(
+            unsafe_code,
+            reason = "`_mm_prefetch` is an SSE intrinsic, callable without unsafe only in a \
+                      function compiled for SSE"
+        )]
+        // SAFETY: SSE is part of baseline x86-64, so the instruction exists on every CPU this
+        // build runs on; `prefetcht0` reads nothing into the program and never faults, whatever
+        // the address.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(address);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (data, index);
+}

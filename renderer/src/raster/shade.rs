@@ -9,6 +9,7 @@
 
 use super::bins::ScreenVertex;
 use super::clusters::{ClusterMesh, TwinOrder};
+use super::isa::prefetch;
 use super::texels::{Located, PtexTexels, half_to_f32};
 use crate::ptex::ToneMapping;
 
@@ -72,9 +73,140 @@ impl CpuColor {
     }
 }
 
-/// Pixels shaded together: their memory reads (triangle, corners, texels) are issued phase by
-/// phase over the chunk, so that the cache misses of its pixels overlap instead of chaining.
+/// Pixels shaded together, as the lanes of [`Lanes`].
 const CHUNK: usize = 32;
+
+/// Chunks in flight in the shading's pipeline ([`Shading::band`]): each step of the band works
+/// on four chunks at once, each at its own stage, and prefetches what the next stage of that
+/// chunk reads, one step ahead.
+const STAGES: usize = 4;
+
+/// What the shading reads, prepared once per band.
+struct Source<'a> {
+    mesh: &'a ClusterMesh,
+    texels: Option<&'a PtexTexels>,
+    twins: Option<&'a TwinOrder>,
+    /// The screen vertices the corners index.
+    screen: &'a [ScreenVertex],
+    semantic_triangles: &'a [[u32; 3]],
+}
+
+/// One chunk of a band's pixels as it moves through the stages of [`Shading::band`].
+#[derive(Clone, Copy)]
+struct Batch {
+    /// Pixels in the chunk (0: the band is done).
+    n: usize,
+    /// Index of each pixel in the band.
+    pixel: [u32; CHUNK],
+    /// Its winner as read from the band; after [`Batch::corners`], the PTex slot or the
+    /// triangle of the colour mesh.
+    triangle: [u32; CHUNK],
+    /// The pixel centre.
+    sx: [f32; CHUNK],
+    sy: [f32; CHUNK],
+    /// The winner's corners in the screen vertices.
+    corners: [[u32; 3]; CHUNK],
+    /// PTex: where each footprint lies.
+    located: [Located; CHUNK],
+}
+
+impl Default for Batch {
+    fn default() -> Self {
+        Self {
+            n: 0,
+            pixel: [0; CHUNK],
+            triangle: [0; CHUNK],
+            sx: [0.0; CHUNK],
+            sy: [0.0; CHUNK],
+            corners: [[0; 3]; CHUNK],
+            located: [Located::default(); CHUNK],
+        }
+    }
+}
+
+/// The next pixel of a band to look at: its index and its image position, counted along (no
+/// division).
+struct Cursor {
+    next: usize,
+    column: u32,
+    row: u32,
+}
+
+impl Batch {
+    /// Stage 1: the band's next `CHUNK` pixels hit by the colour mesh (`inv_w > 0`), from the
+    /// cursor on; prefetches what [`Self::corners`] reads.
+    #[inline(always)]
+    fn collect(
+        &mut self,
+        cursor: &mut Cursor,
+        width: u32,
+        inv_w: &[f32],
+        triangles: &[u32],
+        source: &Source<'_>,
+    ) {
+        let mut n = 0;
+        while cursor.next < inv_w.len() && n < CHUNK {
+            if inv_w[cursor.next] > 0.0 {
+                self.pixel[n] = cursor.next as u32;
+                self.triangle[n] = triangles[cursor.next];
+                self.sx[n] = cursor.column as f32 + 0.5;
+                self.sy[n] = cursor.row as f32 + 0.5;
+                n += 1;
+            }
+            cursor.next += 1;
+            cursor.column += 1;
+            if cursor.column == width {
+                cursor.column = 0;
+                cursor.row += 1;
+            }
+        }
+        self.n = n;
+        for &t in &self.triangle[..n] {
+            let t = t as usize;
+            match (source.texels, source.twins) {
+                (Some(texels), _) => prefetch(&texels.records, t),
+                (None, Some(twins)) => {
+                    prefetch(source.semantic_triangles, t);
+                    prefetch(&twins.color_of_semantic, t);
+                }
+                (None, None) => prefetch(&source.mesh.triangles, t),
+            }
+        }
+    }
+
+    /// Stage 2: the winners' corners (PTex: and slots; vertex colours with twins: the colour
+    /// mesh's triangle); prefetches the screen vertices [`Self::locate`] reads.
+    #[inline(always)]
+    fn corners(&mut self, source: &Source<'_>) {
+        let n = self.n;
+        match (source.texels, source.twins) {
+            (Some(texels), _) => {
+                for (c, t) in self.corners.iter_mut().zip(&mut self.triangle[..n]) {
+                    let [a, b, d, slot] = texels.records[*t as usize];
+                    *c = [a, b, d];
+                    *t = slot;
+                }
+            }
+            (None, Some(twins)) => {
+                for (c, t) in self.corners.iter_mut().zip(&mut self.triangle[..n]) {
+                    *c = source.semantic_triangles[*t as usize];
+                    *t = twins.color_of_semantic[*t as usize];
+                    prefetch(&source.mesh.triangles, *t as usize);
+                }
+            }
+            (None, None) => {
+                for (c, &t) in self.corners.iter_mut().zip(&self.triangle[..n]) {
+                    *c = source.mesh.triangles[t as usize];
+                }
+            }
+        }
+        for corners in &self.corners[..n] {
+            for &c in corners {
+                prefetch(source.screen, c as usize);
+            }
+        }
+    }
+}
 
 /// What the colour shading of a band reads.
 pub(crate) struct Shading<'a> {
@@ -90,6 +222,14 @@ impl Shading<'_> {
     /// colour triangle `triangles[i]`, its drawing order in the colour mesh; with `twins`,
     /// `triangles[i]` is the drawing order of its twin in the semantic mesh, whose corners on
     /// screen are the same (the same positions, so the same values).
+    ///
+    /// A pixel's reads chain (its triangle's record, then the corners' screen vertices, then
+    /// the texels), each likely a cache miss. The pixels go through in chunks, and the chunks
+    /// through four stages ([`STAGES`]): each step of the loop collects one chunk, reads the
+    /// corners of the one before, computes the barycentrics and texel positions of the one
+    /// before that, and fetches and tone-maps the texels of the oldest, each stage prefetching
+    /// what its chunk's next stage reads, so that the misses are in flight while the work goes
+    /// on instead of stalling it.
     #[inline(always)]
     pub(crate) fn band(
         &self,
@@ -104,116 +244,48 @@ impl Shading<'_> {
             CpuColor::Vertex(mesh) => (mesh, None),
             CpuColor::Ptex(mesh, texels) => (mesh, Some(&**texels)),
         };
-        let screen = if twins.is_some() {
-            self.semantic_screen
-        } else {
-            self.color_screen
+        let source = Source {
+            mesh,
+            texels,
+            twins,
+            screen: if twins.is_some() {
+                self.semantic_screen
+            } else {
+                self.color_screen
+            },
+            semantic_triangles: self.semantic_triangles,
         };
-        let width = self.width;
-        let mut pixel = [0usize; CHUNK];
-        let mut triangle = [0u32; CHUNK];
-        let mut corners = [[0u32; 3]; CHUNK];
-        let mut located = [Located::default(); CHUNK];
+        let width = self.width as u32;
+        let mut cursor = Cursor {
+            next: 0,
+            column: 0,
+            row: first_row as u32,
+        };
+        let mut batches = [Batch::default(); STAGES];
         let mut lanes = Lanes::default();
-        let mut next = 0;
-        // The pixel `next` is at (column, first_row + row), counted along (no division).
-        let (mut column, mut row) = (0u32, first_row as u32);
-        let width_u32 = width as u32;
-        loop {
-            let mut n = 0;
-            while next < inv_w.len() && n < CHUNK {
-                if inv_w[next] > 0.0 {
-                    pixel[n] = next;
-                    triangle[n] = triangles[next];
-                    lanes.set_pixel(n, column, row);
-                    n += 1;
-                }
-                next += 1;
-                column += 1;
-                if column == width_u32 {
-                    column = 0;
-                    row += 1;
+        // `end`: the first chunk found empty; the chunks before it go through every stage.
+        let mut end = usize::MAX;
+        let mut step = 0;
+        while step < end.saturating_add(STAGES - 1) {
+            if step < end {
+                let batch = &mut batches[step % STAGES];
+                batch.collect(&mut cursor, width, inv_w, triangles, &source);
+                if batch.n == 0 {
+                    end = step;
                 }
             }
-            if n == 0 {
-                return;
+            if let Some(chunk) = step.checked_sub(1).filter(|&c| c < end) {
+                batches[chunk % STAGES].corners(&source);
             }
-            match (texels, twins) {
-                (Some(texels), _) => {
-                    for (c, t) in corners.iter_mut().zip(&mut triangle[..n]) {
-                        let [a, b, d, slot] = texels.records[*t as usize];
-                        *c = [a, b, d];
-                        *t = slot;
-                    }
-                }
-                (None, Some(_)) => {
-                    for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
-                        *c = self.semantic_triangles[t as usize];
-                    }
-                }
-                (None, None) => {
-                    for (c, &t) in corners.iter_mut().zip(&triangle[..n]) {
-                        *c = mesh.triangles[t as usize];
-                    }
-                }
+            if let Some(chunk) = step.checked_sub(2).filter(|&c| c < end) {
+                lanes.locate(&mut batches[chunk % STAGES], &source, rgb);
             }
-            lanes.barycentrics(&corners[..n], screen);
-            match texels {
-                None => {
-                    if let Some(twins) = twins {
-                        for t in &mut triangle[..n] {
-                            *t = twins.color_of_semantic[*t as usize];
-                        }
-                    }
-                    for (k, &t) in triangle[..n].iter().enumerate() {
-                        let corners = mesh.triangles[t as usize];
-                        for (lane, &c) in lanes.corner_colors.iter_mut().zip(&corners) {
-                            let color = mesh.colors[c as usize];
-                            for (channel, &value) in lane.iter_mut().zip(&color) {
-                                channel[k] = f32::from(value);
-                            }
-                        }
-                    }
-                    lanes.vertex_colors();
-                    for (k, &i) in pixel[..n].iter().enumerate() {
-                        let out = &mut rgb[3 * i..3 * i + 3];
-                        for (o, channel) in out.iter_mut().zip(&lanes.rgb) {
-                            *o = channel[k];
-                        }
-                    }
-                }
-                Some(texels) => {
-                    // `triangle` holds the slots (rank of the quad, odd triangle). The
-                    // footprints are located and their rows read ahead of the fetch, so that
-                    // the chunk's cache misses overlap.
-                    lanes.texel_coordinates(&triangle[..n], texels.tile_size() as f32);
-                    let mut touched = 0;
-                    for (k, &slot) in triangle[..n].iter().enumerate() {
-                        let at = texels.locate((slot / 2) as usize, [lanes.qx[k], lanes.qy[k]]);
-                        touched ^= texels.touch(&at);
-                        located[k] = at;
-                    }
-                    std::hint::black_box(touched);
-                    for (k, &slot) in triangle[..n].iter().enumerate() {
-                        let (t, f) = texels.footprint((slot / 2) as usize, located[k]);
-                        for (lane, texel) in lanes.halves.iter_mut().zip(t) {
-                            for (channel, value) in lane.iter_mut().zip(texel) {
-                                channel[k] = value;
-                            }
-                        }
-                        lanes.fx[k] = f[0];
-                        lanes.fy[k] = f[1];
-                    }
-                    lanes.widen_halves();
-                    lanes.tone(texels.tone);
-                    for (k, &i) in pixel[..n].iter().enumerate() {
-                        let out = &mut rgb[3 * i..3 * i + 3];
-                        for (c, o) in out.iter_mut().enumerate() {
-                            *o = texels.curve.map(lanes.saturated[c][k]);
-                        }
-                    }
-                }
+            if let Some(chunk) = step.checked_sub(3).filter(|&c| c < end)
+                && let Some(texels) = texels
+            {
+                lanes.fetch(&batches[chunk % STAGES], texels, rgb);
             }
+            step += 1;
         }
     }
 }
@@ -251,8 +323,6 @@ struct Lanes {
     hx: [[f32; CHUNK]; 3],
     hy: [[f32; CHUNK]; 3],
     w: [[f32; CHUNK]; 3],
-    sx: [f32; CHUNK],
-    sy: [f32; CHUNK],
     weights: [[f32; CHUNK]; 3],
     /// PTex: `uv S - 1/2`.
     qx: [f32; CHUNK],
@@ -276,8 +346,6 @@ impl Default for Lanes {
             hx: [[0.0; CHUNK]; 3],
             hy: [[0.0; CHUNK]; 3],
             w: [[0.0; CHUNK]; 3],
-            sx: [0.0; CHUNK],
-            sy: [0.0; CHUNK],
             weights: [[0.0; CHUNK]; 3],
             qx: [0.0; CHUNK],
             qy: [0.0; CHUNK],
@@ -293,17 +361,86 @@ impl Default for Lanes {
 }
 
 impl Lanes {
-    /// Lane `k` shades pixel `(x, y)` of the image.
+    /// Stage 3 of [`Shading::band`] for `batch`: the barycentrics; PTex: where the
+    /// footprints lie, their texels prefetched for [`Self::fetch`]; vertex colours: the
+    /// colours, written to `rgb`.
     #[inline(always)]
-    fn set_pixel(&mut self, k: usize, x: u32, y: u32) {
-        self.sx[k] = x as f32 + 0.5;
-        self.sy[k] = y as f32 + 0.5;
+    fn locate(&mut self, batch: &mut Batch, source: &Source<'_>, rgb: &mut [u8]) {
+        let n = batch.n;
+        self.barycentrics(&batch.corners[..n], source.screen, &batch.sx, &batch.sy);
+        let mesh = source.mesh;
+        match source.texels {
+            Some(texels) => {
+                self.texel_coordinates(&batch.triangle[..n], texels.tile_size() as f32);
+                for (k, &slot) in batch.triangle[..n].iter().enumerate() {
+                    let at = texels.locate((slot / 2) as usize, [self.qx[k], self.qy[k]]);
+                    texels.prefetch(&at);
+                    batch.located[k] = at;
+                }
+            }
+            None => {
+                for (k, &t) in batch.triangle[..n].iter().enumerate() {
+                    // With twins `t` is the colour mesh's triangle ([`Batch::corners`]),
+                    // without them the corners are its own.
+                    let corners = if source.twins.is_some() {
+                        mesh.triangles[t as usize]
+                    } else {
+                        batch.corners[k]
+                    };
+                    for (lane, &c) in self.corner_colors.iter_mut().zip(&corners) {
+                        let color = mesh.colors[c as usize];
+                        for (channel, &value) in lane.iter_mut().zip(&color) {
+                            channel[k] = f32::from(value);
+                        }
+                    }
+                }
+                self.vertex_colors();
+                for (k, &i) in batch.pixel[..n].iter().enumerate() {
+                    let i = i as usize;
+                    let out = &mut rgb[3 * i..3 * i + 3];
+                    for (o, channel) in out.iter_mut().zip(&self.rgb) {
+                        *o = channel[k];
+                    }
+                }
+            }
+        }
     }
 
-    /// [`barycentrics`] of every lane's pixel (see [`Self::set_pixel`]) in its winner's
-    /// corners.
+    /// Stage 4 of [`Shading::band`] for a PTex `batch`: the footprints' texels, the bilinear
+    /// filter and the tone mapping, written to `rgb`.
     #[inline(always)]
-    fn barycentrics(&mut self, corners: &[[u32; 3]], screen: &[ScreenVertex]) {
+    fn fetch(&mut self, batch: &Batch, texels: &PtexTexels, rgb: &mut [u8]) {
+        let n = batch.n;
+        for (k, &slot) in batch.triangle[..n].iter().enumerate() {
+            let (t, f) = texels.footprint((slot / 2) as usize, batch.located[k]);
+            for (lane, texel) in self.halves.iter_mut().zip(t) {
+                for (channel, value) in lane.iter_mut().zip(texel) {
+                    channel[k] = value;
+                }
+            }
+            self.fx[k] = f[0];
+            self.fy[k] = f[1];
+        }
+        self.widen_halves();
+        self.tone(texels.tone);
+        for (k, &i) in batch.pixel[..n].iter().enumerate() {
+            let i = i as usize;
+            let out = &mut rgb[3 * i..3 * i + 3];
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = texels.curve.map(self.saturated[c][k]);
+            }
+        }
+    }
+
+    /// [`barycentrics`] of every lane's pixel centre `(sx, sy)` in its winner's corners.
+    #[inline(always)]
+    fn barycentrics(
+        &mut self,
+        corners: &[[u32; 3]],
+        screen: &[ScreenVertex],
+        sx: &[f32; CHUNK],
+        sy: &[f32; CHUNK],
+    ) {
         for (k, c) in corners.iter().enumerate() {
             for j in 0..3 {
                 let v = screen[c[j] as usize];
@@ -319,7 +456,7 @@ impl Lanes {
                 let x = hy[a][k] * w[c][k] - hy[c][k] * w[a][k];
                 let y = w[a][k] * hx[c][k] - w[c][k] * hx[a][k];
                 let z = hx[a][k] * hy[c][k] - hx[c][k] * hy[a][k];
-                x * self.sx[k] + y * self.sy[k] + z * 1.0
+                x * sx[k] + y * sy[k] + z * 1.0
             };
             let (b0, b1, b2) = (b(1, 2), b(2, 0), b(0, 1));
             let sum = b0 + b1 + b2;
@@ -441,10 +578,12 @@ mod tests {
                 })
                 .collect();
             let mut lanes = Lanes::default();
+            let (mut sx, mut sy) = ([0.0; CHUNK], [0.0; CHUNK]);
             for (k, &i) in pixel.iter().enumerate() {
-                lanes.set_pixel(k, (i % width) as u32, (16 * round + i / width) as u32);
+                sx[k] = (i % width) as f32 + 0.5;
+                sy[k] = (16 * round + i / width) as f32 + 0.5;
             }
-            lanes.barycentrics(&corners, &screen);
+            lanes.barycentrics(&corners, &screen, &sx, &sy);
             for k in 0..n {
                 let v = corners[k].map(|c| screen[c as usize]);
                 let (px, py) = (pixel[k] % width, 16 * round + pixel[k] / width);

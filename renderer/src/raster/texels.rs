@@ -15,6 +15,7 @@
 
 use rayon::prelude::*;
 
+use super::isa::prefetch;
 use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
 
 /// A bilinear footprint: texels 00, 10, 01, 11 as RGB half floats, and the weights `(fx, fy)`.
@@ -169,17 +170,13 @@ impl PtexTexels {
         }
     }
 
-    /// Reads a texel of each row of a footprint (to bring them into the cache early).
+    /// Prefetches both rows of a footprint inside the ring (for [`Self::footprint`]).
     #[inline(always)]
-    pub(crate) fn touch(&self, at: &Located) -> u16 {
-        let first = at.first;
-        let top = self.tiles.get(first).copied().unwrap_or(0);
-        let bottom = first
-            .checked_add(3 * self.side + 5)
-            .and_then(|last| self.tiles.get(last))
-            .copied()
-            .unwrap_or(0);
-        top ^ bottom
+    pub(crate) fn prefetch(&self, at: &Located) {
+        if at.first != usize::MAX {
+            prefetch(&self.tiles, at.first);
+            prefetch(&self.tiles, at.first + 3 * self.side + 5);
+        }
     }
 
     /// The footprint [`Self::locate`] found for the quad of rank `rank`: its four texels and
