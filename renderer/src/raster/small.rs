@@ -50,13 +50,46 @@ struct Corners {
     sy: [[f32; LANES]; 3],
 }
 
-/// `out`: the corners of `v` with corners 1 and 2 swapped in the lanes that `flip`.
+/// A lane value as its 32 bits, so that corners are swapped by masks rather than selects.
+trait LaneBits: Copy {
+    fn to_bits(self) -> u32;
+    fn from_bits(bits: u32) -> Self;
+}
+
+impl LaneBits for i32 {
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        self.cast_unsigned()
+    }
+    #[inline(always)]
+    fn from_bits(bits: u32) -> Self {
+        bits.cast_signed()
+    }
+}
+
+impl LaneBits for f32 {
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        f32::to_bits(self)
+    }
+    #[inline(always)]
+    fn from_bits(bits: u32) -> Self {
+        f32::from_bits(bits)
+    }
+}
+
+/// `out`: the corners of `v` with corners 1 and 2 swapped in the lanes where `flip` is all
+/// ones (0 elsewhere), by exclusive-or masks: a select per lane (`if flip { .. }`) compiled to
+/// a branch per lane and value, about a fifth of the setup's time (`docs/cpu-renderer.md`,
+/// "Changes of 18 December, day").
 #[inline(always)]
-fn order<T: Copy>(out: &mut [[T; LANES]; 3], v: &[[T; LANES]; 3], flip: &[bool; LANES]) {
+fn order<T: LaneBits>(out: &mut [[T; LANES]; 3], v: &[[T; LANES]; 3], flip: &[u32; LANES]) {
     out[0] = v[0];
     for k in 0..LANES {
-        out[1][k] = if flip[k] { v[2][k] } else { v[1][k] };
-        out[2][k] = if flip[k] { v[1][k] } else { v[2][k] };
+        let (a, b) = (v[1][k].to_bits(), v[2][k].to_bits());
+        let swap = (a ^ b) & flip[k];
+        out[1][k] = T::from_bits(a ^ swap);
+        out[2][k] = T::from_bits(b ^ swap);
     }
 }
 
@@ -151,7 +184,7 @@ impl SmallTriangles {
         let one = 1i32 << SUBPIXEL_BITS;
         let half = one / 2;
         let l = &self.loaded;
-        let mut flip = [false; LANES];
+        let mut flip = [0u32; LANES];
         for k in 0..LANES {
             let (x0, x1, x2) = (l.x[0][k], l.x[1][k], l.x[2][k]);
             let (y0, y1, y2) = (l.y[0][k], l.y[1][k], l.y[2][k]);
@@ -182,7 +215,7 @@ impl SmallTriangles {
             self.py0[k] = py0;
             self.px1[k] = px1;
             self.py1[k] = py1;
-            flip[k] = area < 0;
+            flip[k] = 0u32.wrapping_sub(u32::from(area < 0));
         }
         let o = &mut self.ordered;
         order(&mut o.x, &l.x, &flip);
