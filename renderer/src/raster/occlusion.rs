@@ -2,8 +2,7 @@
 //!
 //! Phase 1 rasterises the meshlets (runs of 32 triangles) that held a winning pixel in the
 //! previous frame (all of them on a first frame); each band then records, per tile of
-//! [`TILE_COLUMNS`] x `BAND_ROWS` pixels, the least 1 / w of its pixels (0 when a pixel is still
-//! empty). Phase 2 rasterises the other meshlets in the frustum unless a meshlet is certainly
+//! [`TILE`] x [`TILE`] pixels, the least 1 / w of its pixels (0 when a pixel is still empty). Phase 2 rasterises the other meshlets in the frustum unless a meshlet is certainly
 //! hidden: every fragment it could make has a 1 / w below the tile minimum of every tile its
 //! screen rectangle touches, so it loses the depth test at every pixel whatever the phase-1
 //! triangles there (the final 1 / w of a pixel is never below its phase-1 value). Since the
@@ -28,8 +27,10 @@
 
 use glam::{DMat4, DVec4, Vec3};
 
-/// Columns of a depth tile (its rows are a band's).
-pub(crate) const TILE_COLUMNS: usize = 16;
+/// Side of a depth tile, pixels (a divisor of the band's rows). Tiles of 4 x 4 rather than 16
+/// x 16 leave out a fifth more triangles in phase 2 and three quarters of its fragments, since
+/// fewer tiles straddle a silhouette (`docs/cpu-renderer.md`, "Changes of 18 December, day").
+pub(crate) const TILE: usize = 4;
 
 /// Relative margin on a meshlet's greatest 1 / w before it is compared with the tiles.
 const MARGIN: f64 = 1.0 / 64.0;
@@ -37,24 +38,26 @@ const MARGIN: f64 = 1.0 / 64.0;
 /// Padding of the meshlet boxes, metres, for the f32 rounding of the vertex transform.
 const PADDING: f64 = 1e-3;
 
-/// Per band, per tile of `TILE_COLUMNS` columns: the least 1 / w of the tile's pixels after
+/// Per row of tiles (band after band), per tile: the least 1 / w of the tile's pixels after
 /// phase 1.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct DepthTiles {
-    band_rows: usize,
-    tiles_per_band: usize,
+    tiles_per_row: usize,
     min_inv_w: Vec<f32>,
 }
 
 impl DepthTiles {
     /// Sizes the tiles for an image `width` pixels wide in `num_bands` bands of `band_rows`
-    /// rows; returns the buffer to fill, one value per tile, band after band (see
-    /// [`fill_band`]).
+    /// rows (a multiple of [`TILE`]); returns the buffer to fill, one value per tile, band
+    /// after band, each band's the same length (see [`fill_band`]).
     pub(crate) fn reset(&mut self, width: usize, num_bands: usize, band_rows: usize) -> &mut [f32] {
-        self.band_rows = band_rows.max(1);
-        self.tiles_per_band = width.div_ceil(TILE_COLUMNS);
+        debug_assert_eq!(band_rows % TILE, 0, "bands of whole tile rows");
+        self.tiles_per_row = width.div_ceil(TILE);
         self.min_inv_w.clear();
-        self.min_inv_w.resize(self.tiles_per_band * num_bands, 0.0);
+        self.min_inv_w.resize(
+            self.tiles_per_row * band_rows.div_ceil(TILE) * num_bands,
+            0.0,
+        );
         &mut self.min_inv_w
     }
 
@@ -64,22 +67,31 @@ impl DepthTiles {
     #[inline(always)]
     pub(crate) fn hides(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
         let inv_w = inv_w * (1.0 + MARGIN as f32);
-        let (t0, t1) = (x0 / TILE_COLUMNS, x1 / TILE_COLUMNS);
-        (y0 / self.band_rows..=y1 / self.band_rows).all(|band| {
+        let (t0, t1) = (x0 / TILE, x1 / TILE);
+        (y0 / TILE..=y1 / TILE).all(|row| {
             self.min_inv_w
-                .get(band * self.tiles_per_band..)
+                .get(row * self.tiles_per_row..)
                 .and_then(|row| row.get(t0..=t1))
                 .is_some_and(|row| row.iter().all(|&min| inv_w < min))
         })
     }
 }
 
-/// Fills one band's tiles: the least 1 / w over the pixels of each (0 where one is empty).
+/// Fills one band's tiles from its pixels `inv_w` (whole rows of `width`): the least 1 / w over
+/// the pixels of each (0 where one is empty); tile rows below the image's last row hide
+/// nothing (0).
 pub(crate) fn fill_band(tiles: &mut [f32], inv_w: &[f32], width: usize) {
-    tiles.fill(f32::INFINITY);
-    for row in inv_w.chunks_exact(width) {
-        for (tile, pixels) in tiles.iter_mut().zip(row.chunks(TILE_COLUMNS)) {
-            *tile = pixels.iter().fold(*tile, |m, &v| m.min(v));
+    tiles.fill(0.0);
+    let mut pixel_rows = inv_w.chunks(TILE * width);
+    for tile_row in tiles.chunks_mut(width.div_ceil(TILE)) {
+        let Some(rows) = pixel_rows.next() else {
+            break;
+        };
+        tile_row.fill(f32::INFINITY);
+        for row in rows.chunks_exact(width) {
+            for (tile, pixels) in tile_row.iter_mut().zip(row.chunks(TILE)) {
+                *tile = pixels.iter().fold(*tile, |m, &v| m.min(v));
+            }
         }
     }
 }
@@ -192,7 +204,7 @@ mod tests {
         let mut tiles = DepthTiles::default();
         let values = tiles.reset(96, 4, 16);
         values.fill(1.0 / 1.5);
-        values[2 * 6 + 3] = 0.0;
+        values[8 * 24 + 12] = 0.0; // rows 32 to 35, columns 48 to 51
         assert!(!occlusion(&tiles));
         // Reaching nearer than the near plane: never hidden.
         let reaching = Occlusion {
@@ -207,37 +219,47 @@ mod tests {
 
     #[test]
     fn tiles_keep_the_least_value_and_zero_for_empty_pixels() {
-        // Two bands of 16 rows, 20 columns: tiles of 16 and 4 columns, values by hand.
-        let width = 20;
-        let band_len = 16 * width;
+        // Two bands of 8 rows, 6 columns: per band two rows of two tiles (columns 0 to 3 and 4
+        // to 5), values by hand.
+        let width = 6;
+        let band_len = 8 * width;
         let mut tiles = DepthTiles::default();
-        let buffer = tiles.reset(width, 2, 16);
-        assert_eq!(buffer.len(), 4);
+        let buffer = tiles.reset(width, 2, 8);
+        assert_eq!(buffer.len(), 8);
         let mut band = vec![0.5f32; band_len];
-        band[3] = 0.25;
-        band[width + 18] = 0.75;
-        fill_band(&mut buffer[..2], &band, width);
+        band[3] = 0.25; // row 0, column 3: tile 0
+        band[width + 5] = 0.75; // row 1, column 5: tile 1 (not its least)
+        band[5 * width + 4] = 0.125; // row 5, column 4: tile 3
+        fill_band(&mut buffer[..4], &band, width);
         band.fill(0.5);
-        band[band_len - 1] = 0.0;
-        fill_band(&mut buffer[2..], &band, width);
-        assert_eq!(buffer, &[0.25, 0.5, 0.5, 0.0]);
+        band[band_len - 1] = 0.0; // row 15, column 5: the last tile, empty
+        fill_band(&mut buffer[4..], &band, width);
+        assert_eq!(buffer, &[0.25, 0.5, 0.5, 0.125, 0.5, 0.5, 0.5, 0.0]);
         // Hidden: below every touched tile by more than the margin.
         let below = 0.25 / (1.0 + MARGIN as f32) * 0.999;
-        assert!(tiles.hides([0, 15, 0, 15], below));
-        assert!(!tiles.hides([0, 15, 0, 15], 0.25), "a tie is not hidden");
+        assert!(tiles.hides([0, 3, 0, 3], below));
+        assert!(!tiles.hides([0, 3, 0, 3], 0.25), "a tie is not hidden");
         assert!(
-            !tiles.hides([0, 15, 0, 15], 0.25 / (1.0 + MARGIN as f32) * 1.001),
+            !tiles.hides([0, 3, 0, 3], 0.25 / (1.0 + MARGIN as f32) * 1.001),
             "within the margin is not hidden"
         );
         assert!(
-            !tiles.hides([0, 19, 0, 31], below),
+            !tiles.hides([0, 5, 0, 15], below),
             "an empty pixel hides nothing"
         );
-        assert!(tiles.hides([16, 19, 0, 15], 0.4));
-        assert!(tiles.hides([0, 15, 16, 31], 0.4));
+        assert!(tiles.hides([4, 5, 0, 3], 0.4));
+        assert!(!tiles.hides([4, 5, 0, 7], 0.4), "tile 3 is farther");
+        assert!(tiles.hides([0, 3, 8, 15], 0.4));
         assert!(
-            !tiles.hides([0, 15, 16, 32], 0.4),
+            !tiles.hides([0, 3, 8, 16], 0.4),
             "rows past the image hide nothing"
         );
+        // A band of 6 rows (the last of a 14-row image): its second tile row has two.
+        let mut tiles = DepthTiles::default();
+        let buffer = tiles.reset(width, 1, 8);
+        let mut band = vec![0.5f32; 6 * width];
+        band[5 * width] = 0.375;
+        fill_band(buffer, &band, width);
+        assert_eq!(buffer, &[0.5, 0.5, 0.375, 0.5]);
     }
 }

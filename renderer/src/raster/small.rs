@@ -464,10 +464,8 @@ mod tests {
             })
             .collect();
         let band_len = BAND_ROWS * WIDTH as usize;
-        for (band, pixels) in tiles
-            .chunks_mut(WIDTH.div_ceil(16) as usize)
-            .zip(depth.chunks(band_len))
-        {
+        let tiles_per_band = tiles.len() / num_bands;
+        for (band, pixels) in tiles.chunks_mut(tiles_per_band).zip(depth.chunks(band_len)) {
             fill_band(band, pixels, WIDTH as usize);
         }
         let (mut done, mut general) = (0, 0);
