@@ -31,8 +31,8 @@ impl Isa {
     /// The build's own target (baseline x86-64, or any other architecture).
     pub(crate) const BASELINE: Self = Self { avx2: false };
 
-    /// The best the running CPU supports: AVX2 with BMI1/2, LZCNT and POPCNT when it has them
-    /// all (x86-64 only), else the baseline; the baseline also when the environment variable
+    /// The best the running CPU supports: AVX2 with BMI1/2, LZCNT, POPCNT and F16C when it has
+    /// them all (x86-64 only), else the baseline; the baseline also when the environment variable
     /// [`ISA_VARIABLE`] is `baseline` (to rule the AVX2 copy out when in doubt).
     pub(crate) fn detect() -> Self {
         if std::env::var_os(ISA_VARIABLE).is_some_and(|v| v == "baseline") {
@@ -44,6 +44,7 @@ impl Isa {
             && std::arch::is_x86_feature_detected!("bmi2")
             && std::arch::is_x86_feature_detected!("lzcnt")
             && std::arch::is_x86_feature_detected!("popcnt")
+            && std::arch::is_x86_feature_detected!("f16c")
         {
             return Self { avx2: true };
         }
@@ -53,6 +54,41 @@ impl Isa {
     /// A name for reports.
     pub(crate) fn name(self) -> &'static str {
         if self.avx2 { "AVX2" } else { "baseline" }
+    }
+
+    /// Widens half floats (bits) to `f32` with F16C's `vcvtph2ps`, eight per instruction, in
+    /// the AVX2 instruction set (whose CPUs all have F16C: `detect` checks it); returns
+    /// `false`, writing nothing, in the baseline, where the caller widens by arithmetic
+    /// (`texels::half_to_f32`). Exact for every value: a half float is an `f32`; a NaN stays a
+    /// NaN (made quiet, which the shading maps to 0 as any NaN). About a tenth of the
+    /// shading's time before (`docs/cpu-renderer.md`, "Changes of 18 December, day").
+    #[inline(always)]
+    pub(crate) fn widen_halves<const N: usize>(
+        self,
+        halves: &[u16; N],
+        out: &mut [f32; N],
+    ) -> bool {
+        const { assert!(N.is_multiple_of(8), "whole vectors of eight") };
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            use std::arch::x86_64::{_mm_loadu_si128, _mm256_cvtph_ps, _mm256_storeu_ps};
+            for (h, o) in halves.chunks_exact(8).zip(out.chunks_exact_mut(8)) {
+                #[expect(
+                    unsafe_code,
+                    reason = "F16C's conversion, and the unaligned load and store it needs"
+                )]
+                // SAFETY: `avx2` is only set by `detect`, after checking that the CPU has F16C
+                // and AVX; `h` is 8 u16 (16 bytes, the load's size) and `o` 8 f32 (32 bytes,
+                // the store's), both unaligned accesses.
+                unsafe {
+                    let v = _mm_loadu_si128(h.as_ptr().cast());
+                    _mm256_storeu_ps(o.as_mut_ptr(), _mm256_cvtph_ps(v));
+                }
+            }
+            return true;
+        }
+        let _ = (halves, out);
+        false
     }
 
     /// Runs `work` compiled for this instruction set: its `#[inline(always)]` [`Work::run`]
@@ -81,9 +117,10 @@ pub(crate) trait Work {
     fn run(self) -> Self::Output;
 }
 
-/// `work`, compiled with AVX2 (and the bit-manipulation extensions that come with it).
+/// `work`, compiled with AVX2 (and the bit-manipulation and half-float conversion extensions
+/// that come with it).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+#[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt,f16c")]
 fn with_avx2<W: Work>(work: W) -> W::Output {
     work.run()
 }

@@ -649,6 +649,7 @@ impl CpuRenderer {
             semantic_screen: &semantic.screen,
             color_screen: &color.screen,
             semantic_triangles: &scene.semantic.triangles,
+            isa,
         };
         let (semantic_bins, color_bins) = (&semantic.bins, &color.bins);
         let color_bins = color_pass.map(|_| &color_bins[..]);

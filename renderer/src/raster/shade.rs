@@ -9,7 +9,7 @@
 
 use super::bins::ScreenVertex;
 use super::clusters::{ClusterMesh, TwinOrder};
-use super::isa::prefetch;
+use super::isa::{Isa, prefetch};
 use super::texels::{Located, PtexTexels, half_to_f32};
 use crate::ptex::ToneMapping;
 
@@ -215,6 +215,8 @@ pub(crate) struct Shading<'a> {
     pub semantic_screen: &'a [ScreenVertex],
     pub color_screen: &'a [ScreenVertex],
     pub semantic_triangles: &'a [[u32; 3]],
+    /// The instruction set the band runs in (for its F16C path: [`Isa::widen_halves`]).
+    pub isa: Isa,
 }
 
 impl Shading<'_> {
@@ -255,7 +257,7 @@ impl Shading<'_> {
             },
             semantic_triangles: self.semantic_triangles,
         };
-        let width = self.width as u32;
+        let (width, isa) = (self.width as u32, self.isa);
         let mut cursor = Cursor {
             next: 0,
             column: 0,
@@ -283,7 +285,7 @@ impl Shading<'_> {
             if let Some(chunk) = step.checked_sub(3).filter(|&c| c < end)
                 && let Some(texels) = texels
             {
-                lanes.fetch(&batches[chunk % STAGES], texels, rgb);
+                lanes.fetch(&batches[chunk % STAGES], texels, isa, rgb);
             }
             step += 1;
         }
@@ -409,7 +411,7 @@ impl Lanes {
     /// Stage 4 of [`Shading::band`] for a PTex `batch`: the footprints' texels, the bilinear
     /// filter and the tone mapping, written to `rgb`.
     #[inline(always)]
-    fn fetch(&mut self, batch: &Batch, texels: &PtexTexels, rgb: &mut [u8]) {
+    fn fetch(&mut self, batch: &Batch, texels: &PtexTexels, isa: Isa, rgb: &mut [u8]) {
         let n = batch.n;
         for (k, &slot) in batch.triangle[..n].iter().enumerate() {
             let (t, f) = texels.footprint((slot / 2) as usize, batch.located[k]);
@@ -421,7 +423,7 @@ impl Lanes {
             self.fx[k] = f[0];
             self.fy[k] = f[1];
         }
-        self.widen_halves();
+        self.widen_halves(isa);
         self.tone(texels.tone);
         for (k, &i) in batch.pixel[..n].iter().enumerate() {
             let i = i as usize;
@@ -486,13 +488,15 @@ impl Lanes {
         }
     }
 
-    /// PTex: the footprints' half floats as `f32`.
+    /// PTex: the footprints' half floats as `f32` (F16C in the AVX2 copy, the same values).
     #[inline(always)]
-    fn widen_halves(&mut self) {
+    fn widen_halves(&mut self, isa: Isa) {
         for (texel, halves) in self.texels.iter_mut().zip(&self.halves) {
             for (channel, halves) in texel.iter_mut().zip(halves) {
-                for (value, &h) in channel.iter_mut().zip(halves) {
-                    *value = half_to_f32(h);
+                if !isa.widen_halves(halves, channel) {
+                    for (value, &h) in channel.iter_mut().zip(halves) {
+                        *value = half_to_f32(h);
+                    }
                 }
             }
         }

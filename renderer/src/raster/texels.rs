@@ -501,6 +501,36 @@ mod tests {
     }
 
     #[test]
+    fn the_instruction_sets_widen_halves_as_the_half_crate() {
+        // The reference is `half::f16::to_f32`, for all 65,536 bit patterns, through
+        // `Isa::widen_halves` in 32-lane chunks: F16C where the CPU has the AVX2 copy (on this
+        // machine it has), nothing written and `false` in the baseline.
+        use crate::raster::isa::Isa;
+        let detected = Isa::detect();
+        let halves: Vec<u16> = (0..=u16::MAX).collect();
+        for isa in [Isa::BASELINE, detected] {
+            for chunk in halves.chunks_exact(32) {
+                let chunk: &[u16; 32] = chunk.try_into().unwrap();
+                let mut out = [-1.0f32; 32];
+                let widened = isa.widen_halves(chunk, &mut out);
+                assert_eq!(widened, isa != Isa::BASELINE, "{isa:?}");
+                if !widened {
+                    assert!(out.iter().all(|&v| v == -1.0), "nothing written");
+                    continue;
+                }
+                for (&h, &got) in chunk.iter().zip(&out) {
+                    let want = half::f16::from_bits(h).to_f32();
+                    if want.is_nan() {
+                        assert!(got.is_nan(), "{h:#06x}");
+                    } else {
+                        assert_eq!(got.to_bits(), want.to_bits(), "{h:#06x}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn tone_curve_counts_the_thresholds_at_or_below_c() {
         // The reference is the definition: the number of thresholds T_k <= c (a binary search
         // over them), at every threshold and 64 bit patterns either side, and at every 4099th
