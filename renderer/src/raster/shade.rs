@@ -175,7 +175,7 @@ impl Batch {
     }
 
     /// Stage 2: the winners' corners (PTex: and slots; vertex colours with twins: the colour
-    /// mesh's triangle); prefetches the screen vertices [`Self::locate`] reads.
+    /// mesh's triangle); prefetches the screen vertices [`Lanes::locate`] reads.
     #[inline(always)]
     fn corners(&mut self, source: &Source<'_>) {
         let n = self.n;
