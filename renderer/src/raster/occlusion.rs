@@ -17,8 +17,9 @@
 //! snapping offset (at most sqrt(2) / 512 pixel), plus f32 rounding. Both are covered by the
 //! relative margin [`MARGIN`]: for a plane at distance `c` from the camera centre the slope is at
 //! most `1 / (f c)` per pixel (`f` the focal length in pixels), so the margin fails only for a
-//! triangle whose plane passes within `0.0028 / (f MARGIN (1 / w))` of the camera centre: 4 um
-//! at f = 480 px for a surface 10 m away (`docs/cpu-renderer.md`, "Occlusion culling").
+//! triangle whose plane passes within `0.0028 / (f MARGIN (1 / w))` of the camera centre: 4 mm
+//! at f = 480 px for a surface 10 m away, a plane seen within 0.02 degrees of edge-on
+//! (`docs/cpu-renderer.md`, "Occlusion culling").
 
 #![expect(
     clippy::inline_always,
