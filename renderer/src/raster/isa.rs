@@ -11,6 +11,10 @@
 //! copies perform the same IEEE operations in the same order, and the tests compare them.
 //! `docs/cpu-renderer.md`, "Changes of 18 December, night" and "Changes of 18 December,
 //! morning", has the measurements, and the compiler bug this met.
+//!
+//! This module is also the renderer's only home of `unsafe` code (the workspace denies it
+//! elsewhere): calling the AVX2 copy, F16C's half-float conversion ([`Isa::widen_halves`]) and
+//! the cache prefetch ([`prefetch`]), each with the reason it is sound.
 
 #![expect(
     clippy::inline_always,
