@@ -33,6 +33,11 @@ use glam::{DMat4, DVec4, Vec3};
 /// fewer tiles straddle a silhouette (`docs/cpu-renderer.md`, "Changes of 18 December, day").
 pub(crate) const TILE: usize = 4;
 
+/// Tiles per row of an image `width` pixels wide (the last one may be narrower).
+fn tiles_per_row(width: usize) -> usize {
+    width.div_ceil(TILE)
+}
+
 /// Relative margin on a meshlet's greatest 1 / w before it is compared with the tiles.
 const MARGIN: f64 = 1.0 / 64.0;
 
@@ -53,7 +58,7 @@ impl DepthTiles {
     /// after band, each band's the same length (see [`fill_band`]).
     pub(crate) fn reset(&mut self, width: usize, num_bands: usize, band_rows: usize) -> &mut [f32] {
         debug_assert_eq!(band_rows % TILE, 0, "bands of whole tile rows");
-        self.tiles_per_row = width.div_ceil(TILE);
+        self.tiles_per_row = tiles_per_row(width);
         self.min_inv_w.clear();
         self.min_inv_w.resize(
             self.tiles_per_row * band_rows.div_ceil(TILE) * num_bands,
@@ -84,7 +89,7 @@ impl DepthTiles {
 pub(crate) fn fill_band(tiles: &mut [f32], inv_w: &[f32], width: usize) {
     tiles.fill(0.0);
     let mut pixel_rows = inv_w.chunks(TILE * width);
-    for tile_row in tiles.chunks_mut(width.div_ceil(TILE)) {
+    for tile_row in tiles.chunks_mut(tiles_per_row(width)) {
         let Some(rows) = pixel_rows.next() else {
             break;
         };
