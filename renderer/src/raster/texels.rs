@@ -490,13 +490,18 @@ mod tests {
     fn half_to_f32_is_the_half_crates_conversion() {
         // The reference is `half::f16::to_f32`, for all 65,536 bit patterns.
         for h in 0..=u16::MAX {
-            let want = half::f16::from_bits(h).to_f32();
-            let got = half_to_f32(h);
-            if want.is_nan() {
-                assert!(got.is_nan(), "{h:#06x}");
-            } else {
-                assert_eq!(got.to_bits(), want.to_bits(), "{h:#06x}");
-            }
+            assert_widened_as_the_half_crate(h, half_to_f32(h));
+        }
+    }
+
+    /// `got`, the `f32` of half-float bits `h`, is `half::f16::to_f32`'s value bit for bit, or
+    /// a NaN where that is one.
+    fn assert_widened_as_the_half_crate(h: u16, got: f32) {
+        let want = half::f16::from_bits(h).to_f32();
+        if want.is_nan() {
+            assert!(got.is_nan(), "{h:#06x}");
+        } else {
+            assert_eq!(got.to_bits(), want.to_bits(), "{h:#06x}");
         }
     }
 
@@ -519,12 +524,7 @@ mod tests {
                     continue;
                 }
                 for (&h, &got) in chunk.iter().zip(&out) {
-                    let want = half::f16::from_bits(h).to_f32();
-                    if want.is_nan() {
-                        assert!(got.is_nan(), "{h:#06x}");
-                    } else {
-                        assert_eq!(got.to_bits(), want.to_bits(), "{h:#06x}");
-                    }
+                    assert_widened_as_the_half_crate(h, got);
                 }
             }
         }
