@@ -81,6 +81,21 @@ impl DepthTiles {
                 .is_some_and(|row| row.iter().all(|&min| inv_w < min))
         })
     }
+
+    /// [`Self::hides`] for a rectangle of at most [`TILE`] columns and rows (so on at most 2 x 2
+    /// tiles; the small triangles of `small.rs`): the same answer from four reads and no loop,
+    /// a tile outside the buffer hiding nothing.
+    #[inline(always)]
+    pub(crate) fn hides_small(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
+        debug_assert!(x1 - x0 < TILE && y1 - y0 < TILE, "at most 2 x 2 tiles");
+        let inv_w = inv_w * (1.0 + MARGIN as f32);
+        let below = |x: usize, y: usize| {
+            self.min_inv_w
+                .get(y / TILE * self.tiles_per_row + x / TILE)
+                .is_some_and(|&min| inv_w < min)
+        };
+        below(x0, y0) & below(x1, y0) & below(x0, y1) & below(x1, y1)
+    }
 }
 
 /// Fills one band's tiles from its pixels `inv_w` (whole rows of `width`): the least 1 / w over
@@ -267,5 +282,37 @@ mod tests {
         band[5 * width] = 0.375;
         fill_band(buffer, &band, width);
         assert_eq!(buffer, &[0.5, 0.5, 0.375, 0.5]);
+    }
+
+    #[test]
+    fn the_small_test_answers_as_the_general_one() {
+        // Every rectangle of at most 4 x 4 pixels of a 10 x 24 image (3 x 6 tiles; rows past
+        // the image included), against tiles of distinct values with an empty one, at values
+        // around each tile's (below, within and beyond the margin).
+        let width = 10;
+        let mut tiles = DepthTiles::default();
+        let buffer = tiles.reset(width, 2, 8);
+        assert_eq!(buffer.len(), 12);
+        for (i, tile) in buffer.iter_mut().enumerate() {
+            *tile = if i == 7 { 0.0 } else { 0.1 + 0.05 * i as f32 };
+        }
+        let values: Vec<f32> = buffer
+            .iter()
+            .flat_map(|&t| [t / (1.0 + MARGIN as f32) * 0.999, t, t * 0.995, t * 1.01])
+            .collect();
+        let mut compared = [0usize; 2];
+        for (x0, y0) in (0..width).flat_map(|x| (0..18).map(move |y| (x, y))) {
+            for (x1, y1) in
+                (x0..(x0 + 4).min(width)).flat_map(|x| (y0..y0 + 4).map(move |y| (x, y)))
+            {
+                for &v in &values {
+                    let rect = [x0, x1, y0, y1];
+                    let hidden = tiles.hides(rect, v);
+                    assert_eq!(tiles.hides_small(rect, v), hidden, "{rect:?} at {v}");
+                    compared[usize::from(hidden)] += 1;
+                }
+            }
+        }
+        assert!(compared[0] > 1000 && compared[1] > 1000, "{compared:?}");
     }
 }

@@ -347,7 +347,7 @@ impl Work for BinJob<'_> {
                         .clone()
                         .map(|t| mesh.triangles[t].map(|i| screen[i as usize - base])),
                 );
-                small.set_up(target);
+                small.set_up(n, target);
                 small.push(n, |k| (triangles.start + k) as u32, bins, target);
                 for (k, t) in triangles.enumerate() {
                     if small.lane(k) == Lane::Done {

@@ -19,6 +19,7 @@
 
 use super::bins::{JobBins, SUBPIXEL_BITS, ScreenVertex, Target, edge, inv_w_plane};
 use super::clusters::TRIANGLES_PER_MESHLET;
+use super::occlusion::DepthTiles;
 
 /// Lanes: one per triangle of a meshlet.
 const LANES: usize = TRIANGLES_PER_MESHLET;
@@ -113,11 +114,9 @@ pub(crate) struct SmallTriangles {
     small: [bool; LANES],
     /// The plane of 1 / w: at the centre of pixel (px0, py0), and its steps.
     plane: [[f32; LANES]; 3],
-    /// The corners' greatest 1 / w (for the occlusion test).
-    nearest: [f32; LANES],
     px1: [i32; LANES],
     py1: [i32; LANES],
-    /// The centres of the box, as bits of `covered`.
+    /// The centres of the box, as bits of `covered` (none for a hidden lane).
     in_box: [u32; LANES],
 }
 
@@ -139,7 +138,6 @@ impl Default for SmallTriangles {
             covered: [0; LANES],
             small: [false; LANES],
             plane: [[0.0; LANES]; 3],
-            nearest: [0.0; LANES],
             px1: [0; LANES],
             py1: [0; LANES],
             in_box: [0; LANES],
@@ -167,13 +165,44 @@ impl SmallTriangles {
         n
     }
 
-    /// Sets up the loaded lanes: pixel box, coverage of its centres, plane of 1 / w. Each pass
-    /// is a loop over the lanes without branches (selects only), so that it vectorises.
+    /// Sets up the first `n` loaded lanes: pixel box; in the second phase of a frame, the
+    /// occlusion test of each box (a hidden lane gets an empty box); then, unless every lane
+    /// is done already (hidden or empty, none for the per-triangle path), the coverage of the
+    /// boxes' centres and the plane of 1 / w. Each pass is a loop over the lanes without
+    /// branches (selects only), so that it vectorises.
+    ///
+    /// Testing the boxes before the coverage is what makes the second phase cheap: there most
+    /// lanes are hidden, and a meshlet whose lanes all are skips the rest
+    /// (`docs/cpu-renderer.md`, "Changes of 18 December, afternoon").
     #[inline(always)]
-    pub(crate) fn set_up(&mut self, target: Target) {
+    pub(crate) fn set_up(&mut self, n: usize, target: Target) {
         self.boxes(target);
+        if let Some(tiles) = target.occluders {
+            self.drop_hidden(tiles);
+            if (0..n).all(|k| self.small[k] & (self.in_box[k] == 0)) {
+                self.covered = [0; LANES];
+                return;
+            }
+        }
         self.coverage();
-        self.plane_and_nearest();
+        self.plane();
+    }
+
+    /// Empties the box of every small lane that is certainly hidden behind the first phase's
+    /// depth tiles ([`DepthTiles::hides_small`]; the bound is the corners' greatest 1 / w, as
+    /// the per-triangle path's).
+    #[inline(always)]
+    fn drop_hidden(&mut self, tiles: &DepthTiles) {
+        let o = &self.ordered;
+        for k in 0..LANES {
+            if self.small[k] & (self.in_box[k] != 0) {
+                let nearest = o.inv_w[0][k].max(o.inv_w[1][k]).max(o.inv_w[2][k]);
+                let rect = [self.px0[k], self.px1[k], self.py0[k], self.py1[k]];
+                if tiles.hides_small(rect.map(|v| v as usize), nearest) {
+                    self.in_box[k] = 0;
+                }
+            }
+        }
     }
 
     /// Area sign (corners 1 and 2 swapped where negative, as the per-triangle path does),
@@ -278,10 +307,9 @@ impl SmallTriangles {
     }
 
     /// The plane of 1 / w through the unsnapped corners (`setup::inv_w_plane`, from the corners
-    /// in the per-triangle path's order, so the same bits) and the corners' greatest 1 / w, per
-    /// lane.
+    /// in the per-triangle path's order, so the same bits), per lane.
     #[inline(always)]
-    fn plane_and_nearest(&mut self) {
+    fn plane(&mut self) {
         for k in 0..LANES {
             let o = &self.ordered;
             let pick = |v: &[[f32; LANES]; 3]| [v[0][k], v[1][k], v[2][k]];
@@ -292,7 +320,6 @@ impl SmallTriangles {
             self.plane[0][k] = at_origin;
             self.plane[1][k] = gx;
             self.plane[2][k] = gy;
-            self.nearest[k] = inv_w[0].max(inv_w[1]).max(inv_w[2]);
         }
     }
 
@@ -307,7 +334,7 @@ impl SmallTriangles {
     }
 
     /// Pushes the fragments of the small lanes among the first `n` (`payload(k)` the drawing
-    /// order of lane `k`), after the occlusion test of the second phase.
+    /// order of lane `k`); those hidden in the second phase have none left ([`Self::set_up`]).
     #[inline(always)]
     pub(crate) fn push(
         &self,
@@ -322,12 +349,6 @@ impl SmallTriangles {
                 continue;
             }
             let (px0, py0) = (self.px0[k], self.py0[k]);
-            if let Some(tiles) = target.occluders {
-                let rect = [px0, self.px1[k], py0, self.py1[k]].map(|v| v as usize);
-                if tiles.hides(rect, self.nearest[k]) {
-                    continue;
-                }
-            }
             let [at_origin, gx, gy] = [self.plane[0][k], self.plane[1][k], self.plane[2][k]];
             let payload = payload(k);
             while covered != 0 {
@@ -358,7 +379,7 @@ mod tests {
     /// Triangles of every kind the lanes meet, from a fixed xorshift sequence: tiny and up to
     /// 40 pixels wide, both orientations, on and beyond the image borders, degenerate ones
     /// (repeated or collinear corners), corners on exact pixel centres and edges.
-    fn triangles(seed: u64, n: usize) -> Vec<[ScreenVertex; 3]> {
+    fn triangles(seed: u64, n: usize, sizes: &[f32]) -> Vec<[ScreenVertex; 3]> {
         let mut state = seed;
         let mut next = move || {
             state ^= state << 13;
@@ -368,7 +389,7 @@ mod tests {
         };
         (0..n)
             .map(|t| {
-                let size = [0.8, 2.0, 4.5, 12.0, 40.0][t % 5];
+                let size = sizes[t % sizes.len()];
                 let (bx, by) = (
                     (next() % 800) as f32 / 10.0 - 10.0,
                     (next() % 600) as f32 / 10.0 - 8.0,
@@ -445,6 +466,20 @@ mod tests {
         out
     }
 
+    /// Depth tiles filled from the pixels' 1 / w `depth(i)` (`i` the pixel index).
+    fn occluding(depth: impl Fn(usize) -> f32) -> DepthTiles {
+        let num_bands = (HEIGHT as usize).div_ceil(BAND_ROWS);
+        let mut occluding = DepthTiles::default();
+        let tiles = occluding.reset(WIDTH as usize, num_bands, BAND_ROWS);
+        let depth: Vec<f32> = (0..WIDTH as usize * HEIGHT as usize).map(depth).collect();
+        let band_len = BAND_ROWS * WIDTH as usize;
+        let tiles_per_band = tiles.len() / num_bands;
+        for (band, pixels) in tiles.chunks_mut(tiles_per_band).zip(depth.chunks(band_len)) {
+            fill_band(band, pixels, WIDTH as usize);
+        }
+        occluding
+    }
+
     #[test]
     fn lanes_give_the_fragments_of_the_per_triangle_path_in_both_instruction_sets() {
         // The reference is the per-triangle path (`push_triangle`, with the band rasteriser
@@ -452,24 +487,32 @@ mod tests {
         // and without occluding depth tiles, in the baseline and the detected instruction set
         // (the same on a CPU without AVX2).
         let num_bands = (HEIGHT as usize).div_ceil(BAND_ROWS);
-        let mut occluding = DepthTiles::default();
-        let tiles = occluding.reset(WIDTH as usize, num_bands, BAND_ROWS);
-        let depth: Vec<f32> = (0..WIDTH as usize * HEIGHT as usize)
-            .map(|i| {
-                if i % 7 == 0 {
-                    0.0
-                } else {
-                    0.05 + (i % 13) as f32 * 0.04
-                }
-            })
-            .collect();
-        let band_len = BAND_ROWS * WIDTH as usize;
-        let tiles_per_band = tiles.len() / num_bands;
-        for (band, pixels) in tiles.chunks_mut(tiles_per_band).zip(depth.chunks(band_len)) {
-            fill_band(band, pixels, WIDTH as usize);
-        }
+        // Mostly empty pixels (tiles that hide little), then near tiles over the image but for
+        // a window of empty ones (most lanes hidden, and with small triangles only, whole
+        // meshlets: the lanes' early exit).
+        let sparse = occluding(|i| {
+            if i % 7 == 0 {
+                0.0
+            } else {
+                0.05 + (i % 13) as f32 * 0.04
+            }
+        });
+        let window = |i: usize| {
+            let (x, y) = (i % WIDTH as usize, i / WIDTH as usize);
+            (20..30).contains(&x) && (10..22).contains(&y)
+        };
+        let dense = occluding(|i| if window(i) { 0.0 } else { 0.9 });
+        let all_sizes = [0.8, 2.0, 4.5, 12.0, 40.0];
+        let small_sizes = [0.8, 2.0];
         let (mut done, mut general) = (0, 0);
-        for occluders in [None, Some(&occluding)] {
+        // Meshlets of small lanes only (in phases with occluders), with and without fragments.
+        let (mut meshlets_without_fragments, mut meshlets_with_fragments) = (0, 0);
+        for (occluders, sizes) in [
+            (None, &all_sizes[..]),
+            (Some(&sparse), &all_sizes),
+            (Some(&dense), &all_sizes),
+            (Some(&dense), &small_sizes),
+        ] {
             let target = Target {
                 width: WIDTH,
                 height: HEIGHT,
@@ -481,7 +524,7 @@ mod tests {
                 (1, Isa::detect()),
                 (7, Isa::detect()),
             ] {
-                let all = triangles(0x9e37_79b9_7f4a_7c15 ^ seed, 40 * LANES + 5);
+                let all = triangles(0x9e37_79b9_7f4a_7c15 ^ seed, 40 * LANES + 5, sizes);
                 let mut want = JobBins::default();
                 let mut got = JobBins::default();
                 want.clear(num_bands);
@@ -489,6 +532,8 @@ mod tests {
                 for (t, c) in all.iter().enumerate() {
                     per_triangle(&mut want, c, t, target);
                 }
+                // Reused from meshlet to meshlet, as in the setup.
+                let mut lanes = SmallTriangles::default();
                 for (chunk, corners) in all.chunks(LANES).enumerate() {
                     struct SetUp<'a>(&'a mut SmallTriangles, &'a [[ScreenVertex; 3]], Target<'a>);
                     impl crate::raster::isa::Work for SetUp<'_> {
@@ -496,15 +541,24 @@ mod tests {
                         #[inline(always)]
                         fn run(self) -> usize {
                             let n = self.0.load(self.1.iter().copied());
-                            self.0.set_up(self.2);
+                            self.0.set_up(n, self.2);
                             n
                         }
                     }
-                    let mut lanes = SmallTriangles::default();
                     let n = isa.run(SetUp(&mut lanes, corners, target));
                     assert_eq!(n, corners.len());
                     let first = chunk * LANES;
+                    let before: usize = got.fragments.iter().map(Vec::len).sum();
                     lanes.push(n, |k| (first + k) as u32, &mut got, target);
+                    let pushed = got.fragments.iter().map(Vec::len).sum::<usize>() - before;
+                    let all_done = (0..n).all(|k| lanes.lane(k) == Lane::Done);
+                    if occluders.is_some() && all_done {
+                        if pushed == 0 {
+                            meshlets_without_fragments += 1;
+                        } else {
+                            meshlets_with_fragments += 1;
+                        }
+                    }
                     for (k, c) in corners.iter().enumerate() {
                         if lanes.lane(k) == Lane::Done {
                             done += 1;
@@ -516,7 +570,7 @@ mod tests {
                 }
                 let (want, got) = (raster(&want), raster(&got));
                 assert!(
-                    want.iter().filter(|p| p.0 != 0).count() > 500,
+                    want.iter().filter(|p| p.0 != 0).count() > 20,
                     "too few pixels hit"
                 );
                 assert!(
@@ -529,6 +583,10 @@ mod tests {
         assert!(
             done > 2 * general && general > 100,
             "{done} lanes done, {general} general"
+        );
+        assert!(
+            meshlets_without_fragments > 5 && meshlets_with_fragments > 5,
+            "{meshlets_without_fragments} meshlets hidden or empty, {meshlets_with_fragments} with fragments"
         );
     }
 }
