@@ -76,6 +76,82 @@ impl Projection {
     }
 }
 
+/// Vertices transformed together by [`Projection::vertices`].
+const VERTEX_LANES: usize = 8;
+
+impl Projection {
+    /// [`Self::vertex`] of every position into `out` (the same length), [`VERTEX_LANES`] at a
+    /// time in arrays over the lanes, whose loops have no branches, so that the AVX2 copy runs
+    /// the products, the five divisions and the snapping on 8 vertices per instruction (one
+    /// vertex at a time, the transform was about an eighth of a PTex frame, a long chain of
+    /// dependent operations per vertex; in lanes the setup takes about 6 % less:
+    /// `docs/cpu-renderer.md`, "Changes of 18 December, afternoon"). The operations and their order are [`Self::vertex`]'s and glam's
+    /// `Mat4 * Vec4` (`((x_axis x + y_axis y) + z_axis z) + w_axis`), so the same bits.
+    #[inline(always)]
+    pub(crate) fn vertices(&self, positions: &[Vec3], out: &mut [ScreenVertex]) {
+        let mut chunks = positions.chunks_exact(VERTEX_LANES);
+        let mut outs = out.chunks_exact_mut(VERTEX_LANES);
+        for (p, o) in (&mut chunks).zip(&mut outs) {
+            if let (Ok(p), Ok(o)) = (p.try_into(), o.try_into()) {
+                self.vertex_lanes(p, o);
+            }
+        }
+        for (p, o) in chunks.remainder().iter().zip(outs.into_remainder()) {
+            *o = self.vertex(*p);
+        }
+    }
+
+    #[inline(always)]
+    #[expect(
+        clippy::needless_bitwise_bool,
+        reason = "lanes: a select per lane, no branch"
+    )]
+    fn vertex_lanes(&self, p: &[Vec3; VERTEX_LANES], out: &mut [ScreenVertex; VERTEX_LANES]) {
+        let m = &self.clip_from_world;
+        let (half_w, half_h) = (0.5 * self.width, 0.5 * self.height);
+        let mut v = [[0f32; VERTEX_LANES]; 6];
+        let mut fx = [0i32; VERTEX_LANES];
+        let mut fy = [0i32; VERTEX_LANES];
+        for k in 0..VERTEX_LANES {
+            let (x, y, z) = (p[k].x, p[k].y, p[k].z);
+            let cx = ((m.x_axis.x * x + m.y_axis.x * y) + m.z_axis.x * z) + m.w_axis.x;
+            let cy = ((m.x_axis.y * x + m.y_axis.y * y) + m.z_axis.y * z) + m.w_axis.y;
+            let w = ((m.x_axis.w * x + m.y_axis.w * y) + m.z_axis.w * z) + m.w_axis.w;
+            let hx = (cx + w) * half_w;
+            let hy = (w - cy) * half_h;
+            let sx = (cx / w) * half_w + half_w;
+            let sy = -(cy / w) * half_h + half_h;
+            let inside = (w >= self.near)
+                & (sx > -GUARD_PIXELS)
+                & (sx < self.width + GUARD_PIXELS)
+                & (sy > -GUARD_PIXELS)
+                & (sy < self.height + GUARD_PIXELS);
+            let (snapped_x, snapped_y) = (snap(sx), snap(sy));
+            let (inv_w, ex, ey) = (1.0 / w, hx / w, hy / w);
+            fx[k] = if inside { snapped_x } else { i32::MIN };
+            fy[k] = if inside { snapped_y } else { 0 };
+            v[0][k] = hx;
+            v[1][k] = hy;
+            v[2][k] = w;
+            v[3][k] = if inside { inv_w } else { 0.0 };
+            v[4][k] = if inside { ex } else { 0.0 };
+            v[5][k] = if inside { ey } else { 0.0 };
+        }
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = ScreenVertex {
+                hx: v[0][k],
+                hy: v[1][k],
+                w: v[2][k],
+                fx: fx[k],
+                fy: fy[k],
+                inv_w: v[3][k],
+                sx: v[4][k],
+                sy: v[5][k],
+            };
+        }
+    }
+}
+
 /// Sets up the triangle with snapped corners `(x, y)` and `1 / w` values, clipped to the
 /// image, and pushes it into the bands it overlaps; a triangle whose pixel box is at most 2 x 2
 /// pixels is resolved here into the fragments of the centres it covers.
@@ -334,9 +410,11 @@ impl Work for BinJob<'_> {
             }
             let cluster = &mesh.clusters[c];
             if !selection.transformed.is_some_and(|t| t[c]) {
-                for v in cluster.vertices.clone() {
-                    screen[v - base] = projection.vertex(mesh.positions[v]);
-                }
+                let range = cluster.vertices.clone();
+                projection.vertices(
+                    &mesh.positions[range.clone()],
+                    &mut screen[range.start - base..range.end - base],
+                );
             }
             for (m, triangles) in meshlets_of(cluster.triangles.clone()) {
                 if !selection.meshlets[m] {
@@ -390,4 +468,103 @@ fn meshlets_of(
                 start..(start + TRIANGLES_PER_MESHLET).min(triangles.end),
             )
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::isa::Isa;
+
+    #[test]
+    fn vertices_in_lanes_are_the_per_vertex_transform_bit_for_bit() {
+        // The reference is `Projection::vertex`, one vertex at a time; positions from a fixed
+        // xorshift sequence in front of, beside and behind the camera (w below the near plane,
+        // beyond the guard band, exactly 0), a count that is not a multiple of the lanes, in
+        // the baseline and the detected instruction set.
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut positions: Vec<Vec3> = (0..1000)
+            .map(|i| {
+                let scale = [0.1, 1.0, 10.0, 1000.0][i % 4];
+                Vec3::new(
+                    (next() - 0.5) * scale,
+                    (next() - 0.5) * scale,
+                    (next() - 0.3) * scale,
+                )
+            })
+            .collect();
+        // In front, up to 30 focal lengths sideways: across the guard band (8.2 and beyond).
+        for _ in 0..300 {
+            let z = 0.2 + next();
+            positions.push(Vec3::new(
+                (next() - 0.5) * 30.0 * z,
+                (next() - 0.5) * 30.0 * z,
+                z,
+            ));
+        }
+        positions.extend([
+            Vec3::ZERO,
+            Vec3::new(0.0, 0.0, 0.1),
+            Vec3::new(1.0, -2.0, 0.0),
+        ]);
+        // A camera at the origin looking down +z (w = z), 640 x 480, f = 500 px.
+        let clip_from_world = Mat4::from_cols(
+            Vec4::new(500.0 / 320.0, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, 500.0 / 240.0, 0.0, 0.0),
+            Vec4::new(0.013, -0.021, 0.0, 1.0),
+            Vec4::new(0.0, 0.0, 0.1, 0.0),
+        );
+        let projection = Projection {
+            clip_from_world,
+            width: 640.0,
+            height: 480.0,
+            near: 0.1,
+            inv_far: 0.01,
+        };
+        let want: Vec<ScreenVertex> = positions.iter().map(|&p| projection.vertex(p)).collect();
+        let kinds = [
+            want.iter()
+                .filter(|v| v.fx == i32::MIN && v.w < 0.1)
+                .count(),
+            want.iter()
+                .filter(|v| v.fx == i32::MIN && v.w >= 0.1)
+                .count(),
+            want.iter().filter(|v| v.fx != i32::MIN).count(),
+        ];
+        assert!(kinds.iter().all(|&n| n > 50), "{kinds:?}");
+        struct Transform<'a>(&'a Projection, &'a [Vec3], &'a mut [ScreenVertex]);
+        impl Work for Transform<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn run(self) {
+                self.0.vertices(self.1, self.2);
+            }
+        }
+        let bits = |v: &ScreenVertex| {
+            [
+                v.hx.to_bits(),
+                v.hy.to_bits(),
+                v.w.to_bits(),
+                v.fx.cast_unsigned(),
+                v.fy.cast_unsigned(),
+                v.inv_w.to_bits(),
+                v.sx.to_bits(),
+                v.sy.to_bits(),
+            ]
+        };
+        for isa in [Isa::BASELINE, Isa::detect()] {
+            for len in [positions.len(), 13, 8, 7] {
+                let mut got = vec![ScreenVertex::default(); len];
+                isa.run(Transform(&projection, &positions[..len], &mut got));
+                for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                    assert_eq!(bits(g), bits(w), "{isa:?}, vertex {i} of {len}");
+                }
+            }
+        }
+    }
 }

@@ -303,7 +303,8 @@ pub(crate) struct ToneCurve {
     thresholds: [f32; 256],
     /// Index 0: below the first bucket (count 0); then per bucket from `first_bucket` the count
     /// of thresholds at or below its lowest value; last: above every threshold (255).
-    start: Vec<u8>,
+    /// `u32` rather than `u8` so that the AVX2 copy reads it with gathers ([`Self::map_lanes`]).
+    start: Vec<u32>,
     first_bucket: u32,
     /// Most thresholds strictly inside one bucket: the steps that finish the count.
     steps: usize,
@@ -346,7 +347,7 @@ impl ToneCurve {
                 .filter(|&&t| t > lo && t < hi)
                 .count();
             steps = steps.max(inside);
-            start.push(below as u8);
+            start.push(below as u32);
         }
         start.push(255);
         Self {
@@ -355,6 +356,36 @@ impl ToneCurve {
             first_bucket,
             steps,
             direct: None,
+        }
+    }
+
+    /// [`Self::map`] of `N` values at once, each step a loop over the values without branches
+    /// (the table reads become gathers in the AVX2 copy): the per-value calls were about a
+    /// seventh of a PTex frame, most of it waiting on one value's chain of reads at a time
+    /// (`docs/cpu-renderer.md`, "Changes of 18 December, afternoon").
+    #[inline(always)]
+    pub(crate) fn map_lanes<const N: usize>(&self, c: &[f32; N], out: &mut [u8; N]) {
+        if self.direct.is_some() {
+            for (o, &c) in out.iter_mut().zip(c) {
+                *o = self.map(c);
+            }
+            return;
+        }
+        let last = self.start.len() as u32 - 1;
+        let mut count = [0u32; N];
+        for (n, &c) in count.iter_mut().zip(c) {
+            let index = ((c.to_bits() >> BUCKET_SHIFT) + 1)
+                .saturating_sub(self.first_bucket)
+                .min(last);
+            *n = self.start.get(index as usize).copied().unwrap_or(255);
+        }
+        for _ in 0..self.steps {
+            for (n, &c) in count.iter_mut().zip(c) {
+                *n += u32::from(c >= self.thresholds[(*n & 255) as usize]);
+            }
+        }
+        for ((o, &n), &c) in out.iter_mut().zip(&count).zip(c) {
+            *o = if c > 0.0 { n.min(255) as u8 } else { 0 };
         }
     }
 
@@ -372,7 +403,7 @@ impl ToneCurve {
         let index = ((c.to_bits() >> BUCKET_SHIFT) + 1)
             .saturating_sub(self.first_bucket)
             .min(last as u32) as usize;
-        let mut k = usize::from(self.start[index]);
+        let mut k = self.start[index] as usize;
         for _ in 0..self.steps {
             k += usize::from(c >= self.thresholds[k & 255]);
         }
