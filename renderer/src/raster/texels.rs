@@ -415,6 +415,7 @@ impl ToneCurve {
 mod tests {
     use super::*;
     use crate::ptex::{PtexAtlas, PtexScene};
+    use crate::raster::isa::Isa;
     use glam::Vec3;
 
     /// An `n x n` grid of quads on shared vertices, quad `(i, j)`'s corners rotated by
@@ -588,6 +589,40 @@ mod tests {
             for bits in (0..0x4000_0000u32).step_by(4099) {
                 check(bits);
             }
+            // The lanes: the same counts, 32 values at a time, negative ones, infinities and
+            // NaN included, in both instruction sets.
+            let mut values: Vec<f32> = curve.thresholds[..255]
+                .iter()
+                .flat_map(|t| [t.next_down(), *t, t.next_up()])
+                .collect();
+            values.extend([
+                -1.0,
+                -0.0,
+                0.0,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::NAN,
+                7.5,
+            ]);
+            values.extend((0..0x8000_0000u32).step_by(1_000_003).map(f32::from_bits));
+            struct Lanes<'a>(&'a ToneCurve, &'a [f32; 32], &'a mut [u8; 32]);
+            impl crate::raster::isa::Work for Lanes<'_> {
+                type Output = ();
+                #[inline(always)]
+                fn run(self) {
+                    self.0.map_lanes(self.1, self.2);
+                }
+            }
+            for isa in [Isa::BASELINE, Isa::detect()] {
+                for chunk in values.chunks_exact(32) {
+                    let chunk: &[f32; 32] = chunk.try_into().unwrap();
+                    let mut out = [0u8; 32];
+                    isa.run(Lanes(&curve, chunk, &mut out));
+                    for (&c, &o) in chunk.iter().zip(&out) {
+                        assert_eq!(o, want(c), "{isa:?}, gamma {g}, c {c:e}");
+                    }
+                }
+            }
             assert!(curve.steps <= 3, "gamma {g}: {} steps", curve.steps);
         }
         // Habitat's curve: a bucket is narrower than any gap between thresholds.
@@ -634,5 +669,8 @@ mod tests {
         assert_eq!(curve.map(0.5), 255); // 0.5^-1 = 2, min 1
         assert_eq!(curve.map(2.0), 128); // 2^-1 = 0.5, 127.5 rounds to 128
         assert_eq!(curve.map(0.0), 0);
+        let mut out = [0u8; 4];
+        curve.map_lanes(&[0.5, 2.0, 0.0, f32::NAN], &mut out);
+        assert_eq!(out, [255, 128, 0, 0]);
     }
 }
