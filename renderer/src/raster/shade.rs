@@ -337,9 +337,8 @@ struct Lanes {
     fy: [f32; CHUNK],
     /// PTex: the tone-mapped value before the final curve, per channel.
     saturated: [[f32; CHUNK]; 3],
-    /// Vertex colours: the winner's corner colours (corner, channel).
+    /// Vertex colours: the winner's corner colours (corner, channel) and the result.
     corner_colors: [[[f32; CHUNK]; 3]; 3],
-    /// The result, per channel.
     rgb: [[u8; CHUNK]; 3],
 }
 
@@ -426,14 +425,11 @@ impl Lanes {
         }
         self.widen_halves(isa);
         self.tone(texels.tone);
-        for (saturated, out) in self.saturated.iter().zip(&mut self.rgb) {
-            texels.curve.map_lanes(saturated, out);
-        }
         for (k, &i) in batch.pixel[..n].iter().enumerate() {
             let i = i as usize;
             let out = &mut rgb[3 * i..3 * i + 3];
-            for (o, channel) in out.iter_mut().zip(&self.rgb) {
-                *o = channel[k];
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = texels.curve.map(self.saturated[c][k]);
             }
         }
     }

@@ -303,8 +303,7 @@ pub(crate) struct ToneCurve {
     thresholds: [f32; 256],
     /// Index 0: below the first bucket (count 0); then per bucket from `first_bucket` the count
     /// of thresholds at or below its lowest value; last: above every threshold (255).
-    /// `u32` rather than `u8` so that the AVX2 copy reads it with gathers ([`Self::map_lanes`]).
-    start: Vec<u32>,
+    start: Vec<u8>,
     first_bucket: u32,
     /// Most thresholds strictly inside one bucket: the steps that finish the count.
     steps: usize,
@@ -347,7 +346,7 @@ impl ToneCurve {
                 .filter(|&&t| t > lo && t < hi)
                 .count();
             steps = steps.max(inside);
-            start.push(below as u32);
+            start.push(below as u8);
         }
         start.push(255);
         Self {
@@ -356,36 +355,6 @@ impl ToneCurve {
             first_bucket,
             steps,
             direct: None,
-        }
-    }
-
-    /// [`Self::map`] of `N` values at once, each step a loop over the values without branches
-    /// (the table reads become gathers in the AVX2 copy): the per-value calls were about a
-    /// seventh of a PTex frame, most of it waiting on one value's chain of reads at a time
-    /// (`docs/cpu-renderer.md`, "Changes of 18 December, afternoon").
-    #[inline(always)]
-    pub(crate) fn map_lanes<const N: usize>(&self, c: &[f32; N], out: &mut [u8; N]) {
-        if self.direct.is_some() {
-            for (o, &c) in out.iter_mut().zip(c) {
-                *o = self.map(c);
-            }
-            return;
-        }
-        let last = self.start.len() as u32 - 1;
-        let mut count = [0u32; N];
-        for (n, &c) in count.iter_mut().zip(c) {
-            let index = ((c.to_bits() >> BUCKET_SHIFT) + 1)
-                .saturating_sub(self.first_bucket)
-                .min(last);
-            *n = self.start.get(index as usize).copied().unwrap_or(255);
-        }
-        for _ in 0..self.steps {
-            for (n, &c) in count.iter_mut().zip(c) {
-                *n += u32::from(c >= self.thresholds[(*n & 255) as usize]);
-            }
-        }
-        for ((o, &n), &c) in out.iter_mut().zip(&count).zip(c) {
-            *o = if c > 0.0 { n.min(255) as u8 } else { 0 };
         }
     }
 
@@ -403,7 +372,7 @@ impl ToneCurve {
         let index = ((c.to_bits() >> BUCKET_SHIFT) + 1)
             .saturating_sub(self.first_bucket)
             .min(last as u32) as usize;
-        let mut k = self.start[index] as usize;
+        let mut k = usize::from(self.start[index]);
         for _ in 0..self.steps {
             k += usize::from(c >= self.thresholds[k & 255]);
         }
@@ -415,7 +384,6 @@ impl ToneCurve {
 mod tests {
     use super::*;
     use crate::ptex::{PtexAtlas, PtexScene};
-    use crate::raster::isa::Isa;
     use glam::Vec3;
 
     /// An `n x n` grid of quads on shared vertices, quad `(i, j)`'s corners rotated by
@@ -589,40 +557,6 @@ mod tests {
             for bits in (0..0x4000_0000u32).step_by(4099) {
                 check(bits);
             }
-            // The lanes: the same counts, 32 values at a time, negative ones, infinities and
-            // NaN included, in both instruction sets.
-            let mut values: Vec<f32> = curve.thresholds[..255]
-                .iter()
-                .flat_map(|t| [t.next_down(), *t, t.next_up()])
-                .collect();
-            values.extend([
-                -1.0,
-                -0.0,
-                0.0,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-                f32::NAN,
-                7.5,
-            ]);
-            values.extend((0..0x8000_0000u32).step_by(1_000_003).map(f32::from_bits));
-            struct Lanes<'a>(&'a ToneCurve, &'a [f32; 32], &'a mut [u8; 32]);
-            impl crate::raster::isa::Work for Lanes<'_> {
-                type Output = ();
-                #[inline(always)]
-                fn run(self) {
-                    self.0.map_lanes(self.1, self.2);
-                }
-            }
-            for isa in [Isa::BASELINE, Isa::detect()] {
-                for chunk in values.chunks_exact(32) {
-                    let chunk: &[f32; 32] = chunk.try_into().unwrap();
-                    let mut out = [0u8; 32];
-                    isa.run(Lanes(&curve, chunk, &mut out));
-                    for (&c, &o) in chunk.iter().zip(&out) {
-                        assert_eq!(o, want(c), "{isa:?}, gamma {g}, c {c:e}");
-                    }
-                }
-            }
             assert!(curve.steps <= 3, "gamma {g}: {} steps", curve.steps);
         }
         // Habitat's curve: a bucket is narrower than any gap between thresholds.
@@ -669,8 +603,5 @@ mod tests {
         assert_eq!(curve.map(0.5), 255); // 0.5^-1 = 2, min 1
         assert_eq!(curve.map(2.0), 128); // 2^-1 = 0.5, 127.5 rounds to 128
         assert_eq!(curve.map(0.0), 0);
-        let mut out = [0u8; 4];
-        curve.map_lanes(&[0.5, 2.0, 0.0, f32::NAN], &mut out);
-        assert_eq!(out, [255, 128, 0, 0]);
     }
 }
