@@ -22,9 +22,12 @@ pub enum RendererChoice {
 
 /// The device frames are rendered on.
 #[derive(Debug)]
-#[expect(
-    clippy::large_enum_variant,
-    reason = "opened once per run; boxing would only add an indirection"
+#[cfg_attr(
+    feature = "gpu",
+    expect(
+        clippy::large_enum_variant,
+        reason = "opened once per run; boxing would only add an indirection"
+    )
 )]
 pub enum Device {
     /// The CPU rasteriser, with the reason it was chosen.
@@ -97,9 +100,12 @@ impl Device {
     }
 }
 
-#[expect(
-    clippy::large_enum_variant,
-    reason = "one per renderer, created once per run"
+#[cfg_attr(
+    feature = "gpu",
+    expect(
+        clippy::large_enum_variant,
+        reason = "one per renderer, created once per run"
+    )
 )]
 enum Inner {
     Cpu {
