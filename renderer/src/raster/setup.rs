@@ -481,13 +481,8 @@ mod tests {
         // xorshift sequence in front of, beside and behind the camera (w below the near plane,
         // beyond the guard band, exactly 0), a count that is not a multiple of the lanes, in
         // the baseline and the detected instruction set.
-        let mut state = 0x853c_49e6_748f_ea9bu64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut bits = crate::raster::tests::xorshift(0x853c_49e6_748f_ea9bu64);
+        let mut next = || (bits() >> 40) as f32 / (1u64 << 24) as f32;
         let mut positions: Vec<Vec3> = (0..1000)
             .map(|i| {
                 let scale = [0.1, 1.0, 10.0, 1000.0][i % 4];

@@ -550,11 +550,9 @@ mod tests {
         // The per-pixel formula is the reference; corners from a fixed xorshift sequence over
         // many magnitudes and signs (behind-the-camera w too), some degenerate (repeated
         // corners: sum 0), and a chunk that is not full.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut bits = crate::raster::tests::xorshift(0x2545_f491_4f6c_dd1du64);
         let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let state = bits();
             let unit = (state >> 40) as f32 / (1u64 << 24) as f32;
             (unit - 0.3) * 10f32.powi((state % 5) as i32)
         };

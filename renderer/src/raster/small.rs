@@ -380,13 +380,7 @@ mod tests {
     /// 40 pixels wide, both orientations, on and beyond the image borders, degenerate ones
     /// (repeated or collinear corners), corners on exact pixel centres and edges.
     fn triangles(seed: u64, n: usize, sizes: &[f32]) -> Vec<[ScreenVertex; 3]> {
-        let mut state = seed;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::raster::tests::xorshift(seed);
         (0..n)
             .map(|t| {
                 let size = sizes[t % sizes.len()];
@@ -395,7 +389,7 @@ mod tests {
                     (next() % 600) as f32 / 10.0 - 8.0,
                 );
                 let mut corner = |_| {
-                    let on_grid = next() % 4 == 0;
+                    let on_grid = next().is_multiple_of(4);
                     let mut offset = || {
                         let v = (next() % 10_000) as f32 / 10_000.0 * size;
                         if on_grid { v.round() + 0.5 } else { v }

@@ -57,6 +57,18 @@ fn render(mesh: &CpuMesh, k: Intrinsics, outputs: Outputs) -> crate::RenderedFra
         .expect("renderable view")
 }
 
+/// The xorshift64 sequence (shifts 13, 7, 17) from `seed`: the fixed pseudo-random input of
+/// the raster tests.
+pub(super) fn xorshift(seed: u64) -> impl FnMut() -> u64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    }
+}
+
 #[test]
 fn plane_and_box_have_exact_depth_ids_and_pixel_bounds() {
     let k = hfov_90(64, 48);
@@ -324,13 +336,8 @@ fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
         let mut along_path = CpuRenderer::new(k.width, k.height).expect("valid size");
         let mut hidden = 0;
         // A walk of small steps with jumps (the history of a far view), from a fixed seed.
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut bits = xorshift(0x9e37_79b9_7f4a_7c15_u64);
+        let mut next = move || (bits() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         let (mut yaw, mut position) = (0.0, DVec3::ZERO);
         for step in 0..16 {
             let size = if step % 8 == 7 { 1.0 } else { 0.05 };
