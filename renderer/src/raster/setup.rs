@@ -6,7 +6,7 @@
     reason = "the triangle setup is compiled into the AVX2 copy of `isa.rs` only where inlined"
 )]
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 
 use super::bins::{
     BAND_ROWS, JobBins, SUBPIXEL_BITS, ScreenVertex, Target, Triangle, edge, inv_w_plane,
@@ -40,10 +40,15 @@ pub(crate) struct Projection {
     pub inv_far: f32,
 }
 
+/// Vertices transformed together by [`Projection::vertices`].
+const VERTEX_LANES: usize = 8;
+
 impl Projection {
-    #[inline(always)]
-    pub(crate) fn vertex(&self, p: Vec3) -> ScreenVertex {
-        let c: Vec4 = self.clip_from_world * p.extend(1.0);
+    /// One vertex as the vertex shader and the viewport transform give it: the reference the
+    /// lanes of [`Self::vertices`] are tested against.
+    #[cfg(test)]
+    fn vertex(&self, p: Vec3) -> ScreenVertex {
+        let c = self.clip_from_world * p.extend(1.0);
         let w = c.w;
         // Framebuffer pixels: x = (ndc_x + 1) W / 2, y = (1 - ndc_y) H / 2 (wgpu's y flip).
         let hx = (c.x + w) * (0.5 * self.width);
@@ -74,30 +79,33 @@ impl Projection {
         }
         v
     }
-}
 
-/// Vertices transformed together by [`Projection::vertices`].
-const VERTEX_LANES: usize = 8;
-
-impl Projection {
-    /// [`Self::vertex`] of every position into `out` (the same length), [`VERTEX_LANES`] at a
-    /// time in arrays over the lanes, whose loops have no branches, so that the AVX2 copy runs
-    /// the products, the five divisions and the snapping on 8 vertices per instruction (one
-    /// vertex at a time, the transform was about an eighth of a PTex frame, a long chain of
-    /// dependent operations per vertex; in lanes the setup takes about 6 % less:
-    /// `docs/cpu-renderer.md`, "Changes of 18 December, afternoon"). The operations and their order are [`Self::vertex`]'s and glam's
-    /// `Mat4 * Vec4` (`((x_axis x + y_axis y) + z_axis z) + w_axis`), so the same bits.
+    /// Every position on screen, into `out` (the same length): the vertex shader's f32
+    /// `clip_from_world`, framebuffer pixels (x = (ndc_x + 1) W / 2, y = (1 - ndc_y) H / 2,
+    /// wgpu's y flip), snapped to 1/256 pixel, with 1 / w and the unsnapped position for
+    /// vertices in front of the near plane and inside the guard band (`fx == i32::MIN`
+    /// otherwise). [`VERTEX_LANES`] at a time in arrays over the lanes, whose loops have no
+    /// branches, so that the AVX2 copy runs the products, the five divisions and the snapping
+    /// on 8 vertices per instruction (one vertex at a time, the transform was about an eighth
+    /// of a PTex frame, a long chain of dependent operations per vertex; in lanes the setup
+    /// takes about 6 % less: `docs/cpu-renderer.md`, "Changes of 18 December, afternoon"). The
+    /// operations are glam's `Mat4 * Vec4` (`((x_axis x + y_axis y) + z_axis z) + w_axis`) in
+    /// its order, so the bits of the per-vertex formula (`vertex`, the tests' reference). A
+    /// last run shorter than the lanes goes through them padded with its last position.
     #[inline(always)]
     pub(crate) fn vertices(&self, positions: &[Vec3], out: &mut [ScreenVertex]) {
-        let mut chunks = positions.chunks_exact(VERTEX_LANES);
-        let mut outs = out.chunks_exact_mut(VERTEX_LANES);
-        for (p, o) in (&mut chunks).zip(&mut outs) {
-            if let (Ok(p), Ok(o)) = (p.try_into(), o.try_into()) {
-                self.vertex_lanes(p, o);
-            }
+        let (chunks, rest) = positions.as_chunks::<VERTEX_LANES>();
+        let (outs, rest_out) = out.as_chunks_mut::<VERTEX_LANES>();
+        for (p, o) in chunks.iter().zip(outs) {
+            self.vertex_lanes(p, o);
         }
-        for (p, o) in chunks.remainder().iter().zip(outs.into_remainder()) {
-            *o = self.vertex(*p);
+        if let Some(&last) = rest.last() {
+            let padded = std::array::from_fn(|k| rest.get(k).copied().unwrap_or(last));
+            let mut lanes = [ScreenVertex::default(); VERTEX_LANES];
+            self.vertex_lanes(&padded, &mut lanes);
+            for (o, v) in rest_out.iter_mut().zip(lanes) {
+                *o = v;
+            }
         }
     }
 
@@ -474,6 +482,7 @@ fn meshlets_of(
 mod tests {
     use super::*;
     use crate::raster::isa::Isa;
+    use glam::Vec4;
 
     #[test]
     fn vertices_in_lanes_are_the_per_vertex_transform_bit_for_bit() {
