@@ -41,6 +41,12 @@ fn tiles_per_row(width: usize) -> usize {
 /// Relative margin on a meshlet's greatest 1 / w before it is compared with the tiles.
 const MARGIN: f64 = 1.0 / 64.0;
 
+/// A bound on fragments' 1 / w with the margin added, as the tiles are compared with.
+#[inline(always)]
+fn with_margin(inv_w: f32) -> f32 {
+    inv_w * (1.0 + MARGIN as f32)
+}
+
 /// Padding of the meshlet boxes, metres, for the f32 rounding of the vertex transform.
 const PADDING: f64 = 1e-3;
 
@@ -72,7 +78,7 @@ impl DepthTiles {
     /// touches: `inv_w (1 + MARGIN)` below each tile's least 1 / w.
     #[inline(always)]
     pub(crate) fn hides(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
-        let inv_w = inv_w * (1.0 + MARGIN as f32);
+        let inv_w = with_margin(inv_w);
         let (t0, t1) = (x0 / TILE, x1 / TILE);
         (y0 / TILE..=y1 / TILE).all(|row| {
             self.min_inv_w
@@ -88,7 +94,7 @@ impl DepthTiles {
     #[inline(always)]
     pub(crate) fn hides_small(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
         debug_assert!(x1 - x0 < TILE && y1 - y0 < TILE, "at most 2 x 2 tiles");
-        let inv_w = inv_w * (1.0 + MARGIN as f32);
+        let inv_w = with_margin(inv_w);
         let below = |x: usize, y: usize| {
             self.min_inv_w
                 .get(y / TILE * self.tiles_per_row + x / TILE)
