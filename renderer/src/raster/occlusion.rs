@@ -47,6 +47,11 @@ fn with_margin(inv_w: f32) -> f32 {
     inv_w * (1.0 + MARGIN as f32)
 }
 
+/// Slack, pixels, on the pixel centres a meshlet's rectangle reaches: the snapping moves a
+/// vertex by at most 1/512 pixel, and the f32 transform of the setup differs from this test's
+/// f64 one by far less than the rest (about 1e-4 pixel at 1000 pixels).
+const CENTRE_SLACK: f64 = 1.0 / 64.0;
+
 /// Padding of the meshlet boxes, metres, for the f32 rounding of the vertex transform.
 const PADDING: f64 = 1e-3;
 
@@ -166,19 +171,20 @@ impl Occlusion<'_> {
             y_lo = y_lo.min(sy);
             y_hi = y_hi.max(sy);
         }
-        if x_hi < -1.0 || y_hi < -1.0 || x_lo > w + 1.0 || y_lo > h + 1.0 {
-            // Outside the image (the frustum test keeps such boxes only with padding): no
-            // pixel to lose at; nothing to hide.
+        // The pixels whose centres (i + 1/2) the box's rectangle reaches, widened by
+        // [`CENTRE_SLACK`] for the snapping and the f32 transform of the vertices; none (a
+        // meshlet between pixel centres, or outside the image) leaves no fragment to test.
+        let first = |lo: f64| (lo - CENTRE_SLACK - 0.5).ceil().max(0.0);
+        let last = |hi: f64, size: f64| (hi + CENTRE_SLACK - 0.5).floor().min(size - 1.0);
+        let (x0, x1) = (first(x_lo), last(x_hi, w));
+        let (y0, y1) = (first(y_lo), last(y_hi, h));
+        if [x0, x1, y0, y1].iter().any(|v| v.is_nan()) {
             return false;
         }
-        // One pixel more on each side for the snapping; clamped to the image.
-        let clamp = |v: f64, size: f64| v.clamp(0.0, size - 1.0) as usize;
-        let rect = [
-            clamp((x_lo - 1.0).floor(), w),
-            clamp((x_hi + 1.0).ceil(), w),
-            clamp((y_lo - 1.0).floor(), h),
-            clamp((y_hi + 1.0).ceil(), h),
-        ];
+        if x0 > x1 || y0 > y1 {
+            return true;
+        }
+        let rect = [x0 as usize, x1 as usize, y0 as usize, y1 as usize];
         // Rounded up to f32 (f32 division of the rounded-down w would be too low).
         let greatest_inv_w = (1.0 / least_w) * (1.0 + f64::from(f32::EPSILON));
         self.tiles.hides(rect, greatest_inv_w as f32)
@@ -288,6 +294,46 @@ mod tests {
         band[5 * width] = 0.375;
         fill_band(buffer, &band, width);
         assert_eq!(buffer, &[0.5, 0.5, 0.375, 0.5]);
+    }
+
+    #[test]
+    fn a_box_is_tested_on_the_pixel_centres_it_reaches() {
+        // The camera of the first test (f = 48, principal point (48, 32), 96 x 64): a point
+        // (x, y, 2) lands at u = 24 x + 48, v = 24 y + 32. Thin boxes at 2 to 2.001 m, by hand:
+        // x, y in [0.01875, 0.0375] spans u in [48.45, 48.9] and v in [32.45, 32.9] (the 1 mm
+        // padding adds 0.024 px a side), so the only centre it reaches is pixel (48, 32)'s
+        // (48.5, 32.5), in tile column 12 of tile row 8 (tile 8 * 24 + 12); x, y in [0.025,
+        // 0.035] (u in [48.58, 48.86] padded) reaches no centre at all.
+        let k = schema::Intrinsics {
+            width: 96,
+            height: 64,
+            fx: 48.0,
+            fy: 48.0,
+            cx: 48.0,
+            cy: 32.0,
+        };
+        let view = crate::CameraView::with_habitat_clip(k, schema::Pose::IDENTITY);
+        let hidden = |tiles: &DepthTiles, lo: f32, hi: f32| {
+            Occlusion {
+                clip_from_world: view.clip_from_camera(),
+                width: 96,
+                height: 64,
+                near: f64::from(view.near_meters),
+                tiles,
+            }
+            .hidden(Vec3::new(lo, lo, 2.0), Vec3::new(hi, hi, 2.001))
+        };
+        // Every tile empty but the one under the centre, which is nearer (1.5 m): hidden. A
+        // rectangle padded by whole pixels would touch the empty neighbours and keep it.
+        let mut tiles = DepthTiles::default();
+        tiles.reset(96, 4, 16)[8 * 24 + 12] = 1.0 / 1.5;
+        assert!(hidden(&tiles, 0.01875, 0.0375));
+        // The same tile empty too: kept.
+        let mut empty = DepthTiles::default();
+        empty.reset(96, 4, 16);
+        assert!(!hidden(&empty, 0.01875, 0.0375));
+        // Between pixel centres: no fragment to draw whatever the tiles hold.
+        assert!(hidden(&empty, 0.025, 0.035));
     }
 
     #[test]
