@@ -95,6 +95,93 @@ impl Isa {
         false
     }
 
+    /// The bilinear footprints of eight pixels of the PTex shading, widened: for lane `j`, the
+    /// texels 00, 10 (`tiles[first[j]..][..6]`) and 01, 11 (the same `row` halves further),
+    /// RGB each, into `out[corner][channel][k0 + j]`, in the AVX2 instruction set: two 16-byte
+    /// loads per pixel, an 8 x 8 transpose of the half floats (pixels to lanes) and F16C's
+    /// widening, instead of twelve scalar loads and stores per pixel (a fifth of the shading's
+    /// time, `docs/cpu-renderer.md`, "Changes of 18 December, evening"). Returns `false`,
+    /// writing nothing, in the baseline or when a lane's 8 halves at `first` or at
+    /// `first + row` are not all inside `tiles`; the caller then reads them one by one (the
+    /// same values, `texels::half_to_f32` being exact as F16C is).
+    #[inline(always)]
+    pub(crate) fn widen_footprints<const N: usize>(
+        self,
+        tiles: &[u16],
+        first: &[usize; 8],
+        row: usize,
+        out: &mut [[[f32; N]; 3]; 4],
+        k0: usize,
+    ) -> bool {
+        let fits = |f: usize| {
+            f.checked_add(row)
+                .and_then(|f| f.checked_add(8))
+                .is_some_and(|end| end <= tiles.len())
+        };
+        if k0.checked_add(8).is_none_or(|end| end > N) || !first.iter().all(|&f| fits(f)) {
+            return false;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            use std::arch::x86_64::{
+                __m128i, _mm_loadu_si128, _mm_unpackhi_epi16, _mm_unpackhi_epi32,
+                _mm_unpackhi_epi64, _mm_unpacklo_epi16, _mm_unpacklo_epi32, _mm_unpacklo_epi64,
+                _mm256_cvtph_ps, _mm256_storeu_ps,
+            };
+            #[expect(
+                unsafe_code,
+                reason = "SSE2 loads and shuffles, F16C's conversion and AVX stores"
+            )]
+            // SAFETY: `avx2` is only set by `detect`, after checking that the CPU has AVX2 and
+            // F16C (SSE2 is in every x86-64 CPU). Every load reads 8 u16 (16 bytes) at
+            // `first[j]` or `first[j] + row`, each checked above to end inside `tiles`
+            // (unaligned loads); every store writes 8 f32 at `out[c][ch][k0..k0 + 8]`, inside
+            // the array since `k0 + 8 <= N` (checked above).
+            unsafe {
+                // Rows of 8 halves per pixel to vectors of one half of 8 pixels (halves 0 to
+                // 5: r, g, b of texel x, then of x + 1).
+                let transpose = |at: [usize; 8]| -> [__m128i; 6] {
+                    let a = at.map(|i| _mm_loadu_si128(tiles.as_ptr().add(i).cast()));
+                    let t = [
+                        _mm_unpacklo_epi16(a[0], a[1]),
+                        _mm_unpackhi_epi16(a[0], a[1]),
+                        _mm_unpacklo_epi16(a[2], a[3]),
+                        _mm_unpackhi_epi16(a[2], a[3]),
+                        _mm_unpacklo_epi16(a[4], a[5]),
+                        _mm_unpackhi_epi16(a[4], a[5]),
+                        _mm_unpacklo_epi16(a[6], a[7]),
+                        _mm_unpackhi_epi16(a[6], a[7]),
+                    ];
+                    let u0 = _mm_unpacklo_epi32(t[0], t[2]);
+                    let u1 = _mm_unpackhi_epi32(t[0], t[2]);
+                    let u2 = _mm_unpacklo_epi32(t[1], t[3]);
+                    let u4 = _mm_unpacklo_epi32(t[4], t[6]);
+                    let u5 = _mm_unpackhi_epi32(t[4], t[6]);
+                    let u6 = _mm_unpacklo_epi32(t[5], t[7]);
+                    [
+                        _mm_unpacklo_epi64(u0, u4),
+                        _mm_unpackhi_epi64(u0, u4),
+                        _mm_unpacklo_epi64(u1, u5),
+                        _mm_unpackhi_epi64(u1, u5),
+                        _mm_unpacklo_epi64(u2, u6),
+                        _mm_unpackhi_epi64(u2, u6),
+                    ]
+                };
+                let rows = [transpose(*first), transpose(first.map(|f| f + row))];
+                for (corner, texel) in out.iter_mut().enumerate() {
+                    let (halves, x) = (&rows[corner / 2], 3 * (corner % 2));
+                    for (channel, lanes) in texel.iter_mut().enumerate() {
+                        let widened = _mm256_cvtph_ps(halves[x + channel]);
+                        _mm256_storeu_ps(lanes.as_mut_ptr().add(k0), widened);
+                    }
+                }
+            }
+            return true;
+        }
+        let _ = out;
+        false
+    }
+
     /// Runs `work` compiled for this instruction set: its `#[inline(always)]` [`Work::run`]
     /// and the functions that one inlines are compiled into the AVX2 copy.
     #[inline(always)]

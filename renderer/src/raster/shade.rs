@@ -413,17 +413,25 @@ impl Lanes {
     #[inline(always)]
     fn fetch(&mut self, batch: &Batch, texels: &PtexTexels, isa: Isa, rgb: &mut [u8]) {
         let n = batch.n;
-        for (k, &slot) in batch.triangle[..n].iter().enumerate() {
-            let (t, f) = texels.footprint((slot / 2) as usize, batch.located[k]);
-            for (lane, texel) in self.halves.iter_mut().zip(t) {
-                for (channel, value) in lane.iter_mut().zip(texel) {
-                    channel[k] = value;
+        for (k, at) in batch.located[..n].iter().enumerate() {
+            [self.fx[k], self.fy[k]] = at.weights();
+        }
+        // Eight lanes at a time in lanes (AVX2), else one by one, widened by eight.
+        for k0 in (0..n).step_by(8) {
+            if texels.widen_footprints(isa, &batch.located[..n], k0, &mut self.texels) {
+                continue;
+            }
+            let end = (k0 + 8).min(n);
+            for (k, &slot) in batch.triangle[..end].iter().enumerate().skip(k0) {
+                let (t, _) = texels.footprint((slot / 2) as usize, batch.located[k]);
+                for (lane, texel) in self.halves.iter_mut().zip(t) {
+                    for (channel, value) in lane.iter_mut().zip(texel) {
+                        channel[k] = value;
+                    }
                 }
             }
-            self.fx[k] = f[0];
-            self.fy[k] = f[1];
+            self.widen_halves(isa, k0);
         }
-        self.widen_halves(isa);
         self.tone(texels.tone);
         for (k, &i) in batch.pixel[..n].iter().enumerate() {
             let i = i as usize;
@@ -488,11 +496,22 @@ impl Lanes {
         }
     }
 
-    /// PTex: the footprints' half floats as `f32` (F16C in the AVX2 copy, the same values).
+    /// PTex: the footprints' half floats of lanes `k0..k0 + 8` as `f32` (F16C in the AVX2
+    /// copy, the same values).
     #[inline(always)]
-    fn widen_halves(&mut self, isa: Isa) {
+    fn widen_halves(&mut self, isa: Isa, k0: usize) {
         for (texel, halves) in self.texels.iter_mut().zip(&self.halves) {
             for (channel, halves) in texel.iter_mut().zip(halves) {
+                let (Some(halves), Some(channel)) = (
+                    halves
+                        .get(k0..k0 + 8)
+                        .and_then(|h| <&[u16; 8]>::try_from(h).ok()),
+                    channel
+                        .get_mut(k0..k0 + 8)
+                        .and_then(|c| <&mut [f32; 8]>::try_from(c).ok()),
+                ) else {
+                    continue;
+                };
                 if !isa.widen_halves(halves, channel) {
                     for (value, &h) in channel.iter_mut().zip(halves) {
                         *value = half_to_f32(h);

@@ -15,7 +15,7 @@
 
 use rayon::prelude::*;
 
-use super::isa::prefetch;
+use super::isa::{Isa, prefetch};
 use crate::ptex::{PtexScene, ToneMapping, resolve_texel};
 
 /// A bilinear footprint: texels 00, 10, 01, 11 as RGB half floats, and the weights `(fx, fy)`.
@@ -29,6 +29,14 @@ pub(crate) struct Located {
     px: i32,
     py: i32,
     weights: [f32; 2],
+}
+
+impl Located {
+    /// The bilinear weights `(fx, fy)`.
+    #[inline(always)]
+    pub(crate) fn weights(&self) -> [f32; 2] {
+        self.weights
+    }
 }
 
 /// Per sub-mesh, what footprints beyond the ring read.
@@ -212,6 +220,23 @@ impl PtexTexels {
             ],
             at.weights,
         )
+    }
+
+    /// The footprints of lanes `k0..k0 + 8` of `located`, widened to `f32` into
+    /// `out[corner][channel][k0..k0 + 8]` by [`Isa::widen_footprints`] (lanes past the end of
+    /// `located` read the first texels, and are not used); `false`, writing nothing, where
+    /// that does not apply (the baseline, a footprint beyond the ring, the atlas's last
+    /// texels): the caller then reads them by [`Self::footprint`].
+    #[inline(always)]
+    pub(crate) fn widen_footprints<const N: usize>(
+        &self,
+        isa: Isa,
+        located: &[Located],
+        k0: usize,
+        out: &mut [[[f32; N]; 3]; 4],
+    ) -> bool {
+        let first = std::array::from_fn(|j| located.get(k0 + j).map_or(0, |at| at.first));
+        isa.widen_footprints(&self.tiles, &first, 3 * self.side, out, k0)
     }
 
     /// Texel `(x, y)` of the quad of rank `rank` anywhere, through the adjacency: inside the
@@ -527,6 +552,87 @@ mod tests {
                     assert_widened_as_the_half_crate(h, got);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn footprints_in_lanes_are_the_footprints_one_by_one() {
+        // The reference is `footprint` with `half_to_f32`, lane by lane. Every footprint origin
+        // of every quad of the grid scenes (inside, on and beyond the ring), in groups of eight
+        // taken with a stride so that neighbouring lanes read unrelated tiles; the atlas's last
+        // footprint (whose 8-half loads would run past the end) and the beyond-ring ones must
+        // make their group fall back; then the footprints inside the ring alone, in the same
+        // order. With lanes past a short group's end (`located` shorter than the group).
+        use crate::raster::isa::Isa;
+        let detected = Isa::detect();
+        let mut counts = [0usize; 2];
+        for tile in [1u32, 2, 4] {
+            let ptex = grid_scene(6, tile);
+            let quad_order: Vec<u32> = (0..ptex.quads.len() as u32).collect();
+            let texels = PtexTexels::new(&ptex, ToneMapping::HABITAT, &quad_order);
+            let s = tile as i32;
+            let mut all: Vec<(usize, Located)> = Vec::new();
+            for rank in 0..quad_order.len() {
+                for py in -2..=s {
+                    for px in -2..=s {
+                        let q = [px as f32 + 0.25, py as f32 + 0.75];
+                        all.push((rank, texels.locate(rank, q)));
+                    }
+                }
+            }
+            let last = texels.locate(quad_order.len() - 1, [s as f32 - 0.75, s as f32 - 0.75]);
+            let stride = 37;
+            let order: Vec<usize> = (0..all.len()).map(|i| i * stride % all.len()).collect();
+            let mut groups: Vec<Vec<(usize, Located)>> = order
+                .chunks(8)
+                .map(|g| g.iter().map(|&i| all[i]).collect())
+                .collect();
+            let inside: Vec<(usize, Located)> = order
+                .iter()
+                .map(|&i| all[i])
+                .filter(|(_, at)| at.first != usize::MAX)
+                .collect();
+            groups.extend(inside.chunks(8).map(<[_]>::to_vec));
+            groups.push(vec![all[0], (quad_order.len() - 1, last)]);
+            for group in &groups {
+                let located: Vec<Located> = group.iter().map(|&(_, at)| at).collect();
+                for isa in [Isa::BASELINE, detected] {
+                    let mut out = [[[-1.0f32; 16]; 3]; 4];
+                    let widened =
+                        texels.widen_footprints(isa, &located, 8, &mut [[[0.0; 8]; 3]; 4]);
+                    assert!(!widened, "lanes 8.. are past an array of 8");
+                    let widened = texels.widen_footprints(isa, &located, 0, &mut out);
+                    let fits = located.iter().all(|at| {
+                        at.first != usize::MAX
+                            && at.first + 3 * texels.side + 8 <= texels.tiles.len()
+                    });
+                    assert_eq!(widened, isa != Isa::BASELINE && fits, "{isa:?}");
+                    if !widened {
+                        assert!(out.iter().flatten().flatten().all(|&v| v == -1.0));
+                        continue;
+                    }
+                    counts[usize::from(isa == Isa::BASELINE)] += 1;
+                    for (j, &(rank, at)) in group.iter().enumerate() {
+                        let (want, _) = texels.footprint(rank, at);
+                        for (corner, texel) in want.iter().enumerate() {
+                            for (channel, &h) in texel.iter().enumerate() {
+                                let got = out[corner][channel][j];
+                                assert_widened_as_the_half_crate(h, got);
+                            }
+                        }
+                    }
+                    assert!(
+                        out.iter()
+                            .flatten()
+                            .all(|lanes| lanes[8..].iter().all(|&v| v == -1.0))
+                    );
+                }
+            }
+            assert!(!texels.widen_footprints(detected, &[last], 0, &mut [[[0.0; 8]; 3]; 4]));
+        }
+        assert_eq!(counts[1], 0, "the baseline never widens in lanes");
+        if detected != Isa::BASELINE {
+            assert!(counts[0] > 100, "{counts:?}");
         }
     }
 
