@@ -20,7 +20,11 @@ pub(crate) const BAND_ROWS: usize = 16;
 /// position, `1 / w` and the unsnapped pixel position (`hx / w`, `hy / w`), computed once per
 /// vertex rather than once per triangle corner (a vertex is a corner of about six triangles:
 /// nine divisions per triangle saved); otherwise `fx == i32::MIN`.
+///
+/// Laid out as written (`repr(C)`): `isa::Isa::gather_screen` reads the fields by their
+/// position in the 32 bytes.
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
 pub(crate) struct ScreenVertex {
     pub hx: f32,
     pub hy: f32,
@@ -31,6 +35,14 @@ pub(crate) struct ScreenVertex {
     pub sx: f32,
     pub sy: f32,
 }
+
+const _: () = {
+    use std::mem::{offset_of, size_of};
+    assert!(size_of::<ScreenVertex>() == 32);
+    assert!(offset_of!(ScreenVertex, fx) == 12 && offset_of!(ScreenVertex, fy) == 16);
+    assert!(offset_of!(ScreenVertex, inv_w) == 20 && offset_of!(ScreenVertex, sx) == 24);
+    assert!(offset_of!(ScreenVertex, sy) == 28);
+};
 
 /// A set-up triangle: fixed-point corners with positive area, the pixel box of the pixel
 /// centres it may cover, the plane of 1 / w (at the centre of the box's first pixel) and its

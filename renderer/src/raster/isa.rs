@@ -182,6 +182,75 @@ impl Isa {
         false
     }
 
+    /// The fields the triangle setup reads (`fx`, `fy`, `inv_w`, `sx`, `sy`, as bits, in that
+    /// order) of the screen vertices `screen[index[j]]`, `j < 8`, as one array of eight lanes
+    /// per field, in the AVX2 instruction set: one 32-byte load per vertex and an 8 x 8
+    /// transpose, instead of five scalar loads and stores per corner (`small.rs`,
+    /// `SmallTriangles::load`; `docs/cpu-renderer.md`, "Changes of 18 December, evening").
+    /// `None` in the baseline, or when an index is outside `screen`.
+    #[inline(always)]
+    pub(crate) fn gather_screen(
+        self,
+        screen: &[super::bins::ScreenVertex],
+        index: &[u32; 8],
+    ) -> Option<[[u32; 8]; 5]> {
+        if !index.iter().all(|&i| (i as usize) < screen.len()) {
+            return None;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            use std::arch::x86_64::{
+                _mm256_loadu_ps, _mm256_permute2f128_ps, _mm256_shuffle_ps, _mm256_storeu_ps,
+                _mm256_unpackhi_ps, _mm256_unpacklo_ps,
+            };
+            let mut out = [[0u32; 8]; 5];
+            #[expect(unsafe_code, reason = "AVX loads, shuffles and stores")]
+            // SAFETY: `avx2` is only set by `detect`, after checking that the CPU has AVX2.
+            // Each load reads the 32 bytes of `screen[index[j]]`, inside `screen` (checked
+            // above; `ScreenVertex` is `repr(C)`, 32 bytes, asserted in `bins.rs`); each store
+            // writes one `[u32; 8]` of `out` (32 bytes). Unaligned accesses.
+            unsafe {
+                let r = index.map(|i| _mm256_loadu_ps(screen.as_ptr().add(i as usize).cast()));
+                // Pairs, then quadruples of lanes per field; each 128-bit half holds fields
+                // 0 to 3 (low) and 4 to 7 (high) of its vertices.
+                let t = [
+                    _mm256_unpacklo_ps(r[0], r[1]),
+                    _mm256_unpackhi_ps(r[0], r[1]),
+                    _mm256_unpacklo_ps(r[2], r[3]),
+                    _mm256_unpackhi_ps(r[2], r[3]),
+                    _mm256_unpacklo_ps(r[4], r[5]),
+                    _mm256_unpackhi_ps(r[4], r[5]),
+                    _mm256_unpacklo_ps(r[6], r[7]),
+                    _mm256_unpackhi_ps(r[6], r[7]),
+                ];
+                // s[f]: field f (low halves) and f + 4 (high) of vertices 0 to 3, s[f + 4] of
+                // vertices 4 to 7.
+                let s = [
+                    _mm256_shuffle_ps::<0x44>(t[0], t[2]),
+                    _mm256_shuffle_ps::<0xEE>(t[0], t[2]),
+                    _mm256_shuffle_ps::<0x44>(t[1], t[3]),
+                    _mm256_shuffle_ps::<0xEE>(t[1], t[3]),
+                    _mm256_shuffle_ps::<0x44>(t[4], t[6]),
+                    _mm256_shuffle_ps::<0xEE>(t[4], t[6]),
+                    _mm256_shuffle_ps::<0x44>(t[5], t[7]),
+                    _mm256_shuffle_ps::<0xEE>(t[5], t[7]),
+                ];
+                let fields = [
+                    _mm256_permute2f128_ps::<0x20>(s[3], s[7]), // 3: fx
+                    _mm256_permute2f128_ps::<0x31>(s[0], s[4]), // 4: fy
+                    _mm256_permute2f128_ps::<0x31>(s[1], s[5]), // 5: inv_w
+                    _mm256_permute2f128_ps::<0x31>(s[2], s[6]), // 6: sx
+                    _mm256_permute2f128_ps::<0x31>(s[3], s[7]), // 7: sy
+                ];
+                for (o, f) in out.iter_mut().zip(fields) {
+                    _mm256_storeu_ps(o.as_mut_ptr().cast(), f);
+                }
+            }
+            return Some(out);
+        }
+        None
+    }
+
     /// Runs `work` compiled for this instruction set: its `#[inline(always)]` [`Work::run`]
     /// and the functions that one inlines are compiled into the AVX2 copy.
     #[inline(always)]

@@ -368,6 +368,7 @@ impl PassState {
                     projection,
                     target,
                     num_bands,
+                    isa,
                 });
             });
         if first {

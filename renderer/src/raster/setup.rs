@@ -12,7 +12,7 @@ use super::bins::{
     BAND_ROWS, JobBins, SUBPIXEL_BITS, ScreenVertex, Target, Triangle, edge, inv_w_plane,
 };
 use super::clusters::{ClusterMesh, TRIANGLES_PER_MESHLET};
-use super::isa::Work;
+use super::isa::{Isa, Work};
 use super::small::{Lane, SmallTriangles};
 
 const SUBPIXEL: f32 = (1 << SUBPIXEL_BITS) as f32;
@@ -391,6 +391,8 @@ pub(crate) struct BinJob<'a> {
     pub projection: &'a Projection,
     pub target: Target<'a>,
     pub num_bands: usize,
+    /// The instruction set this runs in (for [`Isa::gather_screen`]).
+    pub isa: Isa,
 }
 
 impl Work for BinJob<'_> {
@@ -407,6 +409,7 @@ impl Work for BinJob<'_> {
             projection,
             target,
             num_bands,
+            isa,
         } = self;
         bins.clear(num_bands);
         let (clusters, vertices) = &mesh.jobs[job];
@@ -428,11 +431,7 @@ impl Work for BinJob<'_> {
                 if !selection.meshlets[m] {
                     continue;
                 }
-                let n = small.load(
-                    triangles
-                        .clone()
-                        .map(|t| mesh.triangles[t].map(|i| screen[i as usize - base])),
-                );
+                let n = small.load(&mesh.triangles[triangles.clone()], screen, base, isa);
                 small.set_up(n, target);
                 small.push(n, |k| (triangles.start + k) as u32, bins, target);
                 for (k, t) in triangles.enumerate() {

@@ -19,6 +19,7 @@
 
 use super::bins::{JobBins, SUBPIXEL_BITS, ScreenVertex, Target, edge, inv_w_plane};
 use super::clusters::TRIANGLES_PER_MESHLET;
+use super::isa::Isa;
 use super::occlusion::DepthTiles;
 
 /// Lanes: one per triangle of a meshlet.
@@ -146,21 +147,52 @@ impl Default for SmallTriangles {
 }
 
 impl SmallTriangles {
-    /// Loads the corners of up to [`LANES`] triangles.
+    /// Loads the corners of up to [`LANES`] triangles, `triangles` (indices into the job's
+    /// screen vertices `screen`, which start at vertex `base`): eight lanes of a corner at a
+    /// time by [`Isa::gather_screen`] (AVX2), else one by one. Lanes past the triangles read
+    /// vertex 0 and are not used.
     #[inline(always)]
-    pub(crate) fn load(&mut self, corners: impl Iterator<Item = [ScreenVertex; 3]>) -> usize {
-        let mut n = 0;
-        for (k, c) in corners.enumerate().take(LANES) {
-            let l = &mut self.loaded;
-            for (j, v) in c.iter().enumerate() {
-                l.x[j][k] = v.fx;
-                l.y[j][k] = v.fy;
-                l.inv_w[j][k] = v.inv_w;
-                l.sx[j][k] = v.sx;
-                l.sy[j][k] = v.sy;
+    pub(crate) fn load(
+        &mut self,
+        triangles: &[[u32; 3]],
+        screen: &[ScreenVertex],
+        base: usize,
+        isa: Isa,
+    ) -> usize {
+        let n = triangles.len().min(LANES);
+        let mut index = [[0u32; LANES]; 3];
+        for (k, t) in triangles[..n].iter().enumerate() {
+            for (lane, &i) in index.iter_mut().zip(t) {
+                lane[k] = (i as usize).wrapping_sub(base) as u32;
             }
-            self.usable[k] = c.iter().all(|v| v.fx != i32::MIN);
-            n = k + 1;
+        }
+        let l = &mut self.loaded;
+        for (j, lanes) in index.iter().enumerate() {
+            for k0 in (0..n).step_by(8) {
+                let group: &[u32; 8] = lanes[k0..k0 + 8].try_into().expect("8 lanes");
+                if let Some([x, y, inv_w, sx, sy]) = isa.gather_screen(screen, group) {
+                    for k in 0..8 {
+                        l.x[j][k0 + k] = x[k].cast_signed();
+                        l.y[j][k0 + k] = y[k].cast_signed();
+                        l.inv_w[j][k0 + k] = f32::from_bits(inv_w[k]);
+                        l.sx[j][k0 + k] = f32::from_bits(sx[k]);
+                        l.sy[j][k0 + k] = f32::from_bits(sy[k]);
+                    }
+                    continue;
+                }
+                for k in k0..(k0 + 8).min(n) {
+                    let v = screen[group[k - k0] as usize];
+                    l.x[j][k] = v.fx;
+                    l.y[j][k] = v.fy;
+                    l.inv_w[j][k] = v.inv_w;
+                    l.sx[j][k] = v.sx;
+                    l.sy[j][k] = v.sy;
+                }
+            }
+        }
+        for k in 0..n {
+            self.usable[k] =
+                (l.x[0][k] != i32::MIN) & (l.x[1][k] != i32::MIN) & (l.x[2][k] != i32::MIN);
         }
         n
     }
@@ -529,17 +561,37 @@ mod tests {
                 // Reused from meshlet to meshlet, as in the setup.
                 let mut lanes = SmallTriangles::default();
                 for (chunk, corners) in all.chunks(LANES).enumerate() {
-                    struct SetUp<'a>(&'a mut SmallTriangles, &'a [[ScreenVertex; 3]], Target<'a>);
+                    // The corners as a job's screen vertices (after seven others) and the
+                    // triangles as indices into the mesh, whose job starts at vertex 100.
+                    let screen: Vec<ScreenVertex> = std::iter::repeat_n(ScreenVertex::default(), 7)
+                        .chain(corners.iter().flatten().copied())
+                        .collect();
+                    let indices: Vec<[u32; 3]> = (0..corners.len() as u32)
+                        .map(|k| [0, 1, 2].map(|j| 107 + 3 * k + j))
+                        .collect();
+                    struct SetUp<'a> {
+                        lanes: &'a mut SmallTriangles,
+                        indices: &'a [[u32; 3]],
+                        screen: &'a [ScreenVertex],
+                        target: Target<'a>,
+                        isa: Isa,
+                    }
                     impl crate::raster::isa::Work for SetUp<'_> {
                         type Output = usize;
                         #[inline(always)]
                         fn run(self) -> usize {
-                            let n = self.0.load(self.1.iter().copied());
-                            self.0.set_up(n, self.2);
+                            let n = self.lanes.load(self.indices, self.screen, 100, self.isa);
+                            self.lanes.set_up(n, self.target);
                             n
                         }
                     }
-                    let n = isa.run(SetUp(&mut lanes, corners, target));
+                    let n = isa.run(SetUp {
+                        lanes: &mut lanes,
+                        indices: &indices,
+                        screen: &screen,
+                        target,
+                        isa,
+                    });
                     assert_eq!(n, corners.len());
                     let first = chunk * LANES;
                     let before: usize = got.fragments.iter().map(Vec::len).sum();
