@@ -251,6 +251,72 @@ impl Isa {
         None
     }
 
+    /// The tone curve's final step (`texels::ToneCurve::map`) for eight values `c` in the AVX2
+    /// instruction set: the bucket of each value's bits, its start count gathered from
+    /// `start`, then `steps` compare-and-add steps, each gathering the next threshold (eight
+    /// lookups per instruction instead of one; `docs/cpu-renderer.md`, "Changes of 18
+    /// December, evening"). The count is `min(k, 255)` for `c > 0` and 0 otherwise (NaN
+    /// included), as `map` gives it. `None` in the baseline, or when `start` is empty or
+    /// longer than `i32` indices reach.
+    #[inline(always)]
+    pub(crate) fn tone_counts(
+        self,
+        start: &[u32],
+        thresholds: &[f32; 256],
+        first_bucket: u32,
+        steps: usize,
+        c: &[f32; 8],
+    ) -> Option<[u32; 8]> {
+        if start.is_empty() || i32::try_from(start.len()).is_err() {
+            return None;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            use std::arch::x86_64::{
+                _CMP_GE_OQ, _CMP_GT_OQ, _mm256_add_epi32, _mm256_and_si256, _mm256_castps_si256,
+                _mm256_cmp_ps, _mm256_i32gather_epi32, _mm256_i32gather_ps, _mm256_loadu_ps,
+                _mm256_max_epu32, _mm256_min_epu32, _mm256_set1_epi32, _mm256_setzero_ps,
+                _mm256_srli_epi32, _mm256_storeu_si256, _mm256_sub_epi32,
+            };
+            let mut out = [0u32; 8];
+            #[expect(unsafe_code, reason = "AVX2 gathers, compares and integer arithmetic")]
+            // SAFETY: `avx2` is only set by `detect`, after checking that the CPU has AVX2. The
+            // first gather reads `start[i]` with `i` clamped to `start.len() - 1` (`start` is
+            // not empty and its length fits in `i32`, checked above); the others read
+            // `thresholds[k & 255]`, inside the 256 values. The load reads the 8 values of `c`,
+            // the store writes the 8 of `out` (unaligned).
+            unsafe {
+                let values = _mm256_loadu_ps(c.as_ptr());
+                let bits = _mm256_castps_si256(values);
+                let one = _mm256_set1_epi32(1);
+                let first = _mm256_set1_epi32(first_bucket.cast_signed());
+                let last = _mm256_set1_epi32((start.len() - 1) as i32);
+                // ((bits >> 15) + 1).saturating_sub(first_bucket).min(last), in u32.
+                let bucket = _mm256_add_epi32(_mm256_srli_epi32::<15>(bits), one);
+                let index = _mm256_min_epu32(
+                    _mm256_sub_epi32(_mm256_max_epu32(bucket, first), first),
+                    last,
+                );
+                let mut k = _mm256_i32gather_epi32::<4>(start.as_ptr().cast(), index);
+                let byte = _mm256_set1_epi32(255);
+                for _ in 0..steps {
+                    let t =
+                        _mm256_i32gather_ps::<4>(thresholds.as_ptr(), _mm256_and_si256(k, byte));
+                    // `c >= t` is all ones (-1) where it holds: subtracting adds one.
+                    let at_or_above = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GE_OQ>(values, t));
+                    k = _mm256_sub_epi32(k, at_or_above);
+                }
+                let positive =
+                    _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(values, _mm256_setzero_ps()));
+                let counts = _mm256_and_si256(_mm256_min_epu32(k, byte), positive);
+                _mm256_storeu_si256(out.as_mut_ptr().cast(), counts);
+            }
+            return Some(out);
+        }
+        let _ = (thresholds, first_bucket, steps, c);
+        None
+    }
+
     /// Runs `work` compiled for this instruction set: its `#[inline(always)]` [`Work::run`]
     /// and the functions that one inlines are compiled into the AVX2 copy.
     #[inline(always)]

@@ -337,8 +337,9 @@ struct Lanes {
     fy: [f32; CHUNK],
     /// PTex: the tone-mapped value before the final curve, per channel.
     saturated: [[f32; CHUNK]; 3],
-    /// Vertex colours: the winner's corner colours (corner, channel) and the result.
+    /// Vertex colours: the winner's corner colours (corner, channel).
     corner_colors: [[[f32; CHUNK]; 3]; 3],
+    /// The 8-bit result per channel (vertex colours, or PTex after the tone curve).
     rgb: [[u8; CHUNK]; 3],
 }
 
@@ -433,11 +434,24 @@ impl Lanes {
             self.widen_halves(isa, k0);
         }
         self.tone(texels.tone);
+        // The tone curve eight values at a time (AVX2), else one by one.
+        for (mapped, saturated) in self.rgb.iter_mut().zip(&self.saturated) {
+            for (out, c) in mapped.chunks_exact_mut(8).zip(saturated.chunks_exact(8)) {
+                let (out, c): (&mut [u8; 8], &[f32; 8]) = (
+                    out.try_into().expect("8 lanes"),
+                    c.try_into().expect("8 lanes"),
+                );
+                match texels.curve.map_eight(isa, c) {
+                    Some(v) => *out = v,
+                    None => *out = c.map(|c| texels.curve.map(c)),
+                }
+            }
+        }
         for (k, &i) in batch.pixel[..n].iter().enumerate() {
             let i = i as usize;
             let out = &mut rgb[3 * i..3 * i + 3];
-            for (c, o) in out.iter_mut().enumerate() {
-                *o = texels.curve.map(self.saturated[c][k]);
+            for (o, mapped) in out.iter_mut().zip(&self.rgb) {
+                *o = mapped[k];
             }
         }
     }

@@ -327,8 +327,9 @@ pub(crate) struct ToneCurve {
     /// `T_0 .. T_254`, then NaN (never `<=`, so the count stops at 255).
     thresholds: [f32; 256],
     /// Index 0: below the first bucket (count 0); then per bucket from `first_bucket` the count
-    /// of thresholds at or below its lowest value; last: above every threshold (255).
-    start: Vec<u8>,
+    /// of thresholds at or below its lowest value; last: above every threshold (255). As
+    /// `u32`, the element [`Isa::tone_counts`] gathers.
+    start: Vec<u32>,
     first_bucket: u32,
     /// Most thresholds strictly inside one bucket: the steps that finish the count.
     steps: usize,
@@ -371,7 +372,7 @@ impl ToneCurve {
                 .filter(|&&t| t > lo && t < hi)
                 .count();
             steps = steps.max(inside);
-            start.push(below as u8);
+            start.push(below as u32);
         }
         start.push(255);
         Self {
@@ -381,6 +382,23 @@ impl ToneCurve {
             steps,
             direct: None,
         }
+    }
+
+    /// [`Self::map`] of eight values at once by [`Isa::tone_counts`] (AVX2 gathers);
+    /// `None`, computing nothing, in the baseline or for an exponent evaluated by the formula.
+    #[inline(always)]
+    pub(crate) fn map_eight(&self, isa: Isa, c: &[f32; 8]) -> Option<[u8; 8]> {
+        if self.direct.is_some() {
+            return None;
+        }
+        let counts = isa.tone_counts(
+            &self.start,
+            &self.thresholds,
+            self.first_bucket,
+            self.steps,
+            c,
+        )?;
+        Some(counts.map(|k| k as u8))
     }
 
     /// `round(255 min(1, c^g))` for `c > 0`, 0 otherwise (NaN included).
@@ -397,7 +415,7 @@ impl ToneCurve {
         let index = ((c.to_bits() >> BUCKET_SHIFT) + 1)
             .saturating_sub(self.first_bucket)
             .min(last as u32) as usize;
-        let mut k = usize::from(self.start[index]);
+        let mut k = self.start[index] as usize;
         for _ in 0..self.steps {
             k += usize::from(c >= self.thresholds[k & 255]);
         }
@@ -698,6 +716,47 @@ mod tests {
             (f32::NEG_INFINITY, 0),
         ] {
             assert_eq!(curve.map(c), want, "{c}");
+        }
+    }
+
+    #[test]
+    fn tone_curve_in_lanes_is_map_value_by_value() {
+        // The reference is `map`. Every 1021st f32 bit pattern (both signs, NaNs, infinities,
+        // subnormals), every threshold and its neighbours one ulp away, for habitat's exponent,
+        // one with more steps per bucket (8) and one evaluated by the formula (-1: `None`).
+        use crate::raster::isa::Isa;
+        let detected = Isa::detect();
+        for g in [ToneMapping::HABITAT.gamma_exponent, 8.0, -1.0] {
+            let curve = ToneCurve::new(g);
+            let mut values: Vec<f32> = (0..=u32::MAX / 1021)
+                .map(|i| f32::from_bits(i * 1021))
+                .collect();
+            for t in curve.thresholds.iter().take(255) {
+                values.extend([t.next_down(), *t, t.next_up()]);
+            }
+            values.extend([0.0, -0.0, 1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
+            let mut compared = 0usize;
+            for chunk in values.chunks_exact(8) {
+                let c: &[f32; 8] = chunk.try_into().unwrap();
+                assert_eq!(curve.map_eight(Isa::BASELINE, c), None);
+                let Some(got) = curve.map_eight(detected, c) else {
+                    assert!(detected == Isa::BASELINE || curve.direct.is_some());
+                    continue;
+                };
+                for (&v, got) in c.iter().zip(got) {
+                    assert_eq!(
+                        got,
+                        curve.map(v),
+                        "gamma exponent {g}, {v:e} ({:#x})",
+                        v.to_bits()
+                    );
+                }
+                compared += 1;
+            }
+            if detected != Isa::BASELINE && curve.direct.is_none() {
+                assert!(compared > 500_000, "{compared}");
+                assert!(curve.steps >= 1);
+            }
         }
     }
 
