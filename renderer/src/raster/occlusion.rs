@@ -195,14 +195,10 @@ impl Occlusion<'_> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_box_is_hidden_only_behind_nearer_tiles_beyond_the_margin() {
-        // Camera at the origin looking down +z (OpenCV axes; the matrix as CameraView builds
-        // it): a box 2 to 2.1 m away around the optical axis, 0.2 m wide, projects to about
-        // 46 x 46 pixels at the centre of a 96 x 64 image (f = 48). Its nearest point is 2 m
-        // (minus the 1 mm padding), so its fragments' 1 / w is at most 1 / 1.999: hidden behind
-        // tiles at 1.9 m, not behind tiles at 2.05 m (it is in front of them), nor at 1.99 m
-        // (within the margin of 1/64 on 1 / w).
+    /// The occlusion test of a camera at the origin looking down +z (OpenCV axes; the matrix
+    /// as `CameraView` builds it), 96 x 64 pixels, f = 48, principal point (48, 32), against
+    /// `tiles`.
+    fn camera_at_origin(tiles: &DepthTiles) -> Occlusion<'_> {
         let k = schema::Intrinsics {
             width: 96,
             height: 64,
@@ -212,19 +208,24 @@ mod tests {
             cy: 32.0,
         };
         let view = crate::CameraView::with_habitat_clip(k, schema::Pose::IDENTITY);
-        let clip_from_world = view.clip_from_camera();
+        Occlusion {
+            clip_from_world: view.clip_from_camera(),
+            width: 96,
+            height: 64,
+            near: f64::from(view.near_meters),
+            tiles,
+        }
+    }
+
+    #[test]
+    fn a_box_is_hidden_only_behind_nearer_tiles_beyond_the_margin() {
+        // `camera_at_origin`: a box 2 to 2.1 m away around the optical axis, 0.2 m wide,
+        // projects to about 46 x 46 pixels at the centre of the 96 x 64 image (f = 48). Its
+        // nearest point is 2 m (minus the 1 mm padding), so its fragments' 1 / w is at most
+        // 1 / 1.999: hidden behind tiles at 1.9 m, not behind tiles at 2.05 m (it is in front of
+        // them), nor at 1.99 m (within the margin of 1/64 on 1 / w).
         let (min, max) = (Vec3::new(-0.1, -0.1, 2.0), Vec3::new(0.1, 0.1, 2.1));
-        let near = f64::from(view.near_meters);
-        let occlusion = |tiles: &DepthTiles| -> bool {
-            Occlusion {
-                clip_from_world,
-                width: 96,
-                height: 64,
-                near,
-                tiles,
-            }
-            .hidden(min, max)
-        };
+        let occlusion = |tiles: &DepthTiles| -> bool { camera_at_origin(tiles).hidden(min, max) };
         let hidden_behind = |z: f32| {
             let mut tiles = DepthTiles::default();
             tiles.reset(96, 4, 16).fill(1.0 / z);
@@ -240,14 +241,7 @@ mod tests {
         values[8 * 24 + 12] = 0.0; // rows 32 to 35, columns 48 to 51
         assert!(!occlusion(&tiles));
         // Reaching nearer than the near plane: never hidden.
-        let reaching = Occlusion {
-            clip_from_world,
-            width: 96,
-            height: 64,
-            near,
-            tiles: &tiles,
-        };
-        assert!(!reaching.hidden(Vec3::new(-0.1, -0.1, 0.0), max));
+        assert!(!camera_at_origin(&tiles).hidden(Vec3::new(-0.1, -0.1, 0.0), max));
     }
 
     #[test]
@@ -298,30 +292,14 @@ mod tests {
 
     #[test]
     fn a_box_is_tested_on_the_pixel_centres_it_reaches() {
-        // The camera of the first test (f = 48, principal point (48, 32), 96 x 64): a point
+        // `camera_at_origin` (f = 48, principal point (48, 32), 96 x 64): a point
         // (x, y, 2) lands at u = 24 x + 48, v = 24 y + 32. Thin boxes at 2 to 2.001 m, by hand:
         // x, y in [0.01875, 0.0375] spans u in [48.45, 48.9] and v in [32.45, 32.9] (the 1 mm
         // padding adds 0.024 px a side), so the only centre it reaches is pixel (48, 32)'s
         // (48.5, 32.5), in tile column 12 of tile row 8 (tile 8 * 24 + 12); x, y in [0.025,
         // 0.035] (u in [48.58, 48.86] padded) reaches no centre at all.
-        let k = schema::Intrinsics {
-            width: 96,
-            height: 64,
-            fx: 48.0,
-            fy: 48.0,
-            cx: 48.0,
-            cy: 32.0,
-        };
-        let view = crate::CameraView::with_habitat_clip(k, schema::Pose::IDENTITY);
         let hidden = |tiles: &DepthTiles, lo: f32, hi: f32| {
-            Occlusion {
-                clip_from_world: view.clip_from_camera(),
-                width: 96,
-                height: 64,
-                near: f64::from(view.near_meters),
-                tiles,
-            }
-            .hidden(Vec3::new(lo, lo, 2.0), Vec3::new(hi, hi, 2.001))
+            camera_at_origin(tiles).hidden(Vec3::new(lo, lo, 2.0), Vec3::new(hi, hi, 2.001))
         };
         // Every tile empty but the one under the centre, which is nearer (1.5 m): hidden. A
         // rectangle padded by whole pixels would touch the empty neighbours and keep it.

@@ -73,8 +73,10 @@ impl CpuColor {
     }
 }
 
-/// Pixels shaded together, as the lanes of [`Lanes`].
+/// Pixels shaded together, as the lanes of [`Lanes`]: whole groups of the eight the AVX2 steps
+/// take at a time.
 const CHUNK: usize = 32;
+const _: () = assert!(CHUNK.is_multiple_of(8));
 
 /// Chunks in flight in the shading's pipeline ([`Shading::band`]): each step of the band works
 /// on four chunks at once, each at its own stage, and prefetches what the next stage of that
@@ -436,15 +438,16 @@ impl Lanes {
         self.tone(texels.tone);
         // The tone curve eight values at a time (AVX2), else one by one.
         for (mapped, saturated) in self.rgb.iter_mut().zip(&self.saturated) {
-            for (out, c) in mapped.chunks_exact_mut(8).zip(saturated.chunks_exact(8)) {
-                let (out, c): (&mut [u8; 8], &[f32; 8]) = (
-                    out.try_into().expect("8 lanes"),
-                    c.try_into().expect("8 lanes"),
-                );
-                match texels.curve.map_eight(isa, c) {
-                    Some(v) => *out = v,
-                    None => *out = c.map(|c| texels.curve.map(c)),
-                }
+            for (out, c) in mapped
+                .as_chunks_mut::<8>()
+                .0
+                .iter_mut()
+                .zip(saturated.as_chunks::<8>().0)
+            {
+                *out = texels
+                    .curve
+                    .map_eight(isa, c)
+                    .unwrap_or_else(|| c.map(|c| texels.curve.map(c)));
             }
         }
         for (k, &i) in batch.pixel[..n].iter().enumerate() {
@@ -516,16 +519,9 @@ impl Lanes {
     fn widen_halves(&mut self, isa: Isa, k0: usize) {
         for (texel, halves) in self.texels.iter_mut().zip(&self.halves) {
             for (channel, halves) in texel.iter_mut().zip(halves) {
-                let (Some(halves), Some(channel)) = (
-                    halves
-                        .get(k0..k0 + 8)
-                        .and_then(|h| <&[u16; 8]>::try_from(h).ok()),
-                    channel
-                        .get_mut(k0..k0 + 8)
-                        .and_then(|c| <&mut [f32; 8]>::try_from(c).ok()),
-                ) else {
-                    continue;
-                };
+                let halves: &[u16; 8] = halves[k0..k0 + 8].try_into().expect("8 lanes");
+                let channel: &mut [f32; 8] =
+                    (&mut channel[k0..k0 + 8]).try_into().expect("8 lanes");
                 if !isa.widen_halves(halves, channel) {
                     for (value, &h) in channel.iter_mut().zip(halves) {
                         *value = half_to_f32(h);
