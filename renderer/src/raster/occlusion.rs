@@ -82,14 +82,21 @@ impl DepthTiles {
     /// (first and last column and row, inside the image) are hidden behind every tile it
     /// touches: `inv_w (1 + MARGIN)` below each tile's least 1 / w.
     #[inline(always)]
-    pub(crate) fn hides(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
-        let inv_w = with_margin(inv_w);
+    pub(crate) fn hides(&self, rect: [usize; 4], inv_w: f32) -> bool {
+        self.below(rect, with_margin(inv_w))
+    }
+
+    /// Whether `bound`, a bound on fragments' 1 / w with no margin left to add (see
+    /// [`plane_bound`]), is below the least 1 / w of every tile the pixel rectangle `rect`
+    /// touches.
+    #[inline(always)]
+    pub(crate) fn below(&self, [x0, x1, y0, y1]: [usize; 4], bound: f32) -> bool {
         let (t0, t1) = (x0 / TILE, x1 / TILE);
         (y0 / TILE..=y1 / TILE).all(|row| {
             self.min_inv_w
                 .get(row * self.tiles_per_row..)
                 .and_then(|row| row.get(t0..=t1))
-                .is_some_and(|row| row.iter().all(|&min| inv_w < min))
+                .is_some_and(|row| row.iter().all(|&min| bound < min))
         })
     }
 
@@ -97,16 +104,70 @@ impl DepthTiles {
     /// tiles; the small triangles of `small.rs`): the same answer from four reads and no loop,
     /// a tile outside the buffer hiding nothing.
     #[inline(always)]
-    pub(crate) fn hides_small(&self, [x0, x1, y0, y1]: [usize; 4], inv_w: f32) -> bool {
+    pub(crate) fn hides_small(&self, rect: [usize; 4], inv_w: f32) -> bool {
+        self.below_small(rect, with_margin(inv_w))
+    }
+
+    /// [`Self::below`] for a rectangle of at most [`TILE`] columns and rows, as
+    /// [`Self::hides_small`].
+    #[inline(always)]
+    pub(crate) fn below_small(&self, [x0, x1, y0, y1]: [usize; 4], bound: f32) -> bool {
         debug_assert!(x1 - x0 < TILE && y1 - y0 < TILE, "at most 2 x 2 tiles");
-        let inv_w = with_margin(inv_w);
         let below = |x: usize, y: usize| {
             self.min_inv_w
                 .get(y / TILE * self.tiles_per_row + x / TILE)
-                .is_some_and(|&min| inv_w < min)
+                .is_some_and(|&min| bound < min)
         };
         below(x0, y0) & below(x1, y0) & below(x0, y1) & below(x1, y1)
     }
+}
+
+/// How far, pixels on each axis, a pixel centre inside a snapped triangle can be from the
+/// triangle through its unsnapped corners: the snapping moves a vertex by at most 1/512 pixel
+/// from the f32 position it rounds, and that position (`(c_x / w) W/2 + W/2`) differs from the
+/// unsnapped one (`((c_x + w) W/2) / w`) by f32 rounding, at most `2^-24 (6 |x| + 2 W/2)` pixels
+/// for a coordinate `x` within the guard band: under 0.0083 pixel for images up to
+/// [`super::MAX_IMAGE_SIDE`]. So 1/64, with room to spare for the f32 rounding of the plane's
+/// steps it multiplies (`docs/cpu-renderer.md`, "Occlusion culling").
+const SNAP_REACH: f64 = 1.0 / 64.0;
+
+/// A bound on the 1 / w of every fragment of a set-up triangle, from what its fragments are
+/// computed from: `nearest`, the corners' greatest 1 / w, and the f32 plane `[at, dx, dy]`
+/// (1 / w at the centre of the box's first pixel and its steps per pixel), over a pixel box of
+/// `columns + 1` by `rows + 1` centres. `None` for a plane that is not finite.
+///
+/// A fragment lies at a centre `p` inside the snapped triangle. The same barycentric weights on
+/// the unsnapped corners give a point `q` of the unsnapped triangle within [`SNAP_REACH`] of
+/// `p` on each axis, where the plane (through the unsnapped corners) is at most `nearest`, so
+/// at `p` it is at most `nearest + (|dx| + |dy|) SNAP_REACH`. The plane is also at most its
+/// greatest value over the box's corners. The f32 evaluation of a fragment (`at + dy r`, then
+/// `+ dx c`, from f32 values rounded from f64) adds at most `2^-21 (|at| + |dx| C + |dy| R)`;
+/// the bound adds `2^-20` times that plus `nearest`, and is rounded up to f32 (the f64
+/// arithmetic here is exact to far below that). Unlike the meshlets' relative [`MARGIN`],
+/// which has to cover planes of any slope, this adds about a millionth for a triangle seen
+/// face-on (`docs/cpu-renderer.md`, "Changes of 18 December, late evening").
+#[inline(always)]
+pub(crate) fn plane_bound(
+    nearest: f32,
+    [at, dx, dy]: [f32; 3],
+    columns: f32,
+    rows: f32,
+) -> Option<f32> {
+    let (nearest, at, dx, dy) = (
+        f64::from(nearest),
+        f64::from(at),
+        f64::from(dx),
+        f64::from(dy),
+    );
+    let (columns, rows) = (f64::from(columns), f64::from(rows));
+    let slope = dx.abs() + dy.abs();
+    let from_corners = nearest + slope * SNAP_REACH;
+    let over_box = at + dx.max(0.0) * columns + dy.max(0.0) * rows;
+    let rounding =
+        (at.abs() + dx.abs() * columns + dy.abs() * rows + nearest) / f64::from(1u32 << 20);
+    let bound = from_corners.min(over_box) + rounding;
+    let bound = bound + bound.abs() / f64::from(1u32 << 22);
+    bound.is_finite().then_some(bound as f32)
 }
 
 /// Fills one band's tiles from its pixels `inv_w` (whole rows of `width`): the least 1 / w over

@@ -13,6 +13,7 @@ use super::bins::{
 };
 use super::clusters::{ClusterMesh, TRIANGLES_PER_MESHLET};
 use super::isa::{Isa, Work};
+use super::occlusion::plane_bound;
 use super::small::{Lane, SmallTriangles};
 
 const SUBPIXEL: f32 = (1 << SUBPIXEL_BITS) as f32;
@@ -216,6 +217,18 @@ pub(super) fn push_triangle(
         return;
     }
     let (at_origin, gx, gy) = inv_w_plane(inv_w, exact, px0, py0);
+    if let Some(tiles) = target.occluders {
+        // With the plane known, a bound without the relative margin: in phase 2 it hides most
+        // of the triangles binned whole that the corners' bound keeps (`plane_bound`).
+        let nearest = inv_w[0].max(inv_w[1]).max(inv_w[2]);
+        let (columns, rows) = ((px1 - px0) as f32, (py1 - py0) as f32);
+        let rect = [px0, px1, py0, py1].map(|v| v as usize);
+        if plane_bound(nearest, [at_origin, gx, gy], columns, rows)
+            .is_some_and(|bound| tiles.below(rect, bound))
+        {
+            return;
+        }
+    }
     let triangle = Triangle {
         x,
         y,
@@ -481,7 +494,122 @@ fn meshlets_of(
 mod tests {
     use super::*;
     use crate::raster::isa::Isa;
+    use crate::raster::rasterize::{BandArea, Single, rasterize_band};
     use glam::Vec4;
+
+    #[test]
+    fn the_plane_bound_holds_for_every_fragment_of_a_triangle_binned_whole() {
+        // Triangles from a fixed xorshift sequence, many seen nearly edge-on (steep planes of
+        // 1 / w), through the vertex transform (`Projection::vertex`: the snapped and the
+        // unsnapped positions as the frame has them) of a camera at the origin, 160 x 120,
+        // f = 100 px; each pushed alone and rasterised. Every fragment of those binned whole
+        // must be at most `plane_bound` of the plane it was computed from; some must exceed
+        // the corners' greatest 1 / w (so the slope term is needed), and for most the bound
+        // must be within the relative margin the corners' bound needs (so it is tighter).
+        let (width, height) = (160u32, 120u32);
+        let projection = Projection {
+            clip_from_world: Mat4::from_cols(
+                Vec4::new(100.0 / 80.0, 0.0, 0.0, 0.0),
+                Vec4::new(0.0, 100.0 / 60.0, 0.0, 0.0),
+                Vec4::new(0.0, 0.0, 0.0, 1.0),
+                Vec4::new(0.0, 0.0, 0.1, 0.0),
+            ),
+            width: width as f32,
+            height: height as f32,
+            near: 0.1,
+            inv_far: 0.01,
+        };
+        let target = Target {
+            width,
+            height,
+            inv_far: 0.01,
+            occluders: None,
+        };
+        let num_bands = (height as usize).div_ceil(BAND_ROWS);
+        let mut bits = crate::raster::tests::xorshift(0x1405_7b7e_f767_814fu64);
+        let mut next = || (bits() >> 40) as f32 / (1u64 << 24) as f32 - 0.5;
+        let (mut binned, mut above_corners, mut tight) = (0, 0, 0);
+        for t in 0..12_000u32 {
+            let centre = Vec3::new(next() * 2.0, next() * 1.5, 2.5 + next() * 4.0);
+            let size = [0.02, 0.1, 0.5][t as usize % 3];
+            // Depth offsets up to 40 times the sideways ones: planes within a degree or two
+            // of the line of sight.
+            let steep = [1.0, 10.0, 40.0][t as usize / 3 % 3];
+            let mut corner =
+                || centre + Vec3::new(next() * size, next() * size, next() * size * steep);
+            let mut corners = [corner(), corner(), corner()];
+            if t % 2 == 1 {
+                // The nearest corner within 1/600 pixel of a pixel centre, where the snapping
+                // moves it onto the centre: a fragment there lies just outside the unsnapped
+                // triangle half the time, above the corners' 1 / w on a steep plane.
+                corners.sort_by(|a, b| a.z.total_cmp(&b.z));
+                let z = corners[0].z;
+                let (u, v) = (
+                    (80.0 + 50.0 * next()).floor() + 0.5 + next() / 300.0,
+                    (60.0 + 40.0 * next()).floor() + 0.5 + next() / 300.0,
+                );
+                corners[0] = Vec3::new((u - 80.0) / 100.0 * z, (v - 60.0) / 100.0 * z, z);
+            }
+            let c = corners.map(|p| projection.vertex(p));
+            if c.iter().any(|v| v.fx == i32::MIN) {
+                continue;
+            }
+            let mut bins = JobBins::default();
+            bins.clear(num_bands);
+            push_triangle(
+                &mut bins,
+                c.map(|v| v.fx),
+                c.map(|v| v.fy),
+                c.map(|v| v.inv_w),
+                c.map(|v| (v.sx, v.sy)),
+                t,
+                target,
+            );
+            let Some(&whole) = bins.bands.iter().flatten().next() else {
+                continue;
+            };
+            binned += 1;
+            let nearest = c[0].inv_w.max(c[1].inv_w).max(c[2].inv_w);
+            let plane = [whole.inv_w, whole.inv_w_dx, whole.inv_w_dy];
+            let columns = f32::from(whole.px1 - whole.px0);
+            let rows = f32::from(whole.py1 - whole.py0);
+            let bound = plane_bound(nearest, plane, columns, rows).expect("a finite plane");
+            let mut greatest = 0.0f32;
+            for band in 0..num_bands {
+                let rows = BAND_ROWS.min(height as usize - band * BAND_ROWS);
+                let mut inv_w = vec![0.0f32; rows * width as usize];
+                let mut ids = vec![0u32; rows * width as usize];
+                let area = BandArea {
+                    band,
+                    first_row: band * BAND_ROWS,
+                    width: width as usize,
+                    rows,
+                    inv_far: 0.01,
+                };
+                let mut pixels = Single {
+                    inv_w: &mut inv_w,
+                    ids: &mut ids,
+                };
+                rasterize_band(std::slice::from_ref(&bins), area, &mut pixels);
+                greatest = inv_w.iter().fold(greatest, |m, &z| m.max(z));
+            }
+            assert!(
+                greatest <= bound,
+                "triangle {t}: a fragment at {greatest} above the bound {bound} (corners {nearest})"
+            );
+            above_corners += usize::from(greatest > nearest);
+            tight += usize::from(bound < nearest * (1.0 + 1.0 / 64.0));
+        }
+        assert!(binned > 4000, "{binned} triangles binned whole");
+        assert!(
+            above_corners > 10,
+            "{above_corners} with fragments above their corners"
+        );
+        assert!(
+            tight * 10 > binned * 9,
+            "{tight} of {binned} within the margin"
+        );
+    }
 
     #[test]
     fn vertices_in_lanes_are_the_per_vertex_transform_bit_for_bit() {

@@ -467,14 +467,21 @@ mod tests {
         );
     }
 
-    /// The band buffers (1 / w bits and winners) after rasterising `bins`.
-    fn raster(bins: &JobBins) -> Vec<(u32, u32)> {
+    /// The band buffers (1 / w bits and winners) after rasterising `bins` over a first phase
+    /// that left 1 / w `first(i)` at pixel `i` (`u32::MAX` its winner): what a frame keeps, and
+    /// with occluders made from `first` the same whichever certainly hidden triangles a path
+    /// leaves out.
+    fn raster(bins: &JobBins, first: impl Fn(usize) -> f32) -> Vec<(u32, u32)> {
         let width = WIDTH as usize;
         let mut out = Vec::new();
         for band in 0..(HEIGHT as usize).div_ceil(BAND_ROWS) {
             let rows = BAND_ROWS.min(HEIGHT as usize - band * BAND_ROWS);
-            let mut inv_w = vec![0.0f32; rows * width];
-            let mut ids = vec![0u32; rows * width];
+            let start = band * BAND_ROWS * width;
+            let mut inv_w: Vec<f32> = (start..start + rows * width).map(&first).collect();
+            let mut ids: Vec<u32> = inv_w
+                .iter()
+                .map(|&z| if z > 0.0 { u32::MAX } else { 0 })
+                .collect();
             let area = BandArea {
                 band,
                 first_row: band * BAND_ROWS,
@@ -510,34 +517,39 @@ mod tests {
     fn lanes_give_the_fragments_of_the_per_triangle_path_in_both_instruction_sets() {
         // The reference is the per-triangle path (`push_triangle`, with the band rasteriser
         // for boxes above 2 x 2); the lanes must give the same band buffers bit for bit, with
-        // and without occluding depth tiles, in the baseline and the detected instruction set
-        // (the same on a CPU without AVX2).
+        // and without occluding depth tiles (over the first phase's pixels they were made
+        // from: the two paths leave out different sets of hidden triangles), in the baseline
+        // and the detected instruction set (the same on a CPU without AVX2).
         let num_bands = (HEIGHT as usize).div_ceil(BAND_ROWS);
         // Mostly empty pixels (tiles that hide little), then near tiles over the image but for
         // a window of empty ones (most lanes hidden, and with small triangles only, whole
         // meshlets: the lanes' early exit).
-        let sparse = occluding(|i| {
-            if i % 7 == 0 {
+        let sparse_depth = |i: usize| {
+            if i.is_multiple_of(7) {
                 0.0
             } else {
                 0.05 + (i % 13) as f32 * 0.04
             }
-        });
+        };
+        let sparse = occluding(sparse_depth);
         let window = |i: usize| {
             let (x, y) = (i % WIDTH as usize, i / WIDTH as usize);
             (20..30).contains(&x) && (10..22).contains(&y)
         };
-        let dense = occluding(|i| if window(i) { 0.0 } else { 0.9 });
+        let dense_depth = |i: usize| if window(i) { 0.0 } else { 0.9 };
+        let dense = occluding(dense_depth);
+        let no_depth = |_: usize| 0.0;
         let all_sizes = [0.8, 2.0, 4.5, 12.0, 40.0];
         let small_sizes = [0.8, 2.0];
         let (mut done, mut general) = (0, 0);
         // Meshlets of small lanes only (in phases with occluders), with and without fragments.
         let (mut meshlets_without_fragments, mut meshlets_with_fragments) = (0, 0);
-        for (occluders, sizes) in [
-            (None, &all_sizes[..]),
-            (Some(&sparse), &all_sizes),
-            (Some(&dense), &all_sizes),
-            (Some(&dense), &small_sizes),
+        let depths: [&dyn Fn(usize) -> f32; 3] = [&no_depth, &sparse_depth, &dense_depth];
+        for (occluders, first_phase, sizes) in [
+            (None, depths[0], &all_sizes[..]),
+            (Some(&sparse), depths[1], &all_sizes),
+            (Some(&dense), depths[2], &all_sizes),
+            (Some(&dense), depths[2], &small_sizes),
         ] {
             let target = Target {
                 width: WIDTH,
@@ -614,11 +626,11 @@ mod tests {
                         per_triangle(&mut got, c, first + k, target);
                     }
                 }
-                let (want, got) = (raster(&want), raster(&got));
-                assert!(
-                    want.iter().filter(|p| p.0 != 0).count() > 20,
-                    "too few pixels hit"
-                );
+                let (want, got) = (raster(&want, first_phase), raster(&got, first_phase));
+                // Pixels won over the first phase (2,404 down to 6 for the dense tiles and
+                // small triangles only, whose window is mostly missed).
+                let hit = want.iter().filter(|p| p.0 != 0 && p.1 != u32::MAX).count();
+                assert!(hit > 5, "{hit} pixels hit");
                 assert!(
                     want == got,
                     "seed {seed}, {isa:?}, occluders {}",
