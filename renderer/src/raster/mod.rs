@@ -386,16 +386,17 @@ impl PassState {
     }
 
     /// Records the meshlets of the winners `triangles` (drawing orders) of pixels with
-    /// `inv_w > 0`.
+    /// `inv_w > 0`: a store per pixel, with no test for the previous pixel's meshlet (that
+    /// test, mispredicted about once a meshlet's width along a row, made this loop 0.9 ms of
+    /// a single-threaded frame slower: `docs/cpu-renderer.md`, "Changes of 18 December, late
+    /// evening").
     fn record(&self, inv_w: &[f32], triangles: &[u32]) {
-        let mut last = usize::MAX;
         for (&z, &t) in inv_w.iter().zip(triangles) {
             let meshlet = t as usize / TRIANGLES_PER_MESHLET;
-            if z > 0.0 && meshlet != last {
-                if let Some(drawn) = self.drawn.get(meshlet) {
-                    drawn.store(true, Ordering::Relaxed);
-                }
-                last = meshlet;
+            if z > 0.0
+                && let Some(drawn) = self.drawn.get(meshlet)
+            {
+                drawn.store(true, Ordering::Relaxed);
             }
         }
     }
@@ -448,6 +449,17 @@ impl CpuRenderer {
     #[cfg(test)]
     pub(crate) fn hidden_meshlets(&self) -> usize {
         self.semantic.hidden + self.color.hidden
+    }
+
+    /// Meshlets recorded as holding a winning pixel of the last frame (the next frame's first
+    /// phase).
+    #[cfg(test)]
+    pub(crate) fn recorded_meshlets(&self) -> usize {
+        [&self.semantic, &self.color]
+            .iter()
+            .flat_map(|pass| &pass.drawn)
+            .filter(|drawn| drawn.load(Ordering::Relaxed))
+            .count()
     }
 
     /// Image width in pixels.

@@ -350,6 +350,10 @@ fn occlusion_culling_between_frames_leaves_every_frame_unchanged() {
             let view = CameraView::with_habitat_clip(k, pose);
             let a = along_path.render(scene, &view, outputs).expect("render");
             hidden += along_path.hidden_meshlets();
+            assert!(
+                along_path.recorded_meshlets() > 0,
+                "{what}, step {step}: none recorded"
+            );
             let mut fresh = CpuRenderer::new(k.width, k.height).expect("valid size");
             let b = fresh.render(scene, &view, outputs).expect("render");
             assert_eq!(fresh.hidden_meshlets(), 0, "no history, nothing left out");
