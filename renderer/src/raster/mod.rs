@@ -306,26 +306,15 @@ impl PassState {
             .zip(self.drawn.par_chunks(MESHLETS_PER_CLUSTER))
             .zip(self.in_frustum.par_iter())
             .map(|(((meshlets, selected), drawn), &in_frustum)| {
-                let mut hidden = 0;
-                for ((meshlet, selected), drawn) in meshlets.iter().zip(selected).zip(drawn) {
-                    let drawn = drawn.load(Ordering::Relaxed);
-                    let candidate = in_frustum
-                        && match phase {
-                            Phase::First => !history || drawn,
-                            Phase::Second(_) => history && !drawn,
-                        }
-                        && !crate::view::box_outside(
-                            planes,
-                            meshlet.min,
-                            meshlet.max,
-                            CULL_PADDING,
-                        );
-                    let hide = candidate
-                        && matches!(phase, Phase::Second(o) if o.hidden(meshlet.min, meshlet.max));
-                    hidden += usize::from(hide);
-                    *selected = candidate && !hide;
-                }
-                hidden
+                isa.run(SelectMeshlets {
+                    meshlets,
+                    selected,
+                    drawn,
+                    in_frustum,
+                    history,
+                    planes,
+                    phase,
+                })
             })
             .sum();
         if matches!(phase, Phase::Second(_)) {
@@ -399,6 +388,46 @@ impl PassState {
                 drawn.store(true, Ordering::Relaxed);
             }
         }
+    }
+}
+
+/// The selection of one cluster's meshlets for a phase ([`PassState::bin`]) as a piece of work
+/// for [`Isa::run`] (the occlusion test's corners in AVX2); returns how many were left out as
+/// hidden.
+struct SelectMeshlets<'a> {
+    meshlets: &'a [crate::mesh::MeshBounds],
+    selected: &'a mut [bool],
+    drawn: &'a [AtomicBool],
+    in_frustum: bool,
+    history: bool,
+    planes: &'a FrustumPlanes,
+    phase: Phase<'a>,
+}
+
+impl isa::Work for SelectMeshlets<'_> {
+    type Output = usize;
+    #[expect(
+        clippy::inline_always,
+        reason = "compiled into the AVX2 copy of `isa.rs` only where inlined"
+    )]
+    #[inline(always)]
+    fn run(self) -> usize {
+        let mut hidden = 0;
+        for ((meshlet, selected), drawn) in self.meshlets.iter().zip(self.selected).zip(self.drawn)
+        {
+            let drawn = drawn.load(Ordering::Relaxed);
+            let candidate = self.in_frustum
+                && match self.phase {
+                    Phase::First => !self.history || drawn,
+                    Phase::Second(_) => self.history && !drawn,
+                }
+                && !crate::view::box_outside(self.planes, meshlet.min, meshlet.max, CULL_PADDING);
+            let hide = candidate
+                && matches!(self.phase, Phase::Second(o) if o.hidden(meshlet.min, meshlet.max));
+            hidden += usize::from(hide);
+            *selected = candidate && !hide;
+        }
+        hidden
     }
 }
 

@@ -26,7 +26,7 @@
     reason = "the occlusion test of each triangle is part of the setup compiled into the AVX2 copy of `isa.rs`"
 )]
 
-use glam::{DMat4, DVec4, Vec3};
+use glam::{DMat4, Vec3};
 
 /// Side of a depth tile, pixels (a divisor of the band's rows). Tiles of 4 x 4 rather than 16
 /// x 16 leave out a fifth more triangles in phase 2 and three quarters of its fragments, since
@@ -202,36 +202,40 @@ pub(crate) struct Occlusion<'a> {
 impl Occlusion<'_> {
     /// Whether the meshlet with bounding box `min`, `max` is certainly hidden by the phase-1
     /// depth (see the module's text); `false` when any corner is nearer than the near plane.
+    ///
+    /// The eight corners go through the transform as arrays over the corners, without
+    /// branches, so that the AVX2 copy (the selection of `mod.rs` runs in [`super::isa::Isa::run`])
+    /// transforms and divides four corners per instruction; the matrix's columns are multiplied
+    /// by the box's two values on each axis once, and summed per corner in glam's order
+    /// (`((x_axis x + y_axis y) + z_axis z) + w_axis`), so the same values as `DMat4 * DVec4`.
+    #[inline(always)]
     pub(crate) fn hidden(&self, min: Vec3, max: Vec3) -> bool {
         let (min, max) = (min.as_dvec3() - PADDING, max.as_dvec3() + PADDING);
         let (w, h) = (f64::from(self.width), f64::from(self.height));
-        let mut least_w = f64::INFINITY;
-        let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
+        let m = &self.clip_from_world;
+        let by_x = [m.x_axis * min.x, m.x_axis * max.x];
+        let by_y = [m.y_axis * min.y, m.y_axis * max.y];
+        let by_z = [m.z_axis * min.z, m.z_axis * max.z];
+        let (mut cx, mut cy, mut cw) = ([0f64; 8], [0f64; 8], [0f64; 8]);
         for corner in 0..8 {
-            let p = DVec4::new(
-                if corner & 1 == 0 { min.x } else { max.x },
-                if corner & 2 == 0 { min.y } else { max.y },
-                if corner & 4 == 0 { min.z } else { max.z },
-                1.0,
-            );
-            let c = self.clip_from_world * p;
-            if c.w < self.near {
-                return false;
-            }
-            least_w = least_w.min(c.w);
-            // Framebuffer pixels, as the vertex transform (setup.rs).
-            let sx = (c.x + c.w) * 0.5 * w / c.w;
-            let sy = (c.w - c.y) * 0.5 * h / c.w;
-            x_lo = x_lo.min(sx);
-            x_hi = x_hi.max(sx);
-            y_lo = y_lo.min(sy);
-            y_hi = y_hi.max(sy);
+            let c = ((by_x[corner & 1] + by_y[(corner >> 1) & 1]) + by_z[corner >> 2]) + m.w_axis;
+            (cx[corner], cy[corner], cw[corner]) = (c.x, c.y, c.w);
         }
+        let (mut sx, mut sy) = ([0f64; 8], [0f64; 8]);
+        let mut behind = false;
+        for k in 0..8 {
+            behind |= cw[k] < self.near;
+            // Framebuffer pixels, as the vertex transform (setup.rs).
+            sx[k] = (cx[k] + cw[k]) * 0.5 * w / cw[k];
+            sy[k] = (cw[k] - cy[k]) * 0.5 * h / cw[k];
+        }
+        if behind {
+            return false;
+        }
+        let least = |v: &[f64; 8]| v.iter().fold(f64::INFINITY, |m, &v| m.min(v));
+        let greatest = |v: &[f64; 8]| v.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v));
+        let least_w = least(&cw);
+        let (x_lo, x_hi, y_lo, y_hi) = (least(&sx), greatest(&sx), least(&sy), greatest(&sy));
         // The pixels whose centres (i + 1/2) the box's rectangle reaches, widened by
         // [`CENTRE_SLACK`] for the snapping and the f32 transform of the vertices; none (a
         // meshlet between pixel centres, or outside the image) leaves no fragment to test.
@@ -255,6 +259,7 @@ impl Occlusion<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::raster::isa::Isa;
 
     /// The occlusion test of a camera at the origin looking down +z (OpenCV axes; the matrix
     /// as `CameraView` builds it), 96 x 64 pixels, f = 48, principal point (48, 32), against
@@ -303,6 +308,83 @@ mod tests {
         assert!(!occlusion(&tiles));
         // Reaching nearer than the near plane: never hidden.
         assert!(!camera_at_origin(&tiles).hidden(Vec3::new(-0.1, -0.1, 0.0), max));
+    }
+
+    #[test]
+    fn the_corners_in_lanes_answer_as_the_per_corner_transform() {
+        // The reference transforms each corner by `DMat4 * DVec4` and keeps the rectangle's
+        // bounds and the least w as it goes (the test as it was written before the lanes);
+        // boxes from a fixed xorshift sequence, in front of and reaching behind the camera,
+        // against tiles of varied depth with some empty, in both instruction sets.
+        fn reference(o: &Occlusion<'_>, min: Vec3, max: Vec3) -> bool {
+            let (min, max) = (min.as_dvec3() - PADDING, max.as_dvec3() + PADDING);
+            let (w, h) = (f64::from(o.width), f64::from(o.height));
+            let (mut least_w, mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
+            for corner in 0..8 {
+                let pick = |bit: usize, lo: f64, hi: f64| if corner & bit == 0 { lo } else { hi };
+                let p = glam::DVec4::new(
+                    pick(1, min.x, max.x),
+                    pick(2, min.y, max.y),
+                    pick(4, min.z, max.z),
+                    1.0,
+                );
+                let c = o.clip_from_world * p;
+                if c.w < o.near {
+                    return false;
+                }
+                least_w = least_w.min(c.w);
+                let (sx, sy) = ((c.x + c.w) * 0.5 * w / c.w, (c.w - c.y) * 0.5 * h / c.w);
+                (x_lo, x_hi) = (x_lo.min(sx), x_hi.max(sx));
+                (y_lo, y_hi) = (y_lo.min(sy), y_hi.max(sy));
+            }
+            let first = |lo: f64| (lo - CENTRE_SLACK - 0.5).ceil().max(0.0);
+            let last = |hi: f64, size: f64| (hi + CENTRE_SLACK - 0.5).floor().min(size - 1.0);
+            let (x0, x1, y0, y1) = (first(x_lo), last(x_hi, w), first(y_lo), last(y_hi, h));
+            if x0 > x1 || y0 > y1 {
+                return true;
+            }
+            let greatest_inv_w = (1.0 / least_w) * (1.0 + f64::from(f32::EPSILON));
+            let rect = [x0 as usize, x1 as usize, y0 as usize, y1 as usize];
+            o.tiles.hides(rect, greatest_inv_w as f32)
+        }
+        let mut tiles = DepthTiles::default();
+        for (i, tile) in tiles.reset(96, 4, 16).iter_mut().enumerate() {
+            *tile = if i % 11 == 0 {
+                0.0
+            } else {
+                1.0 / (1.0 + (i % 7) as f32 * 0.5)
+            };
+        }
+        let occlusion = camera_at_origin(&tiles);
+        let mut bits = crate::raster::tests::xorshift(0x6a09_e667_f3bc_c909_u64);
+        let mut next = || (bits() >> 40) as f32 / (1u64 << 24) as f32 - 0.5;
+        let mut answers = [0usize; 2];
+        for _ in 0..4000 {
+            let centre = Vec3::new(next() * 4.0, next() * 3.0, 2.5 + next() * 5.0);
+            let half = Vec3::new(next(), next(), next()).abs() * [0.05, 0.3, 1.0][answers[0] % 3];
+            let (min, max) = (centre - half, centre + half);
+            let want = reference(&occlusion, min, max);
+            for isa in [Isa::BASELINE, Isa::detect()] {
+                struct Hidden<'a>(&'a Occlusion<'a>, Vec3, Vec3);
+                impl crate::raster::isa::Work for Hidden<'_> {
+                    type Output = bool;
+                    #[inline(always)]
+                    fn run(self) -> bool {
+                        self.0.hidden(self.1, self.2)
+                    }
+                }
+                let got = isa.run(Hidden(&occlusion, min, max));
+                assert_eq!(got, want, "{isa:?}, box {min} to {max}");
+            }
+            answers[usize::from(want)] += 1;
+        }
+        assert!(answers[0] > 500 && answers[1] > 500, "{answers:?}");
     }
 
     #[test]
