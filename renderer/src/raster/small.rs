@@ -225,15 +225,22 @@ impl SmallTriangles {
     /// the per-triangle path's).
     #[inline(always)]
     fn drop_hidden(&mut self, tiles: &DepthTiles) {
+        // Every lane is tested, without a branch on whether it has a box (an unpredictable
+        // one), its rectangle clamped to at most 4 x 4 pixels: the answer counts for the small
+        // lanes with a box only, whose rectangles the clamping leaves as they are.
         let o = &self.ordered;
         for k in 0..LANES {
-            if self.small[k] & (self.in_box[k] != 0) {
-                let nearest = o.inv_w[0][k].max(o.inv_w[1][k]).max(o.inv_w[2][k]);
-                let rect = [self.px0[k], self.px1[k], self.py0[k], self.py1[k]];
-                if tiles.hides_small(rect.map(|v| v as usize), nearest) {
-                    self.in_box[k] = 0;
-                }
-            }
+            let nearest = o.inv_w[0][k].max(o.inv_w[1][k]).max(o.inv_w[2][k]);
+            let (px0, py0) = (self.px0[k], self.py0[k]);
+            let side = BOX_SIDE as i32 - 1;
+            let rect = [
+                px0,
+                self.px1[k].clamp(px0, px0 + side),
+                py0,
+                self.py1[k].clamp(py0, py0 + side),
+            ];
+            let hidden = self.small[k] & tiles.hides_small(rect.map(|v| v as usize), nearest);
+            self.in_box[k] = if hidden { 0 } else { self.in_box[k] };
         }
     }
 
@@ -375,11 +382,15 @@ impl SmallTriangles {
         bins: &mut JobBins,
         target: Target,
     ) {
+        // The lanes with fragments as bits, so that the loop visits only those.
+        let mut lanes = 0u32;
         for k in 0..n {
+            lanes |= u32::from(self.small[k] & (self.covered[k] != 0)) << k;
+        }
+        while lanes != 0 {
+            let k = lanes.trailing_zeros() as usize;
+            lanes &= lanes - 1;
             let mut covered = self.covered[k];
-            if !self.small[k] || covered == 0 {
-                continue;
-            }
             let (px0, py0) = (self.px0[k], self.py0[k]);
             let [at_origin, gx, gy] = [self.plane[0][k], self.plane[1][k], self.plane[2][k]];
             let payload = payload(k);
