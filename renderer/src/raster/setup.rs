@@ -14,7 +14,7 @@ use super::bins::{
 use super::clusters::{ClusterMesh, TRIANGLES_PER_MESHLET};
 use super::isa::{Isa, Work};
 use super::occlusion::plane_bound;
-use super::small::{Lane, SmallTriangles};
+use super::small::SmallTriangles;
 
 const SUBPIXEL: f32 = (1 << SUBPIXEL_BITS) as f32;
 const HALF_PIXEL: i64 = 1 << (SUBPIXEL_BITS - 1);
@@ -447,10 +447,10 @@ impl Work for BinJob<'_> {
                 let n = small.load(&mesh.triangles[triangles.clone()], screen, base, isa);
                 small.set_up(n, target);
                 small.push(n, |k| (triangles.start + k) as u32, bins, target);
-                for (k, t) in triangles.enumerate() {
-                    if small.lane(k) == Lane::Done {
-                        continue;
-                    }
+                let mut general = small.general_lanes(n);
+                while general != 0 {
+                    let t = triangles.start + general.trailing_zeros() as usize;
+                    general &= general - 1;
                     let [a, b, c] = mesh.triangles[t].map(|i| screen[i as usize - base]);
                     let payload = t as u32;
                     if a.fx != i32::MIN && b.fx != i32::MIN && c.fx != i32::MIN {

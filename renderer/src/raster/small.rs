@@ -32,16 +32,6 @@ const BOX_SIDE: usize = 4;
 /// `i32` (as `is_small` of `rasterize.rs`): 32 pixels in 1/256 pixel.
 const SPAN_LIMIT: i32 = 32 << SUBPIXEL_BITS;
 
-/// What became of a lane.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Lane {
-    /// Set up here (its fragments pushed, or none: zero area, no centre covered).
-    Done,
-    /// For the per-triangle path: a corner unusable directly (behind the near plane or
-    /// beyond the guard band), a corner span of 32 pixels or more, or a box above 4 x 4.
-    General,
-}
-
 /// Per corner and lane: the snapped fixed-point position, 1 / w and the unsnapped position.
 #[derive(Clone, Copy)]
 struct Corners {
@@ -111,7 +101,7 @@ pub(crate) struct SmallTriangles {
     py0: [i32; LANES],
     /// Covered centres of the box, bit `4 r + c` for column `px0 + c`, row `py0 + r`.
     covered: [u32; LANES],
-    /// Eligible for this path (see [`Lane`]).
+    /// Eligible for this path (see [`Self::general_lanes`]).
     small: [bool; LANES],
     /// The plane of 1 / w: at the centre of pixel (px0, py0), and its steps.
     plane: [[f32; LANES]; 3],
@@ -362,14 +352,18 @@ impl SmallTriangles {
         }
     }
 
-    /// What became of lane `k` after [`set_up`](Self::set_up).
+    /// The lanes among the first `n` left to the per-triangle path, as bits: a corner unusable
+    /// directly (behind the near plane or beyond the guard band), a corner span of 32 pixels
+    /// or more, or a box above 4 x 4. The others are set up here (their fragments pushed, or
+    /// none: zero area, no centre covered). As bits so that the setup visits only those: a
+    /// test per lane is a branch mispredicted whenever a general lane comes, in no pattern.
     #[inline(always)]
-    pub(crate) fn lane(&self, k: usize) -> Lane {
-        if self.small[k] {
-            Lane::Done
-        } else {
-            Lane::General
+    pub(crate) fn general_lanes(&self, n: usize) -> u32 {
+        let mut lanes = 0u32;
+        for k in 0..n {
+            lanes |= u32::from(!self.small[k]) << k;
         }
+        lanes
     }
 
     /// Pushes the fragments of the small lanes among the first `n` (`payload(k)` the drawing
@@ -620,7 +614,8 @@ mod tests {
                     let before: usize = got.fragments.iter().map(Vec::len).sum();
                     lanes.push(n, |k| (first + k) as u32, &mut got, target);
                     let pushed = got.fragments.iter().map(Vec::len).sum::<usize>() - before;
-                    let all_done = (0..n).all(|k| lanes.lane(k) == Lane::Done);
+                    let general_bits = lanes.general_lanes(n);
+                    let all_done = general_bits == 0;
                     if occluders.is_some() && all_done {
                         if pushed == 0 {
                             meshlets_without_fragments += 1;
@@ -629,7 +624,7 @@ mod tests {
                         }
                     }
                     for (k, c) in corners.iter().enumerate() {
-                        if lanes.lane(k) == Lane::Done {
+                        if general_bits & (1 << k) == 0 {
                             done += 1;
                             continue;
                         }
