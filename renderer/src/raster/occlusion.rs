@@ -133,8 +133,8 @@ const SNAP_REACH: f64 = 1.0 / 64.0;
 
 /// A bound on the 1 / w of every fragment of a set-up triangle, from what its fragments are
 /// computed from: `nearest`, the corners' greatest 1 / w, and the f32 plane `[at, dx, dy]`
-/// (1 / w at the centre of the box's first pixel and its steps per pixel), over a pixel box of
-/// `columns + 1` by `rows + 1` centres. `None` for a plane that is not finite.
+/// (1 / w at the centre of the box's first pixel and its steps per pixel), over the pixel box
+/// `rect` (first and last column and row). `None` for a plane that is not finite.
 ///
 /// A fragment lies at a centre `p` inside the snapped triangle. The same barycentric weights on
 /// the unsnapped corners give a point `q` of the unsnapped triangle within [`SNAP_REACH`] of
@@ -150,8 +150,7 @@ const SNAP_REACH: f64 = 1.0 / 64.0;
 pub(crate) fn plane_bound(
     nearest: f32,
     [at, dx, dy]: [f32; 3],
-    columns: f32,
-    rows: f32,
+    [x0, x1, y0, y1]: [usize; 4],
 ) -> Option<f32> {
     let (nearest, at, dx, dy) = (
         f64::from(nearest),
@@ -159,7 +158,8 @@ pub(crate) fn plane_bound(
         f64::from(dx),
         f64::from(dy),
     );
-    let (columns, rows) = (f64::from(columns), f64::from(rows));
+    // The box's last centre, counted from its first (`C` and `R` above).
+    let (columns, rows) = ((x1 - x0) as f64, (y1 - y0) as f64);
     let slope = dx.abs() + dy.abs();
     let from_corners = nearest + slope * SNAP_REACH;
     let over_box = at + dx.max(0.0) * columns + dy.max(0.0) * rows;

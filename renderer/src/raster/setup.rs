@@ -195,10 +195,11 @@ pub(super) fn push_triangle(
     if px0 > px1 || py0 > py1 {
         return;
     }
+    // For the occlusion tests of phase 2 (unused, and so not computed, in phase 1).
+    let nearest = inv_w[0].max(inv_w[1]).max(inv_w[2]);
+    let rect = [px0, px1, py0, py1].map(|v| v as usize);
     if let Some(tiles) = target.occluders {
         // The corners' greatest 1 / w bounds the fragments' (with the margin of `hides`).
-        let nearest = inv_w[0].max(inv_w[1]).max(inv_w[2]);
-        let rect = [px0, px1, py0, py1].map(|v| v as usize);
         if tiles.hides(rect, nearest) {
             return;
         }
@@ -220,10 +221,7 @@ pub(super) fn push_triangle(
     if let Some(tiles) = target.occluders {
         // With the plane known, a bound without the relative margin: in phase 2 it hides most
         // of the triangles binned whole that the corners' bound keeps (`plane_bound`).
-        let nearest = inv_w[0].max(inv_w[1]).max(inv_w[2]);
-        let (columns, rows) = ((px1 - px0) as f32, (py1 - py0) as f32);
-        let rect = [px0, px1, py0, py1].map(|v| v as usize);
-        if plane_bound(nearest, [at_origin, gx, gy], columns, rows)
+        if plane_bound(nearest, [at_origin, gx, gy], rect)
             .is_some_and(|bound| tiles.below(rect, bound))
         {
             return;
@@ -494,7 +492,6 @@ fn meshlets_of(
 mod tests {
     use super::*;
     use crate::raster::isa::Isa;
-    use crate::raster::rasterize::{BandArea, Single, rasterize_band};
     use glam::Vec4;
 
     #[test]
@@ -571,28 +568,17 @@ mod tests {
             binned += 1;
             let nearest = c[0].inv_w.max(c[1].inv_w).max(c[2].inv_w);
             let plane = [whole.inv_w, whole.inv_w_dx, whole.inv_w_dy];
-            let columns = f32::from(whole.px1 - whole.px0);
-            let rows = f32::from(whole.py1 - whole.py0);
-            let bound = plane_bound(nearest, plane, columns, rows).expect("a finite plane");
-            let mut greatest = 0.0f32;
-            for band in 0..num_bands {
-                let rows = BAND_ROWS.min(height as usize - band * BAND_ROWS);
-                let mut inv_w = vec![0.0f32; rows * width as usize];
-                let mut ids = vec![0u32; rows * width as usize];
-                let area = BandArea {
-                    band,
-                    first_row: band * BAND_ROWS,
-                    width: width as usize,
-                    rows,
-                    inv_far: 0.01,
-                };
-                let mut pixels = Single {
-                    inv_w: &mut inv_w,
-                    ids: &mut ids,
-                };
-                rasterize_band(std::slice::from_ref(&bins), area, &mut pixels);
-                greatest = inv_w.iter().fold(greatest, |m, &z| m.max(z));
-            }
+            let rect = [whole.px0, whole.px1, whole.py0, whole.py1].map(usize::from);
+            let bound = plane_bound(nearest, plane, rect).expect("a finite plane");
+            let image = crate::raster::tests::rasterize_image(
+                &bins,
+                width as usize,
+                height as usize,
+                |_| 0.0,
+            );
+            let greatest = image
+                .iter()
+                .fold(0.0f32, |m, &(z, _)| m.max(f32::from_bits(z)));
             assert!(
                 greatest <= bound,
                 "triangle {t}: a fragment at {greatest} above the bound {bound} (corners {nearest})"

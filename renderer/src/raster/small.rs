@@ -32,6 +32,19 @@ const BOX_SIDE: usize = 4;
 /// `i32` (as `is_small` of `rasterize.rs`): 32 pixels in 1/256 pixel.
 const SPAN_LIMIT: i32 = 32 << SUBPIXEL_BITS;
 
+/// The lanes `k < n` for which `lane(k)` holds, as bits (bit `k`), without a branch per lane:
+/// what the loops over few of a meshlet's lanes visit instead of testing each (a test per lane
+/// is a branch mispredicted in no pattern, `docs/cpu-renderer.md`, "Changes of 18 December,
+/// late evening").
+#[inline(always)]
+fn lane_bits(n: usize, lane: impl Fn(usize) -> bool) -> u32 {
+    let mut bits = 0;
+    for k in 0..n.min(LANES) {
+        bits |= u32::from(lane(k)) << k;
+    }
+    bits
+}
+
 /// Per corner and lane: the snapped fixed-point position, 1 / w and the unsnapped position.
 #[derive(Clone, Copy)]
 struct Corners {
@@ -355,15 +368,11 @@ impl SmallTriangles {
     /// The lanes among the first `n` left to the per-triangle path, as bits: a corner unusable
     /// directly (behind the near plane or beyond the guard band), a corner span of 32 pixels
     /// or more, or a box above 4 x 4. The others are set up here (their fragments pushed, or
-    /// none: zero area, no centre covered). As bits so that the setup visits only those: a
-    /// test per lane is a branch mispredicted whenever a general lane comes, in no pattern.
+    /// none: zero area, no centre covered). As bits ([`lane_bits`]) so that the setup visits
+    /// only those.
     #[inline(always)]
     pub(crate) fn general_lanes(&self, n: usize) -> u32 {
-        let mut lanes = 0u32;
-        for k in 0..n {
-            lanes |= u32::from(!self.small[k]) << k;
-        }
-        lanes
+        lane_bits(n, |k| !self.small[k])
     }
 
     /// Pushes the fragments of the small lanes among the first `n` (`payload(k)` the drawing
@@ -376,11 +385,8 @@ impl SmallTriangles {
         bins: &mut JobBins,
         target: Target,
     ) {
-        // The lanes with fragments as bits, so that the loop visits only those.
-        let mut lanes = 0u32;
-        for k in 0..n {
-            lanes |= u32::from(self.small[k] & (self.covered[k] != 0)) << k;
-        }
+        // The lanes with fragments as bits ([`lane_bits`]), so that the loop visits only those.
+        let mut lanes = lane_bits(n, |k| self.small[k] & (self.covered[k] != 0));
         while lanes != 0 {
             let k = lanes.trailing_zeros() as usize;
             lanes &= lanes - 1;
@@ -407,7 +413,6 @@ mod tests {
     use crate::raster::bins::BAND_ROWS;
     use crate::raster::isa::Isa;
     use crate::raster::occlusion::{DepthTiles, fill_band};
-    use crate::raster::rasterize::{BandArea, Single, rasterize_band};
     use crate::raster::setup::push_triangle;
 
     const WIDTH: u32 = 61;
@@ -473,35 +478,10 @@ mod tests {
     }
 
     /// The band buffers (1 / w bits and winners) after rasterising `bins` over a first phase
-    /// that left 1 / w `first(i)` at pixel `i` (`u32::MAX` its winner): what a frame keeps, and
-    /// with occluders made from `first` the same whichever certainly hidden triangles a path
-    /// leaves out.
+    /// that left 1 / w `first(i)` at pixel `i`: what a frame keeps, and with occluders made from
+    /// `first` the same whichever certainly hidden triangles a path leaves out.
     fn raster(bins: &JobBins, first: impl Fn(usize) -> f32) -> Vec<(u32, u32)> {
-        let width = WIDTH as usize;
-        let mut out = Vec::new();
-        for band in 0..(HEIGHT as usize).div_ceil(BAND_ROWS) {
-            let rows = BAND_ROWS.min(HEIGHT as usize - band * BAND_ROWS);
-            let start = band * BAND_ROWS * width;
-            let mut inv_w: Vec<f32> = (start..start + rows * width).map(&first).collect();
-            let mut ids: Vec<u32> = inv_w
-                .iter()
-                .map(|&z| if z > 0.0 { u32::MAX } else { 0 })
-                .collect();
-            let area = BandArea {
-                band,
-                first_row: band * BAND_ROWS,
-                width,
-                rows,
-                inv_far: 0.01,
-            };
-            let mut pixels = Single {
-                inv_w: &mut inv_w,
-                ids: &mut ids,
-            };
-            rasterize_band(std::slice::from_ref(bins), area, &mut pixels);
-            out.extend(inv_w.iter().map(|v| v.to_bits()).zip(ids));
-        }
-        out
+        crate::raster::tests::rasterize_image(bins, WIDTH as usize, HEIGHT as usize, first)
     }
 
     /// Depth tiles filled from the pixels' 1 / w `depth(i)` (`i` the pixel index).

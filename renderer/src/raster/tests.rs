@@ -69,6 +69,44 @@ pub(super) fn xorshift(seed: u64) -> impl FnMut() -> u64 {
     }
 }
 
+/// The image's 1 / w bits and winners, band after band, after rasterising `bins` alone (one
+/// `Single` mesh) over a first phase that left 1 / w `first(i)` at pixel `i` (`u32::MAX` its
+/// winner, 0 where `first(i)` is 0): the band rasteriser as a frame runs it, for the tests of
+/// the setup paths.
+pub(super) fn rasterize_image(
+    bins: &super::bins::JobBins,
+    width: usize,
+    height: usize,
+    first: impl Fn(usize) -> f32,
+) -> Vec<(u32, u32)> {
+    use super::bins::BAND_ROWS;
+    use super::rasterize::{BandArea, Single, rasterize_band};
+    let mut out = Vec::with_capacity(width * height);
+    for band in 0..height.div_ceil(BAND_ROWS) {
+        let rows = BAND_ROWS.min(height - band * BAND_ROWS);
+        let start = band * BAND_ROWS * width;
+        let mut inv_w: Vec<f32> = (start..start + rows * width).map(&first).collect();
+        let mut ids: Vec<u32> = inv_w
+            .iter()
+            .map(|&z| if z > 0.0 { u32::MAX } else { 0 })
+            .collect();
+        let area = BandArea {
+            band,
+            first_row: band * BAND_ROWS,
+            width,
+            rows,
+            inv_far: 0.01,
+        };
+        let mut pixels = Single {
+            inv_w: &mut inv_w,
+            ids: &mut ids,
+        };
+        rasterize_band(std::slice::from_ref(bins), area, &mut pixels);
+        out.extend(inv_w.iter().map(|v| v.to_bits()).zip(ids));
+    }
+    out
+}
+
 #[test]
 fn plane_and_box_have_exact_depth_ids_and_pixel_bounds() {
     let k = hfov_90(64, 48);
